@@ -1,0 +1,5 @@
+file(GLOB KOLSKY_CALIBRATE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+if(KOLSKY_CALIBRATE_SOURCES)
+  kolsky_add_module(calibrate SOURCES ${KOLSKY_CALIBRATE_SOURCES}
+                    DEPENDS kolsky::data kolsky::solver Ceres::ceres Eigen3::Eigen)
+endif()

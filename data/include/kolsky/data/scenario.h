@@ -1,0 +1,55 @@
+#pragma once
+// One SHPB test: bars, specimen, material, loading, mesh, camera, output. Read from a TOML
+// scenario file whose keys carry their units (docs/scenario-format.md).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "kolsky/data/bars.h"
+#include "kolsky/data/loading.h"
+#include "kolsky/data/material.h"
+#include "kolsky/data/settings.h"
+#include "kolsky/data/specimen.h"
+
+namespace kolsky::data {
+
+// A value as read from the file and as resolved to SI; for `kolsky scenario show` and /setup.
+struct ResolvedValue {
+  std::string key;         // dotted path, e.g. specimen.slot[1].length_mm
+  std::string file_value;  // as written, in file_unit
+  std::string file_unit;
+  double value_si = 0.0;  // NaN for text values
+  std::string si_unit;
+  bool assumed = false;  // marked assumed in the file (values not from the study)
+  std::string source;    // file:line
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  BarSetup bars;
+  Specimen specimen;
+  Material material;
+  IncidentPulse loading;
+  MeshSettings mesh;
+  Camera camera;
+  OutputSettings output;
+
+  std::vector<ResolvedValue> resolved;  // every value read, in reading order
+  std::string resolved_toml;            // the merged scenario (bases applied) as TOML text
+};
+
+// Reads and validates a scenario file; throws InputError naming file, line and key.
+Scenario load_scenario(const std::filesystem::path& path);
+// Same from text; `source_name` stands for the file in messages. Relative `base` and table
+// paths are resolved against base_dir.
+Scenario parse_scenario(const std::string& toml_text, const std::string& source_name,
+                        const std::filesystem::path& base_dir = {});
+
+// Geometry checks: every flaw inside the outline, no two flaws overlapping. Throws InputError.
+void validate_geometry(const Scenario& scenario, const std::string& source_name);
+
+// Camera frame times, then extra output times, sorted, within [0, end_time].
+std::vector<double> output_times_s(const Scenario& scenario);
+
+}  // namespace kolsky::data

@@ -1,0 +1,3 @@
+file(GLOB KOLSKY_DIC_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+kolsky_add_module(dic SOURCES ${KOLSKY_DIC_SOURCES}
+                  DEPENDS kolsky::data Eigen3::Eigen kolsky::opencv OpenMP::OpenMP_CXX)

@@ -1,0 +1,13 @@
+#pragma once
+// Subcommands of `kolsky`. Each lives in its own cmd_NAME.cc, adds itself to the app with
+// add_NAME_command(), and reports failure by throwing (data::InputError, CaseFileError, or
+// std::runtime_error); main() prints the message and exits non-zero.
+#include <CLI/CLI.hpp>
+
+namespace kolsky::pipelines {
+
+void add_scenario_command(CLI::App& app);
+// Subcommands: one declaration per line below this marker, in the order of `kolsky --help`.
+// [commands]
+
+}  // namespace kolsky::pipelines

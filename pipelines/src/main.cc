@@ -1,0 +1,36 @@
+// kolsky: the command-line entry point. Subcommands register in commands.h.
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "commands.h"
+#include "kolsky/data/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Kolsky: split Hopkinson pressure bar analysis, DIC, CDEM simulation and calibration "
+      "for brittle specimens."};
+  app.set_version_flag("--version", std::string("kolsky ") + KOLSKY_VERSION);
+  app.require_subcommand(1);
+  kolsky::pipelines::add_scenario_command(app);
+  // Subcommand registrations, one per line below this marker.
+  // [register]
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const kolsky::data::InputError& e) {
+    std::cerr << "kolsky: error: " << e.what() << "\n";
+    return 2;
+  } catch (const kolsky::data::CaseFileError& e) {
+    std::cerr << "kolsky: error: " << e.what() << "\n";
+    return 3;
+  } catch (const std::exception& e) {
+    std::cerr << "kolsky: error: " << e.what() << "\n";
+    return 1;
+  } catch (...) {
+    std::cerr << "kolsky: error: an unexpected failure (a library error of unknown type)\n";
+    return 1;
+  }
+  return 0;
+}
