@@ -1,0 +1,78 @@
+// docs/case-file.md matches what the code writes: every documented path of a written stage
+// exists, and every path in a written file is documented.
+#include <gtest/gtest.h>
+
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "kolsky/data/case_file.h"
+#include "test_support.h"
+
+namespace kolsky {
+namespace {
+
+// Documented paths: the first column of the tables, in backquotes, starting with '/'.
+std::vector<std::string> documented_paths() {
+  const std::string doc = testing::read_text_file(testing::source_dir() / "docs" / "case-file.md");
+  std::vector<std::string> paths;
+  std::istringstream lines(doc);
+  std::string line;
+  const std::regex row(R"(^\| `(/[^`]*)` \|)");
+  std::smatch m;
+  while (std::getline(lines, line)) {
+    if (std::regex_search(line, m, row)) paths.push_back(m[1]);
+  }
+  return paths;
+}
+
+std::regex pattern_of(const std::string& documented) {
+  std::string re;
+  for (std::size_t i = 0; i < documented.size(); ++i) {
+    if (documented.compare(i, 7, "{frame}") == 0) {
+      re += "[0-9]{4}";
+      i += 6;
+    } else if (std::string("[](){}.*+?^$|\\").find(documented[i]) != std::string::npos) {
+      re += std::string("\\") + documented[i];
+    } else {
+      re += documented[i];
+    }
+  }
+  return std::regex(re);
+}
+
+// Checks `case_path` against the doc for the given stage groups (e.g. "/setup").
+void expect_documented(const std::filesystem::path& case_path, const std::set<std::string>& stages) {
+  const auto documented = documented_paths();
+  ASSERT_FALSE(documented.empty());
+  data::CaseReader reader(case_path);
+  const auto in_file = reader.list();
+  auto stage_of = [](const std::string& path) {
+    const auto slash = path.find('/', 1);
+    return slash == std::string::npos ? path : path.substr(0, slash);
+  };
+  for (const auto& doc_path : documented) {
+    if (stages.count(stage_of(doc_path)) == 0) continue;
+    const std::regex re = pattern_of(doc_path);
+    bool found = false;
+    for (const auto& p : in_file) found = found || std::regex_match(p, re);
+    EXPECT_TRUE(found) << doc_path << " is documented but not in " << case_path;
+  }
+  for (const auto& p : in_file) {
+    if (stages.count(stage_of(p)) == 0 || p == stage_of(p)) continue;
+    bool found = false;
+    for (const auto& doc_path : documented) found = found || std::regex_match(p, pattern_of(doc_path));
+    EXPECT_TRUE(found) << p << " is written but not documented in docs/case-file.md";
+  }
+}
+
+TEST(CaseFileDoc, SetupMatchesTheDoc) {
+  testing::ScratchDir dir("doc-setup");
+  const auto path = dir / "case.h5";
+  data::write_setup(path,
+                    data::load_scenario(testing::scenario_dir() / "study" / "specimen-II-100MPa.toml"));
+  expect_documented(path, {"/setup"});
+}
+
+}  // namespace
+}  // namespace kolsky
