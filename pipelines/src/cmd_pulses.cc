@@ -1,0 +1,404 @@
+// `kolsky pulses`: SHPB gauge analysis, from raw bar signals to specimen stress, strain and
+// strain rate (issue 3; docs/pulses.md). Reads the records (bar/gauge_record.h), takes the
+// bars and specimen from a scenario, a lab's parameter sheet or flags, runs
+// bar::analyze_pulses, prints the summary and warnings, and writes the case file, CSV and SVG.
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+#include "commands.h"
+#include "kolsky/bar/gauge_record.h"
+#include "kolsky/bar/pulse_analysis.h"
+#include "kolsky/bar/pulse_output.h"
+#include "kolsky/bar/sources.h"
+#include "kolsky/data/error.h"
+#include "kolsky/data/scenario.h"
+#include "kolsky/data/units.h"
+
+namespace kolsky::pipelines {
+namespace {
+using data::units::mm;
+
+struct PulsesArgs {
+  std::string scenario, out, csv, plot;
+  std::vector<std::string> gauges;
+  std::string format = "generic";
+  std::string params, params_format = "lanl";
+  std::string time_col;
+  std::vector<std::string> incident_cols, transmitted_cols;
+  std::string time_unit = "auto", delimiter, decimal = "auto";
+  std::optional<double> sample_interval_us;
+  std::string signal = "auto";
+  std::optional<double> strain_per_volt, gauge_factor, excitation_V, gain, gain_incident,
+      gain_transmitted;
+  std::string bridge;
+  std::optional<double> bar_diameter_mm, bar_modulus_GPa, bar_density, bar_poisson,
+      gauge_incident_mm, gauge_transmitted_mm, specimen_diameter_mm, specimen_length_mm;
+  std::string polarity;
+  std::optional<double> lowpass_kHz;
+  bool dispersion = false;
+  std::string wave_speed = "nominal";
+  std::optional<double> incident_start_us, reflected_start_us, transmitted_start_us, window_us;
+};
+
+// "COL" or "COL@N": column COL (name or 1-based position) of the N-th --gauges file.
+std::pair<std::size_t, std::string> split_column(const std::string& spec, std::size_t files) {
+  const auto at = spec.rfind('@');
+  if (at == std::string::npos) return {0, spec};
+  const std::string file = spec.substr(at + 1);
+  std::size_t index = 0;
+  try {
+    index = std::stoul(file);
+  } catch (const std::exception&) {
+    throw data::InputError("", 0, spec,
+                           "column '" + spec + "': '@" + file + "' is not a file number");
+  }
+  if (index < 1 || index > files)
+    throw data::InputError(
+        "", 0, spec,
+        "column '" + spec + "': there are " + std::to_string(files) + " --gauges files");
+  return {index - 1, spec.substr(0, at)};
+}
+
+struct Channels {
+  bar::GaugeRecordInfo info;
+  double start_s = 0.0, dt_s = 0.0;
+};
+
+Channels read_channels(const PulsesArgs& a, std::vector<bar::Warning>* warnings) {
+  bar::TableOptions topt;
+  if (a.format == "lanl-raw") topt.layout = bar::TableLayout::lanl_raw;
+  if (!a.delimiter.empty())
+    topt.delimiter = a.delimiter == "tab" ? '\t' : a.delimiter == "space" ? ' ' : a.delimiter[0];
+  topt.decimal = a.decimal == "comma"   ? bar::DecimalMark::comma
+                 : a.decimal == "point" ? bar::DecimalMark::point
+                                        : bar::DecimalMark::auto_detect;
+  if (a.time_unit != "auto")
+    topt.time_unit_s = a.time_unit == "s"    ? 1.0
+                       : a.time_unit == "ms" ? 1e-3
+                       : a.time_unit == "us" ? 1e-6
+                                             : 1e-9;
+  if (a.sample_interval_us) topt.sample_interval_s = *a.sample_interval_us * 1e-6;
+
+  std::vector<std::string> inc = a.incident_cols, tra = a.transmitted_cols;
+  if (a.format == "lanl-raw") {
+    if (inc.empty()) inc = {"3"};
+    if (tra.empty()) tra = {"4"};
+  }
+  if (inc.empty() || tra.empty())
+    throw data::InputError("", 0, "--incident-col", "give --incident-col and --transmitted-col");
+  const std::size_t files = a.gauges.size();
+  // Per file: the requested columns, and where each channel's columns land.
+  std::vector<bar::TableRequest> req(files);
+  std::vector<std::pair<std::size_t, std::size_t>> inc_at, tra_at;
+  for (auto& r : req) r.time_column = a.format == "lanl-raw" ? "" : a.time_col;
+  auto place = [&](const std::string& spec, std::vector<std::pair<std::size_t, std::size_t>>* at) {
+    const auto [file, col] = split_column(spec, files);
+    at->push_back({file, req[file].columns.size()});
+    req[file].columns.push_back(col);
+  };
+  for (const auto& s : inc) place(s, &inc_at);
+  for (const auto& s : tra) place(s, &tra_at);
+  std::vector<bar::GaugeTable> tables;
+  for (std::size_t f = 0; f < files; ++f) {
+    if (req[f].columns.empty()) req[f].columns.push_back("1");  // unused file: still checked
+    tables.push_back(bar::read_gauge_table(a.gauges[f], req[f], topt));
+    for (const auto& w : tables.back().warnings) warnings->push_back(w);
+  }
+  for (std::size_t f = 1; f < files; ++f) {
+    if (tables[f].time_s.size() != tables[0].time_s.size() ||
+        std::abs(tables[f].dt_s / tables[0].dt_s - 1.0) > 1e-6)
+      throw data::InputError(
+          a.gauges[f], 0, "",
+          a.gauges[f] + ": sample count or interval differs from " + a.gauges[0]);
+    if (std::abs(tables[f].time_s[0] - tables[0].time_s[0]) > 0.5 * tables[0].dt_s)
+      warnings->push_back({"time_offset", a.gauges[f] + " starts at a different time than " +
+                                              a.gauges[0] + "; samples are aligned by index"});
+  }
+  Channels c;
+  c.start_s = tables[0].time_s.front();
+  c.dt_s = tables[0].dt_s;
+  c.info.time_s = tables[0].time_s;
+  auto gather = [&](const std::vector<std::pair<std::size_t, std::size_t>>& at) {
+    std::vector<std::vector<double>> ch;
+    for (const auto& [f, k] : at) {
+      ch.push_back(tables[f].columns[k]);
+      c.info.sources.push_back(a.gauges[f] + " : " + tables[f].column_names[k]);
+    }
+    return bar::average_channels(ch);
+  };
+  c.info.incident_signal = gather(inc_at);
+  c.info.transmitted_signal = gather(tra_at);
+  if (inc.size() > 1 || tra.size() > 1)
+    warnings->push_back(
+        {"channels_averaged", "several columns per bar were averaged (opposite-side gauges)"});
+  return c;
+}
+
+void apply_circuit_flags(const PulsesArgs& a, data::GaugeCircuit* g,
+                         const std::optional<double>& side_gain) {
+  if (a.strain_per_volt) g->strain_per_volt = *a.strain_per_volt;
+  if (a.gauge_factor) {
+    g->gauge_factor = *a.gauge_factor;
+    g->strain_per_volt = 0.0;
+  }
+  if (a.excitation_V) {
+    g->excitation_V = *a.excitation_V;
+    g->strain_per_volt = 0.0;
+  }
+  if (!a.bridge.empty()) {
+    g->bridge = a.bridge == "quarter" ? data::BridgeType::quarter
+                : a.bridge == "half"  ? data::BridgeType::half
+                                      : data::BridgeType::full;
+    g->strain_per_volt = 0.0;
+  }
+  if (a.gain) g->amplifier_gain = *a.gain;
+  if (side_gain) g->amplifier_gain = *side_gain;
+  if (a.strain_per_volt) g->strain_per_volt = *a.strain_per_volt;
+}
+
+std::string fmt(double v, int precision = 5) {
+  std::ostringstream s;
+  s << std::setprecision(precision) << v;
+  return s.str();
+}
+
+void run(const PulsesArgs& a) {
+  std::vector<bar::Warning> warnings;
+  if (a.gauges.empty())
+    throw data::InputError("", 0, "--gauges", "give at least one --gauges file");
+  data::BarSetup bars;
+  std::optional<bar::SpecimenSection> specimen;
+  std::optional<bar::Polarity> polarity;
+  bool have_bars = false, have_circuit = false;
+  std::string setup_from = "flags";
+  if (!a.scenario.empty()) {
+    const data::Scenario s = data::load_scenario(a.scenario);
+    bars = s.bars;
+    specimen = bar::specimen_section(s.specimen);
+    have_bars = true;
+    have_circuit =
+        bars.incident.gauge.strain_per_volt > 0.0 || bars.incident.gauge.excitation_V > 0.0;
+    setup_from = a.scenario;
+  }
+  std::string params = a.params;
+  std::string params_format = a.params_format;
+  if (params.empty() && a.format == "lanl-raw") {
+    params = a.gauges.front();
+    params_format = "lanl";
+  }
+  if (!params.empty()) {
+    const auto sheet = bar::read_key_values(params);
+    const bar::SourceSetup src = params_format == "surepulse" ? bar::surepulse_setup(sheet, params)
+                                                              : bar::lanl_setup(sheet, params);
+    for (const auto& w : src.warnings) warnings.push_back(w);
+    if (!have_bars) bars = src.bars;
+    if (!specimen && src.specimen) specimen = src.specimen;
+    polarity = src.polarity;
+    have_bars = true;
+    have_circuit = true;
+    setup_from = params;
+  }
+  for (data::Bar* b : {&bars.incident, &bars.transmitted}) {
+    if (a.bar_diameter_mm) b->diameter_m = *a.bar_diameter_mm * mm;
+    if (a.bar_modulus_GPa) b->youngs_modulus_Pa = *a.bar_modulus_GPa * data::units::GPa;
+    if (a.bar_density) b->density_kg_m3 = *a.bar_density;
+    if (a.bar_poisson) b->poisson_ratio = *a.bar_poisson;
+  }
+  if (!have_bars && !a.bar_poisson)
+    bars.incident.poisson_ratio = bars.transmitted.poisson_ratio = 0.3;
+  if (a.gauge_incident_mm) bars.incident.gauge_distance_m = *a.gauge_incident_mm * mm;
+  if (a.gauge_transmitted_mm) bars.transmitted.gauge_distance_m = *a.gauge_transmitted_mm * mm;
+  apply_circuit_flags(a, &bars.incident.gauge, a.gain_incident);
+  apply_circuit_flags(a, &bars.transmitted.gauge, a.gain_transmitted);
+  if (a.strain_per_volt || a.gauge_factor || a.excitation_V) have_circuit = true;
+  if (a.specimen_diameter_mm && a.specimen_length_mm)
+    specimen = bar::cylinder_section(*a.specimen_diameter_mm * mm, *a.specimen_length_mm * mm);
+  else if (a.specimen_diameter_mm || a.specimen_length_mm)
+    throw data::InputError("", 0, "--specimen-diameter-mm",
+                           "give both --specimen-diameter-mm and --specimen-length-mm");
+  for (const auto* b : {&bars.incident, &bars.transmitted}) {
+    if (!(b->diameter_m > 0.0))
+      throw data::InputError("", 0, "--bar-diameter-mm",
+                             "bar diameter missing (scenario, --params or --bar-diameter-mm)");
+    if (!(b->youngs_modulus_Pa > 0.0))
+      throw data::InputError("", 0, "--bar-modulus-GPa",
+                             "bar modulus missing (scenario, --params or --bar-modulus-GPa)");
+    if (!(b->density_kg_m3 > 0.0))
+      throw data::InputError("", 0, "--bar-density-kg_m3",
+                             "bar density missing (scenario, --params or --bar-density-kg_m3)");
+    if (!(b->gauge_distance_m > 0.0))
+      throw data::InputError("", 0, "--gauge-incident-mm",
+                             "gauge distances missing (scenario, --params or --gauge-incident-mm / "
+                             "--gauge-transmitted-mm)");
+  }
+  if (!specimen)
+    throw data::InputError(
+        "", 0, "--specimen-diameter-mm",
+        "specimen missing (scenario, --params or --specimen-diameter-mm and --specimen-length-mm)");
+
+  Channels ch = read_channels(a, &warnings);
+  const bool volts = a.signal == "volts" || (a.signal == "auto" && have_circuit);
+  ch.info.signal_unit = volts ? "V" : "1";
+  if (volts) {
+    ch.info.incident_strain_per_unit = bar::strain_per_volt(bars.incident.gauge, "incident gauge");
+    ch.info.transmitted_strain_per_unit =
+        bar::strain_per_volt(bars.transmitted.gauge, "transmitted gauge");
+  }
+  bar::GaugeStrains g;
+  g.start_s = ch.start_s;
+  g.dt_s = ch.dt_s;
+  for (double v : ch.info.incident_signal)
+    g.incident.push_back(v * ch.info.incident_strain_per_unit);
+  for (double v : ch.info.transmitted_signal)
+    g.transmitted.push_back(v * ch.info.transmitted_strain_per_unit);
+
+  bar::PulseOptions opt;
+  if (!a.polarity.empty()) {
+    opt.polarity = a.polarity == "compression" ? bar::Polarity::compression
+                   : a.polarity == "tension"   ? bar::Polarity::tension
+                                               : bar::Polarity::auto_detect;
+  } else if (polarity) {
+    opt.polarity = *polarity;
+    warnings.push_back({"polarity_from_sheet",
+                        std::string("test mode ") +
+                            (*polarity == bar::Polarity::compression ? "compression" : "tension") +
+                            " taken from " + params + " (override with --polarity)"});
+  }
+  if (a.lowpass_kHz) opt.lowpass_cutoff_Hz = *a.lowpass_kHz * 1e3;
+  opt.dispersion_correction = a.dispersion;
+  opt.wave_speed = a.wave_speed == "measured" ? bar::WaveSpeedSource::incident_reflected_delay
+                                              : bar::WaveSpeedSource::modulus_density;
+  if (a.incident_start_us) opt.windows.incident_start_s = *a.incident_start_us * 1e-6;
+  if (a.reflected_start_us) opt.windows.reflected_start_s = *a.reflected_start_us * 1e-6;
+  if (a.transmitted_start_us) opt.windows.transmitted_start_s = *a.transmitted_start_us * 1e-6;
+  if (a.window_us) opt.windows.duration_s = *a.window_us * 1e-6;
+  std::string error;
+  if (!opt.validate(&error)) throw data::InputError("", 0, "options", error);
+
+  const bar::PulseResult r = bar::analyze_pulses(bars, *specimen, g, opt);
+  for (const auto& w : r.warnings) warnings.push_back(w);
+  for (const auto& w : warnings)
+    std::cerr << "kolsky pulses: warning [" << w.code << "] " << w.message << "\n";
+  if (r.termination != bar::PulseTermination::success)
+    throw std::runtime_error("pulse analysis failed: " + r.message);
+  ch.info.warnings = warnings;
+  bar::PulseResult stored = r;
+  stored.warnings = warnings;
+  bar::write_pulses_case(a.out, ch.info, stored, *specimen);
+  if (!a.csv.empty()) bar::write_pulses_csv(a.csv, r.histories);
+  if (!a.plot.empty()) bar::write_pulses_svg(a.plot, r, "kolsky pulses: " + a.gauges.front());
+
+  const auto& s = r.summary;
+  std::cout << "kolsky pulses: " << a.gauges.front() << " (bars and specimen from " << setup_from
+            << ")\n"
+            << "  sign convention: " << bar::sign_convention_text() << "\n"
+            << "  test mode: " << (s.mode == bar::TestMode::compression ? "compression" : "tension")
+            << "\n"
+            << "  wave speed (incident, transmitted): " << fmt(s.wave_speed_incident_m_s) << ", "
+            << fmt(s.wave_speed_transmitted_m_s) << " m/s\n"
+            << "  windows at the gauges (incident, reflected, transmitted): "
+            << fmt(s.incident_start_s * 1e6) << ", " << fmt(s.reflected_start_s * 1e6) << ", "
+            << fmt(s.transmitted_start_s * 1e6) << " us; length " << fmt(s.window_s * 1e6)
+            << " us\n"
+            << "  low-pass: "
+            << (s.lowpass ? fmt(s.lowpass_cutoff_Hz / 1e3) + " kHz (zero phase)" : "none")
+            << "; dispersion correction: " << (s.dispersion_corrected ? "Pochhammer-Chree" : "none")
+            << "\n"
+            << "  peak stress (3-wave): " << fmt(s.peak_stress_Pa / 1e6) << " MPa at strain "
+            << fmt(s.strain_at_peak) << ", t = " << fmt(s.time_at_peak_s * 1e6) << " us\n"
+            << "  mean strain rate (loading window): " << fmt(s.mean_strain_rate_per_s) << " 1/s\n"
+            << "  mean |equilibrium ratio| (|F_avg| > half max): " << fmt(s.mean_abs_equilibrium, 3)
+            << "\n";
+  if (!r.histories.brazilian_stress_Pa.empty())
+    std::cout << "  Brazilian tensile stress 2P/(pi D t), peak: "
+              << fmt(s.peak_brazilian_stress_Pa / 1e6) << " MPa\n";
+  std::cout << "  wrote " << a.out << " (/experiment/gauges, /experiment/pulses)"
+            << (a.csv.empty() ? "" : ", " + a.csv) << (a.plot.empty() ? "" : ", " + a.plot) << "\n";
+}
+
+}  // namespace
+
+void add_pulses_command(CLI::App& app) {
+  auto a = std::make_shared<PulsesArgs>();
+  auto* c = app.add_subcommand(
+      "pulses",
+      "SHPB gauge analysis: bar gauge records -> specimen stress, strain, strain rate "
+      "(Eqs. 11-13; compression positive)");
+  c->add_option("--scenario", a->scenario, "Scenario file (TOML): bars, gauges and specimen");
+  c->add_option("--gauges", a->gauges,
+                "Gauge record(s): CSV / text export; repeat for one file per channel")
+      ->required();
+  c->add_option("--format", a->format, "Record layout")
+      ->check(CLI::IsMember({"generic", "lanl-raw"}));
+  c->add_option("--params", a->params,
+                "Parameter sheet of the lab's tool (bars, gauges, specimen)");
+  c->add_option("--params-format", a->params_format, "Parameter sheet kind")
+      ->check(CLI::IsMember({"lanl", "surepulse"}));
+  c->add_option("--out", a->out,
+                "Case file (HDF5) to write /experiment/gauges and /experiment/pulses into")
+      ->required();
+  c->add_option("--csv", a->csv, "CSV of the histories (contract column names)");
+  c->add_option("--plot", a->plot, "SVG plot of the pulses and the stress-strain curve");
+  c->add_option("--time-col", a->time_col,
+                "Time column: header name or 1-based position (none: --sample-interval-us)");
+  c->add_option("--incident-col", a->incident_cols,
+                "Incident-bar gauge column(s), NAME or POSITION, optionally @FILE (1-based); "
+                "several are averaged");
+  c->add_option("--transmitted-col", a->transmitted_cols,
+                "Transmitted-bar gauge column(s), as --incident-col");
+  c->add_option("--time-unit", a->time_unit, "Unit of the time column (auto: from its header)")
+      ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}));
+  c->add_option("--sample-interval-us", a->sample_interval_us,
+                "Sample interval, us (no time column, or to rebuild a coarse one)");
+  c->add_option("--delimiter", a->delimiter,
+                "Field delimiter: tab, space, ',' or ';' (default: detected)");
+  c->add_option("--decimal", a->decimal, "Decimal mark")
+      ->check(CLI::IsMember({"auto", "point", "comma"}));
+  c->add_option("--signal", a->signal,
+                "Values in the record: volts or strain (auto: volts when a conversion is known)")
+      ->check(CLI::IsMember({"auto", "volts", "strain"}));
+  c->add_option("--strain-per-volt", a->strain_per_volt,
+                "Calibration factor, strain per volt (both gauges)");
+  c->add_option("--gauge-factor", a->gauge_factor, "Gauge factor (both gauges)");
+  c->add_option("--bridge", a->bridge, "Bridge type")
+      ->check(CLI::IsMember({"quarter", "half", "full"}));
+  c->add_option("--excitation-V", a->excitation_V, "Bridge excitation voltage, V");
+  c->add_option("--gain", a->gain, "Amplifier gain (both gauges)");
+  c->add_option("--gain-incident", a->gain_incident, "Amplifier gain of the incident gauge");
+  c->add_option("--gain-transmitted", a->gain_transmitted,
+                "Amplifier gain of the transmitted gauge");
+  c->add_option("--bar-diameter-mm", a->bar_diameter_mm, "Bar diameter, mm (both bars)");
+  c->add_option("--bar-modulus-GPa", a->bar_modulus_GPa, "Bar Young's modulus, GPa");
+  c->add_option("--bar-density-kg_m3", a->bar_density, "Bar density, kg/m3");
+  c->add_option("--bar-poisson", a->bar_poisson,
+                "Bar Poisson ratio (dispersion correction; default 0.3)");
+  c->add_option("--gauge-incident-mm", a->gauge_incident_mm,
+                "Incident gauge distance from the specimen face, mm");
+  c->add_option("--gauge-transmitted-mm", a->gauge_transmitted_mm,
+                "Transmitted gauge distance from the specimen face, mm");
+  c->add_option("--specimen-diameter-mm", a->specimen_diameter_mm,
+                "Cylindrical specimen diameter, mm");
+  c->add_option("--specimen-length-mm", a->specimen_length_mm, "Cylindrical specimen length, mm");
+  c->add_option("--polarity", a->polarity, "Test mode (auto: from the incident pulse's sign)")
+      ->check(CLI::IsMember({"auto", "compression", "tension"}));
+  c->add_option("--lowpass-kHz", a->lowpass_kHz, "Zero-phase low-pass cutoff, kHz (default: none)");
+  c->add_flag("--dispersion", a->dispersion,
+              "Pochhammer-Chree dispersion correction of each pulse");
+  c->add_option("--wave-speed", a->wave_speed,
+                "Bar wave speed: nominal sqrt(E/rho) or measured from the incident-reflected delay")
+      ->check(CLI::IsMember({"nominal", "measured"}));
+  c->add_option("--incident-start-us", a->incident_start_us,
+                "Manual incident window start at the gauge, us");
+  c->add_option("--reflected-start-us", a->reflected_start_us,
+                "Manual reflected window start at the gauge, us");
+  c->add_option("--transmitted-start-us", a->transmitted_start_us,
+                "Manual transmitted window start at the gauge, us");
+  c->add_option("--window-us", a->window_us, "Manual window length, us");
+  c->callback([a] { run(*a); });
+}
+
+}  // namespace kolsky::pipelines
