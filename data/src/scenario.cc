@@ -383,6 +383,28 @@ Scenario load_scenario(const std::filesystem::path& path) {
   return parse_scenario(read_file(path), path.string(), path.parent_path());
 }
 
+Scenario override_scenario(const Scenario& scenario,
+                           const std::vector<ScenarioOverride>& overrides) {
+  const std::string source = scenario.name + " (resolved, with overrides)";
+  toml::table table = parse_toml(scenario.resolved_toml, source);
+  for (const auto& o : overrides) {
+    toml::table* parent = &table;
+    std::string rest = o.key;
+    for (auto dot = rest.find('.'); dot != std::string::npos; dot = rest.find('.')) {
+      toml::node* child = parent->get(rest.substr(0, dot));
+      if (child == nullptr || !child->is_table()) {
+        throw InputError(source, 0, o.key, "no table '" + rest.substr(0, dot) + "' to override in");
+      }
+      parent = child->as_table();
+      rest = rest.substr(dot + 1);
+    }
+    parent->insert_or_assign(rest, o.value);
+  }
+  std::ostringstream text;
+  text << table;
+  return parse_scenario(text.str(), source);
+}
+
 std::vector<double> output_times_s(const Scenario& scenario) {
   std::vector<double> times;
   for (int k = 0; k < scenario.camera.frame_count; ++k) {

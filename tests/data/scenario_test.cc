@@ -248,3 +248,20 @@ TEST(Scenario, BaseCycleIsRefused) {
 
 }  // namespace
 }  // namespace kolsky::data
+
+namespace kolsky::data {
+namespace {
+TEST(Scenario, OverridesAreAppliedValidatedAndStored) {
+  const Scenario s = load_scenario(testing::scenario_dir() / "study" / "specimen-III-100MPa.toml");
+  const Scenario o =
+      override_scenario(s, {{"mesh.max_element_size_mm", 2.5}, {"loading.peak_MPa", 80}});
+  EXPECT_NEAR(o.mesh.max_element_size_m, 2.5e-3, 1e-15);
+  EXPECT_NEAR(o.loading.peak_Pa, 80e6, 1e-6);
+  EXPECT_EQ(o.specimen.flaws.size(), 3u);
+  EXPECT_NE(o.resolved_toml.find("max_element_size_mm = 2.5"), std::string::npos);
+  EXPECT_THROW(override_scenario(s, {{"mesh.max_element_size_mm", -1}}), InputError);
+  EXPECT_THROW(override_scenario(s, {{"nosuch.key", 1}}), InputError);
+  EXPECT_THROW(override_scenario(s, {{"mesh.max_element_sise_mm", 1}}), InputError);
+}
+}  // namespace
+}  // namespace kolsky::data

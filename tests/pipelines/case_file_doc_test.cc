@@ -42,7 +42,8 @@ std::regex pattern_of(const std::string& documented) {
 }
 
 // Checks `case_path` against the doc for the given stage groups (e.g. "/setup").
-void expect_documented(const std::filesystem::path& case_path, const std::set<std::string>& stages) {
+void expect_documented(const std::filesystem::path& case_path,
+                       const std::set<std::string>& stages) {
   const auto documented = documented_paths();
   ASSERT_FALSE(documented.empty());
   data::CaseReader reader(case_path);
@@ -61,7 +62,8 @@ void expect_documented(const std::filesystem::path& case_path, const std::set<st
   for (const auto& p : in_file) {
     if (stages.count(stage_of(p)) == 0 || p == stage_of(p)) continue;
     bool found = false;
-    for (const auto& doc_path : documented) found = found || std::regex_match(p, pattern_of(doc_path));
+    for (const auto& doc_path : documented)
+      found = found || std::regex_match(p, pattern_of(doc_path));
     EXPECT_TRUE(found) << p << " is written but not documented in docs/case-file.md";
   }
 }
@@ -69,8 +71,8 @@ void expect_documented(const std::filesystem::path& case_path, const std::set<st
 TEST(CaseFileDoc, SetupMatchesTheDoc) {
   testing::ScratchDir dir("doc-setup");
   const auto path = dir / "case.h5";
-  data::write_setup(path,
-                    data::load_scenario(testing::scenario_dir() / "study" / "specimen-II-100MPa.toml"));
+  data::write_setup(
+      path, data::load_scenario(testing::scenario_dir() / "study" / "specimen-II-100MPa.toml"));
   expect_documented(path, {"/setup"});
 }
 

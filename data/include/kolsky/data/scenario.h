@@ -49,6 +49,17 @@ Scenario parse_scenario(const std::string& toml_text, const std::string& source_
 // Geometry checks: every flaw inside the outline, no two flaws overlapping. Throws InputError.
 void validate_geometry(const Scenario& scenario, const std::string& source_name);
 
+// A number set on top of a scenario, by its dotted file key (e.g. "mesh.max_element_size_mm",
+// in the key's own unit): command-line overrides, calibrated values.
+struct ScenarioOverride {
+  std::string key;
+  double value = 0.0;
+};
+// The scenario with the overrides applied to its merged TOML and validated again, so that
+// /setup stores what was really run. Throws InputError for an unknown table or a bad value.
+Scenario override_scenario(const Scenario& scenario,
+                           const std::vector<ScenarioOverride>& overrides);
+
 // Camera frame times, then extra output times, sorted, within [0, end_time].
 std::vector<double> output_times_s(const Scenario& scenario);
 
