@@ -9,6 +9,7 @@ namespace kolsky::pipelines {
 void add_scenario_command(CLI::App& app);
 // Subcommands: one declaration per line below this marker, in the order of `kolsky --help`.
 // [commands]
+void add_dic_command(CLI::App& app);
 void add_pulses_command(CLI::App& app);
 
 }  // namespace kolsky::pipelines

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   kolsky::pipelines::add_scenario_command(app);
   // Subcommand registrations, one per line below this marker.
   // [register]
+  kolsky::pipelines::add_dic_command(app);
   kolsky::pipelines::add_pulses_command(app);
   try {
     app.parse(argc, argv);

@@ -1,0 +1,113 @@
+// DIC speed (issue 6): a 924 x 768 speckle pair, subset radius 15, spacing 5, whole-frame ROI,
+// biquintic and bicubic on 2 threads; and error against time over subset radius and
+// interpolation (the speed-accuracy trade-off). Figures go to docs/performance-dic.md.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "kolsky/dic/correlate.h"
+#include "kolsky/dic/speckle.h"
+
+namespace {
+
+using namespace kolsky::dic;
+
+constexpr int kWidth = 924, kHeight = 768;
+
+struct Pair {
+  cv::Mat reference, deformed;
+  DisplacementField field;
+};
+
+// Sub-pixel translation plus 0.5 % stretch, 1 % noise, 10-bit (the Kirana's depth).
+const Pair& pair() {
+  static const Pair p = [] {
+    SpeckleOptions s;
+    s.x_min_px = s.y_min_px = -64;
+    s.x_max_px = kWidth + 64;
+    s.y_max_px = kHeight + 64;
+    s.spot_sigma_px = 0.9;
+    s.spots_per_px2 = 0.15;
+    s.background = 0.1;
+    s.contrast = 0.8;
+    const SpecklePattern pattern(s);
+    RenderOptions r;
+    r.width_px = kWidth;
+    r.height_px = kHeight;
+    r.supersampling = 3;
+    r.noise_std = 0.01;
+    r.bit_depth = 10;
+    Pair out;
+    out.field = fields::sum(fields::translation(2.35, -1.4),
+                            fields::homogeneous_strain(0.005, -0.002, 0.0, 462, 384));
+    out.reference = render_speckle(pattern, r, {}, 2);
+    r.noise_seed = 2;
+    out.deformed = render_speckle(pattern, r, out.field, 2);
+    return out;
+  }();
+  return p;
+}
+
+void correlate_pair(benchmark::State& state, Interpolation interpolation, int radius, int spacing,
+                    int threads) {
+  const Pair& p = pair();
+  Options o;
+  o.subset_radius_px = radius;
+  o.spacing_px = spacing;
+  o.interpolation = interpolation;
+  o.num_threads = threads;
+  const Correlator c(p.reference, whole_frame_roi(kWidth, kHeight), o);
+  double valid = 0, sum2 = 0, seconds = 0;
+  int n = 0, iterations = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const FrameResult r = c.correlate(p.deformed);
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++iterations;
+    valid = static_cast<double>(r.field.valid_count());
+    sum2 = 0;
+    n = 0;
+    for (std::size_t k = 0; k < r.field.solution.size(); ++k) {
+      const auto& s = r.field.solution[k];
+      if (!s || s->truncated_at_roi) continue;
+      const Displacement d = p.field(c.grid().x_px[k], c.grid().y_px[k]);
+      sum2 += std::pow(s->p.u - d.u, 2) + std::pow(s->p.v - d.v, 2);
+      ++n;
+    }
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["points"] = valid;
+  state.counters["points_per_s"] =
+      benchmark::Counter(valid, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["rms_error_px"] = n ? std::sqrt(sum2 / n) : 0.0;
+  state.counters["frame_s"] = benchmark::Counter(
+      1.0, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["seq180_s"] = benchmark::Counter(
+      180.0, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+void BM_Pair_Biquintic_R15_S5(benchmark::State& s) {
+  correlate_pair(s, Interpolation::biquintic, 15, 5, static_cast<int>(s.range(0)));
+}
+void BM_Pair_Bicubic_R15_S5(benchmark::State& s) {
+  correlate_pair(s, Interpolation::bicubic, 15, 5, static_cast<int>(s.range(0)));
+}
+BENCHMARK(BM_Pair_Biquintic_R15_S5)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Pair_Bicubic_R15_S5)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Trade-off: subset radius x interpolation, spacing 10, 2 threads.
+void BM_Tradeoff(benchmark::State& s) {
+  correlate_pair(s, s.range(1) ? Interpolation::biquintic : Interpolation::bicubic,
+                 static_cast<int>(s.range(0)), 10, 2);
+}
+BENCHMARK(BM_Tradeoff)
+    ->ArgsProduct({{8, 12, 15, 20, 24}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

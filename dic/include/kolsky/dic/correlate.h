@@ -1,0 +1,137 @@
+#pragma once
+// One reference, one deformed image: the Ncorr method (Blaber, Adair and Antoniou 2015).
+// Subsets are circles of radius R around grid points, truncated to the ROI pixels connected
+// to the centre; inverse-compositional Gauss-Newton (IC-GN) with the first-order shape function
+// on the ZNSSD criterion; reliability-guided propagation from seeds, ordered by correlation
+// quality. Coordinates in pixels (x right, y down) of the reference image.
+#include <memory>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "kolsky/dic/bspline.h"
+#include "kolsky/dic/roi.h"
+
+namespace kolsky::dic {
+
+struct Options {
+  // Ncorr-like defaults (docs/dic.md): subset radius 24 px, grid step 3 px, biquintic.
+  int subset_radius_px = 24;
+  int spacing_px = 3;
+  Interpolation interpolation = Interpolation::biquintic;
+  // IC-GN stops when the update moves the subset edge by less than this (|du|, |dv| and
+  // R * |d grad u|, Euclidean), or fails after max_iterations.
+  double convergence_tolerance_px = 1e-4;
+  int max_iterations = 50;
+  // A point is valid only if ZNCC >= min_correlation (ZNSSD = 2 (1 - ZNCC) <= 2 (1 - min)).
+  double min_correlation = 0.9;
+  // Truncated subsets (ROI boundary or discontinuity) keep at least this fraction of the
+  // pixels of the full circle, or the point is invalid.
+  double min_subset_fraction = 0.4;
+  // Discontinuity truncation: every converged subset is checked for a coherent patch of large
+  // residuals (a crack); the patch is cut off and IC-GN rerun on the part with the centre.
+  bool truncate_discontinuities = true;
+  // Seeds: integer guess by normalised cross-correlation within this radius of the expected
+  // position (0: the whole image), then IC-GN.
+  int seed_search_radius_px = 0;
+  std::vector<cv::Point> seeds_px;  // given seeds (reference pixels); empty: automatic
+  int num_threads = 1;              // one propagation front per thread and region
+
+  bool validate(std::string* error) const;
+};
+
+// Why a point has, or has not, a result. Only `valid` points carry numbers.
+enum class PointStatus {
+  valid,
+  not_reached,      // propagation never reached it (isolated, or all neighbours failed)
+  not_converged,    // IC-GN hit the iteration cap or diverged
+  low_correlation,  // converged, ZNCC below min_correlation
+  left_image,       // the warped subset left the deformed image
+  too_few_pixels,   // truncated subset smaller than min_subset_fraction
+  no_texture,       // Gauss-Newton Hessian singular (flat subset)
+  discontinuity,    // the centre lies on the far side of, or on, a detected discontinuity
+};
+const char* status_name(PointStatus status);
+inline constexpr int kPointStatusCount = 8;
+
+// First-order shape function parameters: displacement (u, v) of the subset centre and its
+// gradient with respect to reference coordinates.
+struct ShapeParameters {
+  double u = 0.0, ux = 0.0, uy = 0.0;
+  double v = 0.0, vx = 0.0, vy = 0.0;
+};
+
+struct PointSolution {
+  ShapeParameters p;
+  double zncc = 0.0;
+  int iterations = 0;
+  int pixels = 0;  // pixels in the (possibly truncated) subset
+  bool truncated_at_roi = false;
+  bool truncated_at_discontinuity = false;
+};
+
+// Grid points: every spacing-th pixel inside the ROI, (x, y) = (i * spacing, j * spacing).
+struct Grid {
+  int spacing_px = 1;
+  int nx = 0, ny = 0;     // lattice size
+  std::vector<int> x_px;  // per point
+  std::vector<int> y_px;
+  std::vector<int> region;  // ROI region label (1-based)
+  std::vector<int> lattice_i, lattice_j;
+  std::vector<int> lattice_index;  // nx * ny entries: point index, or -1 where not in the ROI
+  std::size_t size() const { return x_px.size(); }
+  std::optional<int> point_at(int i, int j) const;
+};
+Grid make_grid(const Roi& roi, int spacing_px);
+
+struct Field {
+  std::vector<PointStatus> status;
+  std::vector<std::optional<PointSolution>> solution;  // engaged exactly when status == valid
+  std::size_t valid_count() const;
+};
+
+enum class Termination { success, partial, no_valid_points };
+const char* termination_name(Termination termination);
+
+struct Summary {
+  Termination termination = Termination::no_valid_points;
+  std::string message;
+  int points = 0;
+  int status_counts[kPointStatusCount] = {};
+  int seeds_tried = 0;     // IC-GN runs from seed guesses
+  int seeds_accepted = 0;  // including reseeds of parts left unreached
+  int units = 0;           // propagation units (regions x threads bands)
+  int units_seeded = 0;    // units where at least one seed converged
+  double mean_iterations = 0.0;
+  double seconds = 0.0;
+};
+
+struct FrameResult {
+  Field field;
+  Summary summary;
+  std::vector<int> seed_points;  // grid index of the first accepted seed of each seeded unit
+};
+
+// Reference image, ROI and grid with what IC-GN precomputes (gradients, subset masks).
+class Correlator {
+ public:
+  // Throws std::invalid_argument when options.validate() fails or sizes differ.
+  Correlator(const cv::Mat& reference, const Roi& roi, const Options& options);
+  ~Correlator();
+  Correlator(const Correlator&) = delete;
+  Correlator& operator=(const Correlator&) = delete;
+
+  const Grid& grid() const;
+  const Options& options() const;
+  const Roi& roi() const;
+  // Correlates `deformed` (same size). `previous`, when given, is the result of the previous
+  // frame against this same reference: seeds start from it (seeds carried frame to frame).
+  FrameResult correlate(const cv::Mat& deformed, const Field* previous = nullptr) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace kolsky::dic

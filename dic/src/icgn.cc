@@ -1,0 +1,487 @@
+#include "icgn.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace kolsky::dic::detail {
+
+ReferenceData make_reference_data(const cv::Mat& reference, const Roi& roi, const Options& o) {
+  ReferenceData d;
+  d.width = reference.cols;
+  d.height = reference.rows;
+  const BSplineImage spline(reference, o.interpolation);
+  d.f.create(d.height, d.width, CV_64F);
+  d.fx.create(d.height, d.width, CV_64F);
+  d.fy.create(d.height, d.width, CV_64F);
+  for (int r = 0; r < d.height; ++r) {
+    for (int c = 0; c < d.width; ++c) {
+      spline.value_gradient(c, r, &d.f.at<double>(r, c), &d.fx.at<double>(r, c),
+                            &d.fy.at<double>(r, c));
+    }
+  }
+  d.labels = roi.labels;
+  // Distance to the nearest pixel outside the ROI or outside the image.
+  cv::Mat padded;
+  cv::copyMakeBorder(roi.mask, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::Mat distance;
+  cv::distanceTransform(padded, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  const int radius = o.subset_radius_px;
+  d.interior = distance(cv::Rect(1, 1, d.width, d.height)) > radius + 1.0;
+  for (int dy = -radius; dy <= radius; ++dy) {
+    for (int dx = -radius; dx <= radius; ++dx) {
+      if (dx * dx + dy * dy <= radius * radius) {
+        d.circle_dx.push_back(dx);
+        d.circle_dy.push_back(dy);
+      }
+    }
+  }
+  return d;
+}
+
+namespace {
+
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+// Pixels of the circle inside the ROI region of the centre and connected to it (4-connected).
+void build_subset(const ReferenceData& ref, int xc, int yc, int radius, Workspace& ws) {
+  ws.dx.clear();
+  ws.dy.clear();
+  if (ref.interior.at<unsigned char>(yc, xc)) {
+    ws.dx = ref.circle_dx;
+    ws.dy = ref.circle_dy;
+    return;
+  }
+  const int side = 2 * radius + 1;
+  ws.flood.assign(static_cast<std::size_t>(side) * side, 0);
+  const int label = ref.labels.at<int>(yc, xc);
+  auto allowed = [&](int dx, int dy) {
+    if (dx * dx + dy * dy > radius * radius) return false;
+    const int x = xc + dx, y = yc + dy;
+    if (x < 0 || y < 0 || x >= ref.width || y >= ref.height) return false;
+    return ref.labels.at<int>(y, x) == label;
+  };
+  std::vector<int>& stack = ws.map_count;  // reused as a stack here
+  stack.clear();
+  stack.push_back(radius * side + radius);
+  ws.flood[radius * side + radius] = 1;
+  while (!stack.empty()) {
+    const int k = stack.back();
+    stack.pop_back();
+    const int dx = k % side - radius, dy = k / side - radius;
+    ws.dx.push_back(dx);
+    ws.dy.push_back(dy);
+    const int nbx[4] = {dx + 1, dx - 1, dx, dx};
+    const int nby[4] = {dy, dy, dy + 1, dy - 1};
+    for (int n = 0; n < 4; ++n) {
+      if (!allowed(nbx[n], nby[n])) continue;
+      const int kn = (nby[n] + radius) * side + nbx[n] + radius;
+      if (ws.flood[kn]) continue;
+      ws.flood[kn] = 1;
+      stack.push_back(kn);
+    }
+  }
+}
+
+template <int N>
+inline double interpolate(const double* coeffs, int stride, double x, double y) {
+  const int ix = static_cast<int>(x);  // x >= 0 here
+  const int iy = static_cast<int>(y);
+  double wx[N], wy[N];
+  if constexpr (N == 4) {
+    cubic_weights(x - ix, wx);
+    cubic_weights(y - iy, wy);
+  } else {
+    quintic_weights(x - ix, wx);
+    quintic_weights(y - iy, wy);
+  }
+  constexpr int offset = N == 4 ? 1 : 2;
+  const int pad = BSplineImage::padding();
+  const double* c =
+      coeffs + static_cast<std::ptrdiff_t>(iy - offset + pad) * stride + (ix - offset + pad);
+  double sum = 0.0;
+  for (int j = 0; j < N; ++j, c += stride) {
+    double row = 0.0;
+    for (int i = 0; i < N; ++i) row += wx[i] * c[i];
+    sum += wy[j] * row;
+  }
+  return sum;
+}
+
+struct Fit {
+  PointStatus status = PointStatus::not_converged;
+  ShapeParameters p;
+  double zncc = 0.0;
+  int iterations = 0;
+};
+
+template <int N>
+Fit gauss_newton(const ReferenceData& ref, const BSplineImage& deformed, int xc, int yc,
+                 const ShapeParameters& guess, const Options& o, Workspace& ws) {
+  Fit fit;
+  const std::size_t n = ws.dx.size();
+  ws.f.resize(n);
+  ws.sd.resize(6 * n);
+  ws.g.resize(n);
+  double fm = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    ws.f[k] = ref.f.at<double>(yc + ws.dy[k], xc + ws.dx[k]);
+    fm += ws.f[k];
+  }
+  fm /= static_cast<double>(n);
+  // Steepest-descent images SD_k = grad f . dW/dp, Hessian H = sum SD^T SD, and the sums
+  // A = sum SD (f - fm), S = sum SD that let one pass per iteration form the ZNSSD gradient:
+  // sum SD ((f - fm) - r (g - gm)) = A - r (sum SD g - gm S).
+  double ss = 0.0;
+  double h[21] = {};
+  double a[6] = {}, ssd[6] = {};
+  for (std::size_t k = 0; k < n; ++k) {
+    const double d = ws.f[k] - fm;
+    ws.f[k] = d;
+    ss += d * d;
+    const double gx = ref.fx.at<double>(yc + ws.dy[k], xc + ws.dx[k]);
+    const double gy = ref.fy.at<double>(yc + ws.dy[k], xc + ws.dx[k]);
+    double* sd = &ws.sd[6 * k];
+    sd[0] = gx;
+    sd[1] = gx * ws.dx[k];
+    sd[2] = gx * ws.dy[k];
+    sd[3] = gy;
+    sd[4] = gy * ws.dx[k];
+    sd[5] = gy * ws.dy[k];
+    int e = 0;
+    for (int r = 0; r < 6; ++r) {
+      a[r] += sd[r] * d;
+      ssd[r] += sd[r];
+      for (int c = 0; c <= r; ++c) h[e++] += sd[r] * sd[c];
+    }
+  }
+  const double df = std::sqrt(ss);
+  if (!(df > 1e-9 * n)) {
+    fit.status = PointStatus::no_texture;
+    return fit;
+  }
+  Mat6 hm;
+  for (int r = 0, e = 0; r < 6; ++r) {
+    for (int c = 0; c <= r; ++c, ++e) hm(r, c) = hm(c, r) = h[e];
+  }
+  const Eigen::LLT<Mat6> llt(hm);
+  if (llt.info() != Eigen::Success) {
+    fit.status = PointStatus::no_texture;
+    return fit;
+  }
+  const double* coeffs = deformed.coefficients();
+  const int stride = deformed.stride();
+  const double radius = o.subset_radius_px;
+  const double xmax = deformed.width() - 1.0, ymax = deformed.height() - 1.0;
+  const double nd = static_cast<double>(n);
+  ws.ddx.resize(n);
+  ws.ddy.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    ws.ddx[k] = ws.dx[k];
+    ws.ddy[k] = ws.dy[k];
+  }
+  const double* ddx = ws.ddx.data();
+  const double* ddy = ws.ddy.data();
+  ShapeParameters p = guess;
+  for (int it = 1; it <= o.max_iterations; ++it) {
+    fit.iterations = it;
+    const double a11 = 1.0 + p.ux, a12 = p.uy, a21 = p.vx, a22 = 1.0 + p.vy;
+    const double x0 = xc + p.u, y0 = yc + p.v;
+    double sg = 0.0, sgg = 0.0, sfg = 0.0;
+    double sdg[6] = {};
+    for (std::size_t k = 0; k < n; ++k) {
+      const double x = x0 + a11 * ddx[k] + a12 * ddy[k];
+      const double y = y0 + a21 * ddx[k] + a22 * ddy[k];
+      if (!(x >= 0.0 && y >= 0.0 && x <= xmax && y <= ymax)) {
+        fit.status = PointStatus::left_image;
+        return fit;
+      }
+      const double g = interpolate<N>(coeffs, stride, x, y);
+      ws.g[k] = g;
+      sg += g;
+      sgg += g * g;
+      sfg += ws.f[k] * g;
+      const double* sd = &ws.sd[6 * k];
+      for (int m = 0; m < 6; ++m) sdg[m] += sd[m] * g;
+    }
+    const double gm = sg / nd;
+    const double gg = sgg - nd * gm * gm;
+    const double dgn = std::sqrt(std::max(gg, 0.0));
+    if (!(dgn > 1e-9 * nd)) {
+      fit.status = PointStatus::low_correlation;
+      return fit;
+    }
+    fit.zncc = sfg / (df * dgn);
+    const double ratio = df / dgn;
+    Vec6 b;
+    for (int m = 0; m < 6; ++m) b[m] = a[m] - ratio * (sdg[m] - gm * ssd[m]);
+    const Vec6 dp = -llt.solve(b);
+    // W(p) <- W(p) o W(dp)^-1 (inverse composition), W = [1+ux uy u; vx 1+vy v; 0 0 1].
+    // W(dp)^-1 = [B^-1, -B^-1 t] with B = I + grad(dp), t = (du, dv).
+    const double b11 = 1.0 + dp[1], b12 = dp[2], b21 = dp[4], b22 = 1.0 + dp[5];
+    const double det = b11 * b22 - b12 * b21;
+    if (!(std::abs(det) > 1e-12)) {
+      fit.status = PointStatus::not_converged;
+      return fit;
+    }
+    const double i11 = b22 / det, i12 = -b12 / det, i21 = -b21 / det, i22 = b11 / det;
+    const double it1 = -(i11 * dp[0] + i12 * dp[3]), it2 = -(i21 * dp[0] + i22 * dp[3]);
+    p.ux = a11 * i11 + a12 * i21 - 1.0;
+    p.uy = a11 * i12 + a12 * i22;
+    p.u = a11 * it1 + a12 * it2 + p.u;
+    p.vx = a21 * i11 + a22 * i21;
+    p.vy = a21 * i12 + a22 * i22 - 1.0;
+    p.v = a21 * it1 + a22 * it2 + p.v;
+    const double norm = std::sqrt(
+        dp[0] * dp[0] + dp[3] * dp[3] +
+        radius * radius * (dp[1] * dp[1] + dp[2] * dp[2] + dp[4] * dp[4] + dp[5] * dp[5]));
+    if (!std::isfinite(norm) || std::abs(p.u - guess.u) > 4.0 * radius ||
+        std::abs(p.v - guess.v) > 4.0 * radius) {
+      fit.status = PointStatus::not_converged;
+      return fit;
+    }
+    if (norm < o.convergence_tolerance_px) {
+      fit.p = p;
+      fit.status = PointStatus::valid;
+      return fit;
+    }
+  }
+  fit.status = PointStatus::not_converged;
+  return fit;
+}
+
+Fit run_fit(const ReferenceData& ref, const BSplineImage& deformed, int xc, int yc,
+            const ShapeParameters& guess, const Options& o, Workspace& ws) {
+  return deformed.interpolation() == Interpolation::bicubic
+             ? gauss_newton<4>(ref, deformed, xc, yc, guess, o, ws)
+             : gauss_newton<6>(ref, deformed, xc, yc, guess, o, ws);
+}
+
+// Keeps the subset pixels outside a coherent patch of large normalised residuals (5 x 5 local
+// mean of N r^2 above max(4 median, 0.25); N r^2 ~ 2 for uncorrelated pixels), connected to
+// the centre and farther than the interpolation stencil from the cut. Returns false when the
+// centre itself lies in the patch or within that margin.
+bool cut_discontinuity(const BSplineImage& deformed, int xc, int yc, const ShapeParameters* p,
+                       int radius, Workspace& ws, double noise_level, bool* changed,
+                       double* median_out = nullptr) {
+  *changed = false;
+  const std::size_t n = ws.dx.size();
+  ws.g.resize(n);
+  if (p) {
+    const double a11 = 1.0 + p->ux, a12 = p->uy, a21 = p->vx, a22 = 1.0 + p->vy;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double x = xc + p->u + a11 * ws.dx[k] + a12 * ws.dy[k];
+      const double y = yc + p->v + a21 * ws.dx[k] + a22 * ws.dy[k];
+      if (!deformed.inside(x, y)) return false;
+      ws.g[k] = deformed.value(x, y);
+    }
+  }
+  double fm = 0.0, gm = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    fm += ws.f[k];
+    gm += ws.g[k];
+  }
+  fm /= n;
+  gm /= n;
+  double ff = 0.0, gg = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    ff += (ws.f[k] - fm) * (ws.f[k] - fm);
+    gg += (ws.g[k] - gm) * (ws.g[k] - gm);
+  }
+  const double sf = 1.0 / std::sqrt(ff), sg = 1.0 / std::sqrt(gg);
+  // N r^2 on the (2R+1)^2 square, with integral images of values and counts for the 5 x 5
+  // local means.
+  const int side = 2 * radius + 1, is = side + 1;
+  ws.map.assign(static_cast<std::size_t>(is) * is * 2, 0.0);
+  double* sum = ws.map.data();
+  double* cnt = ws.map.data() + static_cast<std::size_t>(is) * is;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double r = (ws.f[k] - fm) * sf - (ws.g[k] - gm) * sg;
+    const int idx = (ws.dy[k] + radius + 1) * is + ws.dx[k] + radius + 1;
+    sum[idx] = static_cast<double>(n) * r * r;
+    cnt[idx] = 1.0;
+  }
+  for (int y = 1; y < is; ++y) {
+    for (int x = 1; x < is; ++x) {
+      const int i = y * is + x;
+      sum[i] += sum[i - 1] + sum[i - is] - sum[i - is - 1];
+      cnt[i] += cnt[i - 1] + cnt[i - is] - cnt[i - is - 1];
+    }
+  }
+  auto box = [&](const double* a, int x0, int y0, int x1, int y1) {  // inclusive, 1-based
+    return a[y1 * is + x1] - a[(y0 - 1) * is + x1] - a[y1 * is + x0 - 1] +
+           a[(y0 - 1) * is + x0 - 1];
+  };
+  ws.smooth.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const int x = ws.dx[k] + radius + 1, y = ws.dy[k] + radius + 1;
+    const int x0 = std::max(1, x - 2), x1 = std::min(side, x + 2);
+    const int y0 = std::max(1, y - 2), y1 = std::min(side, y + 2);
+    ws.smooth[k] = box(sum, x0, y0, x1, y1) / box(cnt, x0, y0, x1, y1);
+  }
+  std::vector<double>& sorted = ws.residual;
+  sorted = ws.smooth;
+  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+  if (median_out) *median_out = sorted[n / 2];
+  const double threshold = std::max(4.0 * (noise_level > 0.0 ? noise_level : sorted[n / 2]), 0.25);
+  std::size_t below = 0, centre_k = n;
+  ws.map_count.assign(static_cast<std::size_t>(side) * side, 0);  // 1 = kept candidate
+  for (std::size_t k = 0; k < n; ++k) {
+    if (ws.smooth[k] < threshold) {
+      ws.map_count[(ws.dy[k] + radius) * side + ws.dx[k] + radius] = 1;
+      ++below;
+    }
+    if (ws.dx[k] == 0 && ws.dy[k] == 0) centre_k = k;
+  }
+  if (centre_k == n || !(ws.smooth[centre_k] < threshold)) return false;
+  if (below == n) return true;
+  // Keep the part connected to the centre.
+  ws.flood.assign(static_cast<std::size_t>(side) * side, 0);
+  std::vector<int> stack{radius * side + radius};
+  ws.flood[radius * side + radius] = 1;
+  std::vector<int> kept_dx, kept_dy;
+  while (!stack.empty()) {
+    const int k = stack.back();
+    stack.pop_back();
+    const int x = k % side, y = k / side;
+    kept_dx.push_back(x - radius);
+    kept_dy.push_back(y - radius);
+    const int nb[4] = {k + 1, k - 1, k + side, k - side};
+    const bool ok[4] = {x + 1 < side, x > 0, y + 1 < side, y > 0};
+    for (int m = 0; m < 4; ++m) {
+      if (!ok[m] || ws.flood[nb[m]] || !ws.map_count[nb[m]]) continue;
+      ws.flood[nb[m]] = 1;
+      stack.push_back(nb[m]);
+    }
+  }
+  // Drop kept pixels within `margin` (Chebyshev) of a cut one: the interpolation stencil of
+  // the deformed image (+-2 px bicubic, +-3 px biquintic) straddles the discontinuity there.
+  const int margin = deformed.interpolation() == Interpolation::bicubic ? 2 : 3;
+  std::fill(sum, sum + static_cast<std::size_t>(is) * is, 0.0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const int cell = (ws.dy[k] + radius) * side + ws.dx[k] + radius;
+    if (!ws.flood[cell]) sum[(ws.dy[k] + radius + 1) * is + ws.dx[k] + radius + 1] = 1.0;
+  }
+  for (int y = 1; y < is; ++y) {
+    for (int x = 1; x < is; ++x) {
+      const int i = y * is + x;
+      sum[i] += sum[i - 1] + sum[i - is] - sum[i - is - 1];
+    }
+  }
+  ws.dx.clear();
+  ws.dy.clear();
+  bool centre_kept = false;
+  for (std::size_t k = 0; k < kept_dx.size(); ++k) {
+    const int x = kept_dx[k] + radius + 1, y = kept_dy[k] + radius + 1;
+    const double near_cut = box(sum, std::max(1, x - margin), std::max(1, y - margin),
+                                std::min(side, x + margin), std::min(side, y + margin));
+    if (near_cut > 0.5) continue;
+    ws.dx.push_back(kept_dx[k]);
+    ws.dy.push_back(kept_dy[k]);
+    centre_kept = centre_kept || (kept_dx[k] == 0 && kept_dy[k] == 0);
+  }
+  *changed = true;
+  return centre_kept;
+}
+
+}  // namespace
+
+double residual_level(const ReferenceData& ref, const BSplineImage& deformed, int xc, int yc,
+                      const ShapeParameters& p, const Options& o, Workspace& ws) {
+  build_subset(ref, xc, yc, o.subset_radius_px, ws);
+  ws.f.resize(ws.dx.size());
+  for (std::size_t k = 0; k < ws.dx.size(); ++k) {
+    ws.f[k] = ref.f.at<double>(yc + ws.dy[k], xc + ws.dx[k]);
+  }
+  bool changed = false;
+  double median = 0.0;
+  if (!cut_discontinuity(deformed, xc, yc, &p, o.subset_radius_px, ws, 0.0, &changed, &median)) {
+    return 0.0;
+  }
+  return median;
+}
+
+SubsetOutcome solve_subset(const ReferenceData& ref, const BSplineImage& deformed, int xc, int yc,
+                           const ShapeParameters& guess, bool guess_converged, double noise_level,
+                           const Options& o, Workspace& ws) {
+  SubsetOutcome out;
+  build_subset(ref, xc, yc, o.subset_radius_px, ws);
+  const std::size_t full = ref.circle_dx.size();
+  const bool truncated_at_roi = ws.dx.size() < full;
+  auto enough = [&] { return ws.dx.size() >= o.min_subset_fraction * full && ws.dx.size() >= 6; };
+  if (!enough()) {
+    out.status = PointStatus::too_few_pixels;
+    return out;
+  }
+  Fit fit = run_fit(ref, deformed, xc, yc, guess, o, ws);
+  bool cut = false;
+  // The check is skipped when the subset's ZNSSD (the mean of N r^2 over it) exceeds the frame's
+  // noise level by less than 0.02: a 5 x 5 patch at the threshold (3.5 % of a radius-15 subset)
+  // already adds about 0.03.
+  const bool suspicious = !(noise_level > 0.0) || 2.0 * (1.0 - fit.zncc) > noise_level + 0.02;
+  if (fit.status == PointStatus::valid && o.truncate_discontinuities && suspicious) {
+    // Residuals at the converged parameters (the last iteration's samples) show a patch that
+    // does not follow the subset's deformation. If there is one, segment at the converged
+    // neighbour's parameters, which match the neighbour's side of a crack exactly while the
+    // fit may have bent into a compromise across it; cut, refit, and check once more.
+    const std::vector<int> all_dx = ws.dx, all_dy = ws.dy;
+    bool changed = false;
+    const bool centre_ok =
+        cut_discontinuity(deformed, xc, yc, nullptr, o.subset_radius_px, ws, noise_level, &changed);
+    if (!centre_ok || changed) {
+      // The threshold follows the frame's noise level (from the unit's seed) when known, so a
+      // refit that bends into a compromise fails the later checks.
+      ws.dx = all_dx;
+      ws.dy = all_dy;
+      const ShapeParameters start_at = guess_converged ? guess : fit.p;
+      ShapeParameters at = start_at;
+      bool verified = false;
+      for (int round = 0; round < 3; ++round) {
+        if (!cut_discontinuity(deformed, xc, yc, &at, o.subset_radius_px, ws, noise_level,
+                               &changed)) {
+          out.status = PointStatus::discontinuity;
+          return out;
+        }
+        if (!changed && round > 0) {
+          verified = true;
+          break;
+        }
+        if (!enough()) {
+          out.status = PointStatus::discontinuity;
+          return out;
+        }
+        cut = cut || changed;
+        const int previous_iterations = fit.iterations;
+        fit = run_fit(ref, deformed, xc, yc, start_at, o, ws);
+        fit.iterations += previous_iterations;
+        if (fit.status != PointStatus::valid) break;
+        at = fit.p;
+      }
+      if (fit.status == PointStatus::valid && !verified) {
+        out.status = PointStatus::discontinuity;
+        return out;
+      }
+    }
+  }
+  if (fit.status != PointStatus::valid) {
+    out.status = fit.status;
+    return out;
+  }
+  if (fit.zncc < o.min_correlation) {
+    out.status = PointStatus::low_correlation;
+    return out;
+  }
+  out.status = PointStatus::valid;
+  out.solution.p = fit.p;
+  out.solution.zncc = fit.zncc;
+  out.solution.iterations = fit.iterations;
+  out.solution.pixels = static_cast<int>(ws.dx.size());
+  out.solution.truncated_at_roi = truncated_at_roi;
+  out.solution.truncated_at_discontinuity = cut;
+  return out;
+}
+
+}  // namespace kolsky::dic::detail

@@ -1,0 +1,190 @@
+#include "kolsky/dic/sequence.h"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace kolsky::dic {
+
+bool SequenceOptions::validate(std::string* error) const {
+  if (!correlation.validate(error) || !strain.validate(error)) return false;
+  if (!(update_below_valid_ratio >= 0.0 && update_below_valid_ratio <= 1.0)) {
+    if (error) *error = "update_below_valid_ratio must lie in [0, 1]";
+    return false;
+  }
+  return true;
+}
+
+std::size_t FrameOutput::valid_count() const {
+  std::size_t n = 0;
+  for (const auto& p : point) n += p.has_value();
+  return n;
+}
+
+struct SequenceAnalysis::Impl {
+  SequenceOptions options;
+  Roi first_roi;
+  Grid grid;  // original
+  std::unique_ptr<Correlator> correlator;
+  int reference_frame = 0;
+  int frames = 0;
+  int updates = 0;
+  // Total displacement of each original point at the current reference (nullopt: lost).
+  std::vector<std::optional<Displacement>> base;
+  double baseline_valid_fraction = -1.0;
+  cv::Mat previous_frame;
+  std::optional<Field> previous_field;  // against the current reference
+  std::optional<FrameOutput> previous_output;
+
+  // Displacement from the current reference's field at position (x, y) of that reference.
+  std::optional<std::pair<Displacement, double>> sample(const Field& f, double x, double y) const {
+    const Grid& g = correlator->grid();
+    const double s = g.spacing_px;
+    const int i0 = static_cast<int>(std::floor(x / s)), j0 = static_cast<int>(std::floor(y / s));
+    double best = 1e300;
+    std::optional<std::pair<Displacement, double>> out;
+    for (int j = j0; j <= j0 + 1; ++j) {
+      for (int i = i0; i <= i0 + 1; ++i) {
+        const auto q = g.point_at(i, j);
+        if (!q || !f.solution[*q]) continue;
+        const double dx = x - g.x_px[*q], dy = y - g.y_px[*q];
+        const double d2 = dx * dx + dy * dy;
+        if (d2 >= best) continue;
+        best = d2;
+        const ShapeParameters& p = f.solution[*q]->p;
+        out = std::make_pair(Displacement{p.u + p.ux * dx + p.uy * dy, p.v + p.vx * dx + p.vy * dy},
+                             f.solution[*q]->zncc);
+      }
+    }
+    return out;
+  }
+
+  FrameOutput compose(const FrameResult& r) const {
+    FrameOutput out;
+    const std::size_t n = grid.size();
+    out.status.assign(n, PointStatus::not_reached);
+    out.point.assign(n, std::nullopt);
+    const bool identity = reference_frame == 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (identity) {
+        out.status[k] = r.field.status[k];
+        if (r.field.solution[k]) {
+          const auto& s = *r.field.solution[k];
+          out.point[k] = TrackedPoint{s.p.u, s.p.v, s.zncc};
+        }
+        continue;
+      }
+      if (!base[k]) continue;
+      const double x = grid.x_px[k] + base[k]->u, y = grid.y_px[k] + base[k]->v;
+      const auto d = sample(r.field, x, y);
+      if (!d) continue;
+      out.status[k] = PointStatus::valid;
+      out.point[k] = TrackedPoint{base[k]->u + d->first.u, base[k]->v + d->first.v, d->second};
+    }
+    return out;
+  }
+
+  // ROI of the new reference: the first ROI carried by the displacements of the last output.
+  Roi carried_roi(const FrameOutput& last) const {
+    const cv::Mat& mask = first_roi.mask;
+    cv::Mat carried(mask.size(), CV_8U, cv::Scalar(0));
+    const double s = grid.spacing_px;
+    for (int r = 0; r < mask.rows; ++r) {
+      for (int c = 0; c < mask.cols; ++c) {
+        if (!mask.at<unsigned char>(r, c)) continue;
+        const int i0 = static_cast<int>(std::lround(c / s)),
+                  j0 = static_cast<int>(std::lround(r / s));
+        std::optional<TrackedPoint> t;
+        double best = 1e300;
+        for (int j = j0 - 1; j <= j0 + 1; ++j) {
+          for (int i = i0 - 1; i <= i0 + 1; ++i) {
+            const auto q = grid.point_at(i, j);
+            if (!q || !last.point[*q]) continue;
+            const double d2 = std::pow(grid.x_px[*q] - c, 2) + std::pow(grid.y_px[*q] - r, 2);
+            if (d2 < best) {
+              best = d2;
+              t = last.point[*q];
+            }
+          }
+        }
+        if (!t) continue;
+        const int x = static_cast<int>(std::lround(c + t->u));
+        const int y = static_cast<int>(std::lround(r + t->v));
+        if (x >= 0 && y >= 0 && x < mask.cols && y < mask.rows)
+          carried.at<unsigned char>(y, x) = 255;
+      }
+    }
+    cv::morphologyEx(carried, carried, cv::MORPH_CLOSE,
+                     cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+    return make_roi(carried);
+  }
+};
+
+SequenceAnalysis::SequenceAnalysis(const cv::Mat& reference, const Roi& roi,
+                                   const SequenceOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  std::string error;
+  if (!options.validate(&error)) throw std::invalid_argument("DIC options: " + error);
+  impl_->options = options;
+  impl_->first_roi = roi;
+  impl_->correlator = std::make_unique<Correlator>(reference, roi, options.correlation);
+  impl_->grid = impl_->correlator->grid();
+  impl_->base.assign(impl_->grid.size(), Displacement{});
+}
+
+SequenceAnalysis::~SequenceAnalysis() = default;
+const Grid& SequenceAnalysis::grid() const { return impl_->grid; }
+const SequenceOptions& SequenceAnalysis::options() const { return impl_->options; }
+int SequenceAnalysis::reference_updates() const { return impl_->updates; }
+
+FrameOutput SequenceAnalysis::add(const cv::Mat& frame) {
+  Impl& m = *impl_;
+  ++m.frames;
+  FrameResult r = m.correlator->correlate(frame, m.previous_field ? &*m.previous_field : nullptr);
+  const double fraction = r.field.status.empty()
+                              ? 0.0
+                              : static_cast<double>(r.field.valid_count()) / r.field.status.size();
+  const bool seeds_failed = r.summary.units_seeded < r.summary.units;
+  const bool degraded = m.baseline_valid_fraction >= 0.0 &&
+                        fraction < m.options.update_below_valid_ratio * m.baseline_valid_fraction;
+  bool updated = false;
+  if (m.options.reference_updating && (seeds_failed || degraded) && m.previous_output &&
+      m.previous_output->frame != m.reference_frame) {
+    // Step analysis: the previous frame becomes the reference.
+    const FrameOutput& last = *m.previous_output;
+    for (std::size_t k = 0; k < m.grid.size(); ++k) {
+      m.base[k] =
+          last.point[k]
+              ? std::optional<Displacement>(Displacement{last.point[k]->u, last.point[k]->v})
+              : std::nullopt;
+    }
+    const Roi roi = m.carried_roi(last);
+    m.correlator = std::make_unique<Correlator>(m.previous_frame, roi, m.options.correlation);
+    m.reference_frame = last.frame;
+    ++m.updates;
+    updated = true;
+    r = m.correlator->correlate(frame, nullptr);
+    m.baseline_valid_fraction = -1.0;
+  }
+  if (m.baseline_valid_fraction < 0.0) {
+    m.baseline_valid_fraction =
+        r.field.status.empty() ? 0.0
+                               : static_cast<double>(r.field.valid_count()) / r.field.status.size();
+  }
+  FrameOutput out = m.compose(r);
+  out.frame = m.frames;
+  out.reference_frame = m.reference_frame;
+  out.reference_updated = updated;
+  out.summary = r.summary;
+  std::vector<std::optional<Displacement>> d(m.grid.size());
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    if (out.point[k]) d[k] = Displacement{out.point[k]->u, out.point[k]->v};
+  }
+  out.strains = compute_strains(m.grid, d, m.options.strain);
+  m.previous_frame = frame.clone();
+  m.previous_field = std::move(r.field);
+  m.previous_output = out;
+  return out;
+}
+
+}  // namespace kolsky::dic
