@@ -409,7 +409,11 @@ std::vector<double> output_times_s(const Scenario& scenario) {
   std::vector<double> times;
   for (int k = 0; k < scenario.camera.frame_count; ++k) {
     const double t = scenario.camera.frame_time_s(k);
-    if (t >= 0.0 && t <= scenario.output.end_time_s) times.push_back(t);
+    // A frame on the end time itself belongs to the run despite rounding in frame_time_s.
+    const double slack = 1e-9 * scenario.output.end_time_s;
+    if (t >= -slack && t <= scenario.output.end_time_s + slack) {
+      times.push_back(std::clamp(t, 0.0, scenario.output.end_time_s));
+    }
   }
   for (double t : scenario.output.extra_times_s) times.push_back(t);
   std::sort(times.begin(), times.end());

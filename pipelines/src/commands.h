@@ -11,5 +11,7 @@ void add_scenario_command(CLI::App& app);
 // [commands]
 void add_dic_command(CLI::App& app);
 void add_pulses_command(CLI::App& app);
+void add_mesh_command(CLI::App& app);
+void add_simulate_command(CLI::App& app);
 
 }  // namespace kolsky::pipelines

@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   // [register]
   kolsky::pipelines::add_dic_command(app);
   kolsky::pipelines::add_pulses_command(app);
+  kolsky::pipelines::add_mesh_command(app);
+  kolsky::pipelines::add_simulate_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,61 @@
+// `kolsky mesh S.toml --out CASE.h5 [--msh FILE.msh]`: mesh the scenario's specimen with gmsh
+// and write /setup and /simulation/mesh.
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "kolsky/data/case_file.h"
+#include "kolsky/data/error.h"
+#include "kolsky/data/scenario.h"
+#include "kolsky/solver/case_output.h"
+#include "kolsky/solver/mesh.h"
+#include "kolsky/solver/model.h"
+
+namespace kolsky::pipelines {
+namespace {
+
+struct MeshArgs {
+  std::string scenario;
+  std::string out;
+  std::string msh;
+  double element_size_mm = 0.0;
+  bool verbose = false;
+};
+
+void run_mesh(const MeshArgs& a) {
+  data::Scenario s = data::load_scenario(a.scenario);
+  if (a.element_size_mm < 0.0) {
+    throw data::InputError("", 0, "--element-size-mm", "must be positive");
+  }
+  if (a.element_size_mm > 0.0) s.mesh.max_element_size_m = a.element_size_mm * 1e-3;
+  solver::MeshOptions mo;
+  mo.verbose = a.verbose;
+  mo.msh_file = a.msh;
+  const solver::Mesh mesh = solver::mesh_specimen(s.specimen, s.mesh, mo);
+  const solver::Model model = solver::build_model(mesh, s.material, s.mesh, s.specimen.thickness_m);
+  data::write_setup(a.out, s);
+  solver::write_mesh_case(a.out, mesh, model);
+  std::cout << "mesh: " << mesh.triangles.size() << " triangles (blocks), " << mesh.vertices.size()
+            << " vertices, " << model.num_edges << " shared edges (" << model.num_springs()
+            << " semi-springs), edge length " << mesh.min_edge_length() * 1e3 << " to "
+            << mesh.max_edge_length() * 1e3 << " mm -> " << a.out << "\n";
+  if (!a.msh.empty()) std::cout << "gmsh mesh -> " << a.msh << "\n";
+}
+
+}  // namespace
+
+void add_mesh_command(CLI::App& app) {
+  auto args = std::make_shared<MeshArgs>();
+  auto* cmd = app.add_subcommand("mesh", "Mesh a scenario's specimen (gmsh) into a case file");
+  cmd->add_option("SCENARIO", args->scenario, "Scenario file (TOML)")->required();
+  cmd->add_option("--out", args->out, "Case file (HDF5) to write /setup and /simulation/mesh")
+      ->required();
+  cmd->add_option("--msh", args->msh, "Also write the gmsh mesh to this .msh file");
+  cmd->add_option("--element-size-mm", args->element_size_mm,
+                  "Maximum element size (mm), replacing mesh.max_element_size_mm");
+  cmd->add_flag("--verbose", args->verbose, "Show gmsh's own output");
+  cmd->callback([args] { run_mesh(*args); });
+}
+
+}  // namespace kolsky::pipelines

@@ -1,0 +1,124 @@
+// `kolsky simulate S.toml --out CASE.h5 [--gauges-csv FILE] [--threads N]
+//  [--element-size-mm X] [--end-time-us T]`: the CDEM simulation of the scenario's SHPB test.
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "commands.h"
+#include "kolsky/data/case_file.h"
+#include "kolsky/data/error.h"
+#include "kolsky/data/scenario.h"
+#include "kolsky/solver/case_output.h"
+#include "kolsky/solver/mesh.h"
+#include "kolsky/solver/model.h"
+#include "kolsky/solver/simulate.h"
+
+namespace kolsky::pipelines {
+namespace {
+
+struct SimulateArgs {
+  std::string scenario;
+  std::string out;
+  std::string gauges_csv;
+  int threads = 1;
+  double element_size_mm = 0.0;
+  double end_time_us = 0.0;
+  double time_step_ns = 0.0;
+  double damping_per_us = 0.0;
+  bool fracture = false;
+};
+
+void write_gauges_csv(const std::string& path, const solver::SimulationResult& r) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write " + path);
+  // Gauge sense, as a real gauge reads: tension positive.
+  out << "time_s,incident,transmitted\n" << std::setprecision(10);
+  for (std::size_t k = 0; k < r.gauges.time_s.size(); ++k) {
+    out << r.gauges.time_s[k] << ',' << -r.gauges.incident_gauge[k] << ','
+        << -r.gauges.transmitted_gauge[k] << '\n';
+  }
+  if (!out) throw std::runtime_error("cannot write " + path);
+}
+
+void run_simulate(const SimulateArgs& a) {
+  data::Scenario s = data::load_scenario(a.scenario);
+  if (a.threads < 1) throw data::InputError("", 0, "--threads", "must be at least 1");
+  if (a.element_size_mm < 0.0)
+    throw data::InputError("", 0, "--element-size-mm", "must be positive");
+  if (a.end_time_us < 0.0) throw data::InputError("", 0, "--end-time-us", "must be positive");
+  if (a.time_step_ns < 0.0) throw data::InputError("", 0, "--time-step-ns", "must be positive");
+  if (a.damping_per_us < 0.0)
+    throw data::InputError("", 0, "--damping-per-us", "must not be negative");
+  // Overrides go through the scenario, so that /setup stores what is run.
+  std::vector<data::ScenarioOverride> overrides;
+  if (a.element_size_mm > 0.0) overrides.push_back({"mesh.max_element_size_mm", a.element_size_mm});
+  if (a.end_time_us > 0.0) overrides.push_back({"output.end_time_us", a.end_time_us});
+  if (!overrides.empty()) s = data::override_scenario(s, overrides);
+
+  const solver::Mesh mesh = solver::mesh_specimen(s.specimen, s.mesh);
+  const solver::Model model = solver::build_model(mesh, s.material, s.mesh, s.specimen.thickness_m);
+  std::cerr << "simulate: " << model.num_blocks << " blocks, " << model.num_springs()
+            << " semi-springs, " << a.threads << " thread(s)\n";
+  solver::SimulationOptions opt = solver::scenario_simulation_options(s);
+  opt.num_threads = a.threads;
+  opt.time_step_s = a.time_step_ns * 1e-9;
+  opt.mass_damping_1_s = a.damping_per_us * 1e6;
+  if (a.fracture) opt.fracture = s.material;  // brittle breaking by the scenario's strengths
+  const auto start = std::chrono::steady_clock::now();
+  opt.progress = [&](double t, double end) {
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    char line[160];
+    std::snprintf(line, sizeof line, "simulate: t = %.1f us of %.1f us (%.0f %%), %.1f s wall\n",
+                  t * 1e6, end * 1e6, 100.0 * t / end, wall);
+    std::cerr << line;
+  };
+  const solver::SimulationResult r = solver::simulate(model, s.bars, s.loading, opt);
+  if (!r.ok()) throw std::runtime_error("simulation of " + a.scenario + " failed: " + r.message);
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  data::write_setup(a.out, s);
+  solver::write_simulation_case(a.out, mesh, model, r);
+  solver::write_simulation_xdmf(a.out, model, r);
+  if (!a.gauges_csv.empty()) write_gauges_csv(a.gauges_csv, r);
+  std::cout << "simulate: " << r.steps << " steps of " << r.time_step_s * 1e9
+            << " ns (stable limit " << r.stable.limit_s * 1e9 << " ns) to " << r.end_time_s * 1e6
+            << " us, " << r.frames.size() << " frames, " << wall << " s wall ("
+            << (wall > 0 ? model.num_blocks * double(r.steps) / wall / 1e6 : 0.0)
+            << " M block-steps/s) -> " << a.out << ", "
+            << solver::simulation_xdmf_path(a.out).string() << "\n";
+  if (!a.gauges_csv.empty()) std::cout << "gauges -> " << a.gauges_csv << "\n";
+}
+
+}  // namespace
+
+void add_simulate_command(CLI::App& app) {
+  auto args = std::make_shared<SimulateArgs>();
+  auto* cmd =
+      app.add_subcommand("simulate", "Simulate a scenario's SHPB test with the CDEM solver");
+  cmd->add_option("SCENARIO", args->scenario, "Scenario file (TOML)")->required();
+  cmd->add_option("--out", args->out, "Case file (HDF5): writes /setup and /simulation")
+      ->required();
+  cmd->add_option("--gauges-csv", args->gauges_csv,
+                  "Also write the simulated gauges (time_s, incident, transmitted strain; "
+                  "tension positive) to this CSV file");
+  cmd->add_option("--threads", args->threads, "OpenMP threads (default 1)");
+  cmd->add_option("--element-size-mm", args->element_size_mm,
+                  "Maximum element size (mm), replacing mesh.max_element_size_mm");
+  cmd->add_option("--end-time-us", args->end_time_us,
+                  "End time (us), replacing output.end_time_us");
+  cmd->add_option("--time-step-ns", args->time_step_ns,
+                  "Time step (ns); refused above the stable limit (default: 0.9 of it)");
+  cmd->add_option("--damping-per-us", args->damping_per_us,
+                  "Mass-proportional damping alpha (1/us), default 0");
+  cmd->add_flag("--fracture", args->fracture,
+                "Break springs by the material's tensile and shear strength (docs/fracture.md)");
+  cmd->callback([args] { run_simulate(*args); });
+}
+
+}  // namespace kolsky::pipelines

@@ -1,0 +1,106 @@
+#pragma once
+// Breaking of CDEM semi-springs (PAPER.md Eqs. 3-6, docs/fracture.md).
+//
+// A semi-spring carries the tributary interface area A = t L / 2 (half its edge times the
+// thickness). Its normal stress is sigma_n = K_n d_n / A (tension positive, d_n the opening
+// along the normal out of block a) and its shear stress tau = K_s d_s / A (d_s the slip).
+//   - tension: the spring breaks when sigma_n > f_t (maximum tensile stress criterion);
+//   - shear: otherwise when |tau| > tau_s(P), the shear strength of Eq. (4) or Eq. (5) at
+//     the spring's pressure P, clamped at zero from below.
+// P is the mean of the pressures of the two blocks the spring joins. A block is
+// constant-strain, so the pressure of each of its nodes is the block's:
+//   P = -(sigma_xx + sigma_yy + sigma_zz) / 3, sigma_zz = 0 (plane stress) or
+//   nu (sigma_xx + sigma_yy) (plane strain),
+// which is Eq. (6), P = K mu, with mu = rho / rho0 - 1 = -eps_vol to first order in strain.
+//
+// Optional linear softening (a bilinear cohesive law per mode): with fracture energy G and
+// strength f, the traction rises elastically to f at separation delta_0 = f / k (k = K / A the
+// stiffness per area) and then falls linearly to zero at delta_f = 2 G / f; the area under the
+// whole law is G. When delta_f <= delta_0 (or no G is given) breaking is brittle.
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "kolsky/data/material.h"
+#include "kolsky/data/settings.h"
+#include "kolsky/solver/model.h"
+
+namespace kolsky::solver {
+
+enum class SpringState : std::uint8_t { intact = 0, softening = 1, broken = 2 };
+enum class FractureMode : std::uint8_t { none = 0, tension = 1, shear = 2 };
+
+// Pressure of a constant-strain block (compression positive), see above.
+double block_pressure_Pa(double sxx_Pa, double syy_Pa, data::PlaneModel plane,
+                         double poisson_ratio);
+
+// Shear strength tau_s(P) >= 0 of Eq. (4) / Eq. (5) for the material's strength model.
+double spring_shear_strength_Pa(const data::Material& material, double pressure_Pa);
+
+// The breaking criterion: tension first, then shear; none when the spring holds.
+FractureMode breaking_mode(const data::Material& material, double normal_stress_Pa,
+                           double shear_stress_Pa, double pressure_Pa);
+
+// Bilinear cohesive law of one mode (see above), per unit interface area.
+struct SofteningLaw {
+  double strength_Pa = 0.0;
+  double stiffness_Pa_m = 0.0;  // k = K / A
+  double fracture_energy_J_m2 = 0.0;
+
+  double onset_separation_m() const { return strength_Pa / stiffness_Pa_m; }
+  // delta_f = 2 G / f, never below the onset separation (brittle then).
+  double full_separation_m() const;
+  bool brittle() const { return full_separation_m() <= onset_separation_m(); }
+  // Damage d in [0, 1] for the largest separation reached: traction = (1 - d) k delta.
+  double damage(double max_separation_m) const;
+  // Traction (Pa) at separation delta for the largest separation reached so far.
+  double traction_Pa(double separation_m, double max_separation_m) const;
+  // Energy dissipated per area (J/m^2) when the largest separation reached is delta_max and
+  // the spring is unloaded elastically (secant) to zero; G at full separation.
+  double dissipated_J_m2(double max_separation_m) const;
+};
+
+// Interface stresses of every semi-spring (2 num_edges entries, index 2 e + k with k = 0 near
+// node edge_local_a[e] of block a), whether or not it is intact.
+struct SpringStresses {
+  std::vector<double> normal_Pa;          // tension positive
+  std::vector<double> shear_Pa;           // along the edge tangent (-n_y, n_x)
+  std::vector<double> pressure_Pa;        // mean block pressure of the two blocks
+  std::vector<double> block_pressure_Pa;  // work space, per block
+  std::vector<FractureMode> mode;         // work space, per spring
+};
+void spring_stresses(const Model& model, const double* ux, const double* uy, SpringStresses* out,
+                     int num_threads = 1);
+
+// Reference position of semi-spring `spring` (m).
+void spring_position(const Model& model, int spring, double* x_m, double* y_m);
+
+struct CrackEvent {
+  int spring = 0;
+  double time_s = 0.0;
+  double x_m = 0.0, y_m = 0.0;  // reference position of the semi-spring
+  FractureMode mode = FractureMode::none;
+  double normal_stress_Pa = 0.0, shear_stress_Pa = 0.0, pressure_Pa = 0.0;  // at the break
+  double energy_J = 0.0;  // elastic energy the spring held when it broke (dissipated)
+};
+
+// Brittle fracture state of every semi-spring.
+struct FractureState {
+  std::vector<std::uint8_t> intact;  // 1 intact, 0 broken; the flags internal_forces reads
+  std::vector<FractureMode> mode;    // none while intact
+  double dissipated_J = 0.0;         // sum of CrackEvent::energy_J
+
+  explicit FractureState(const Model& model)
+      : intact(model.num_springs(), 1), mode(model.num_springs(), FractureMode::none) {}
+  int num_broken() const;
+};
+
+// Checks every intact spring against the criterion for displacement u at time t, breaks
+// those that fail (brittle) and appends one CrackEvent each to `events`. Returns the number
+// broken in this call. `scratch` is work space reused between calls (its per-spring stress
+// arrays are not filled).
+int update_fracture(const Model& model, const data::Material& material, double time_s,
+                    const double* ux, const double* uy, FractureState* state,
+                    SpringStresses* scratch, std::vector<CrackEvent>* events, int num_threads = 1);
+
+}  // namespace kolsky::solver

@@ -1,0 +1,140 @@
+#pragma once
+// Explicit dynamics of the CDEM model between two bar platens (PAPER.md Eqs. 7, 9, 10):
+//   M u'' + C u' + K u = F_ext,  C = alpha M (mass-proportional damping),
+//   v_{n+1/2} = ((1 - alpha dt / 2) v_{n-1/2} + dt M^-1 F_n) / (1 + alpha dt / 2),
+//   u_{n+1} = u_n + dt v_{n+1/2}.
+// Platens are the rigid flat bar faces, planes x = x_1(t) (incident) and x = x_2(t)
+// (transmitted). Specimen nodes touch them by penalty, in compression only. With bar loading
+// the platen velocities follow the exact 1D coupling of kolsky::bar (bar_coupling.h), treated
+// implicitly in the contact stiffness. t = 0 when the incident front reaches the incident face.
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "kolsky/bar/bar_coupling.h"
+#include "kolsky/data/bars.h"
+#include "kolsky/data/loading.h"
+#include "kolsky/solver/fracture.h"
+#include "kolsky/solver/model.h"
+
+namespace kolsky::solver {
+
+// Stable time step of central differences for the model, with the platen contact penalties of
+// both ends closed when include_contacts (an upper bound on the contact stiffness).
+struct StableStep {
+  double limit_s = 0.0;  // 2 / omega_max (with the damping correction), omega_max
+                         // from Lanczos iterations on M^-1/2 K M^-1/2
+  double omega_max_rad_s = 0.0;
+  double block_estimate_s = 0.0;    // min over blocks of smallest altitude / P-wave speed
+  double gershgorin_bound_s = 0.0;  // 2 / sqrt(max row sum of M^-1 |K|): blocks and springs
+  int lanczos_iterations = 0;
+};
+StableStep stable_time_step(const Model& model, double mass_damping_1_s = 0.0,
+                            bool include_contacts = true, int num_threads = 1);
+
+enum class PlatenMode {
+  bar,                  // exact 1D coupling to the bar (incident pulse on the incident side)
+  prescribed_velocity,  // x'(t) = velocity_m_s(t)
+  none,                 // no platen: a free end
+};
+
+struct PlatenDrive {
+  PlatenMode mode = PlatenMode::bar;
+  std::function<double(double)> velocity_m_s;  // for prescribed_velocity
+};
+
+struct SimulationOptions {
+  double end_time_s = 0.0;
+  double time_step_s = 0.0;               // 0: time_step_safety * the stable limit
+  double time_step_safety = 0.9;          // default fraction of the stable limit
+  bool allow_unstable_time_step = false;  // test-only: run a step above the limit anyway
+  // The limit from stable_time_step() for this model, damping and contacts, when already known
+  // (repeated runs); computed when absent.
+  std::optional<StableStep> stable_step;
+  double mass_damping_1_s = 0.0;  // alpha of C = alpha M
+  int num_threads = 1;
+  std::vector<double> output_times_s;  // frames; each taken at the nearest step
+  PlatenDrive incident;
+  PlatenDrive transmitted;
+  double gauge_sample_interval_s = 1e-7;
+  // Gauge records start this long before the incident front reaches the incident gauge (a
+  // quiet pre-trigger stretch, as a real record has).
+  double gauge_pretrigger_s = 20e-6;
+  // A run stops as diverged when a nodal speed exceeds this or is not finite.
+  double max_speed_m_s = 1e5;
+  // Brittle spring breaking (fracture.h, docs/fracture.md) by this material's strengths,
+  // checked at every step; springs never break when absent.
+  std::optional<data::Material> fracture;
+  // Initial nodal velocities (empty: at rest), num_nodes() entries each.
+  std::vector<double> initial_vx, initial_vy;
+  // Called from the calling thread about every progress_interval_steps with (t, end time).
+  std::function<void(double, double)> progress;
+  int progress_interval_steps = 2000;
+
+  bool validate(std::string* error) const;
+};
+
+struct Energy {
+  double kinetic_J = 0.0;
+  double block_strain_J = 0.0;
+  double spring_J = 0.0;
+  double contact_J = 0.0;    // penalty energy of platen contacts
+  double work_bars_J = 0.0;  // work done on the specimen by the platens, from t = 0
+  double damping_J = 0.0;    // dissipated by damping, from t = 0
+  double fracture_J = 0.0;   // dissipated by breaking springs, from t = 0
+  // Stored plus dissipated minus supplied: zero for an exact balance.
+  double balance_J() const {
+    return kinetic_J + block_strain_J + spring_J + contact_J + damping_J + fracture_J - work_bars_J;
+  }
+  double mechanical_J() const { return kinetic_J + block_strain_J + spring_J + contact_J; }
+};
+
+struct Frame {
+  double requested_time_s = 0.0;
+  double time_s = 0.0;  // of the step it was taken at
+  int step = 0;
+  std::vector<double> ux, uy, vx, vy;       // per node
+  std::vector<double> sxx, syy, sxy;        // per block (Pa)
+  std::vector<std::uint8_t> spring_intact;  // per semi-spring at the frame
+  Energy energy;
+  double incident_platen_m = 0.0, transmitted_platen_m = 0.0;
+  double incident_force_N = 0.0, transmitted_force_N = 0.0;
+};
+
+enum class Termination {
+  finished,           // reached the end time
+  invalid_options,    // nothing run
+  time_step_refused,  // requested step above the stable limit; nothing run
+  diverged,           // stopped: the solution blew up
+};
+
+struct PlatenHistory {
+  std::vector<double> time_s;
+  std::vector<double> incident_position_m, transmitted_position_m;
+  std::vector<double> incident_force_N, transmitted_force_N;  // compressive positive
+};
+
+struct SimulationResult {
+  Termination termination = Termination::invalid_options;
+  std::string message;
+  StableStep stable;
+  double time_step_s = 0.0;
+  int steps = 0;
+  double end_time_s = 0.0;  // time reached
+  std::vector<Frame> frames;
+  bar::FaceWaves face_waves;                // eps_i, eps_r, eps_t at the faces, one sample per step
+  bar::GaugeSignals gauges;                 // at the gauges, every gauge_sample_interval_s
+  PlatenHistory platens;                    // every gauge_sample_interval_s
+  std::vector<std::uint8_t> spring_intact;  // per semi-spring at the end
+  std::vector<CrackEvent> cracks;           // every broken spring, in time order
+
+  bool ok() const { return termination == Termination::finished; }
+};
+
+// Runs the model. `bars` and `pulse` are used by platens in PlatenMode::bar.
+SimulationResult simulate(const Model& model, const data::BarSetup& bars,
+                          const data::IncidentPulse& pulse, const SimulationOptions& options);
+
+}  // namespace kolsky::solver

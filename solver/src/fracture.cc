@@ -1,0 +1,186 @@
+#include "kolsky/solver/fracture.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace kolsky::solver {
+
+double block_pressure_Pa(double sxx_Pa, double syy_Pa, data::PlaneModel plane,
+                         double poisson_ratio) {
+  const double in_plane = sxx_Pa + syy_Pa;
+  const double szz = plane == data::PlaneModel::plane_strain ? poisson_ratio * in_plane : 0.0;
+  return -(in_plane + szz) / 3.0;
+}
+
+double spring_shear_strength_Pa(const data::Material& material, double pressure_Pa) {
+  return std::max(0.0, data::shear_strength_Pa(material, pressure_Pa));
+}
+
+FractureMode breaking_mode(const data::Material& material, double normal_stress_Pa,
+                           double shear_stress_Pa, double pressure_Pa) {
+  if (normal_stress_Pa > material.tensile_strength_Pa) return FractureMode::tension;
+  if (std::abs(shear_stress_Pa) > spring_shear_strength_Pa(material, pressure_Pa))
+    return FractureMode::shear;
+  return FractureMode::none;
+}
+
+double SofteningLaw::full_separation_m() const {
+  return std::max(2.0 * fracture_energy_J_m2 / strength_Pa, onset_separation_m());
+}
+
+double SofteningLaw::damage(double max_separation_m) const {
+  const double d0 = onset_separation_m(), df = full_separation_m();
+  if (max_separation_m <= d0) return 0.0;
+  if (max_separation_m >= df) return 1.0;
+  const double traction = strength_Pa * (df - max_separation_m) / (df - d0);
+  return 1.0 - traction / (stiffness_Pa_m * max_separation_m);
+}
+
+double SofteningLaw::traction_Pa(double separation_m, double max_separation_m) const {
+  const double dmax = std::max(std::abs(separation_m), max_separation_m);
+  return (1.0 - damage(dmax)) * stiffness_Pa_m * separation_m;
+}
+
+double SofteningLaw::dissipated_J_m2(double max_separation_m) const {
+  const double d0 = onset_separation_m(), df = full_separation_m();
+  if (max_separation_m <= d0) return 0.0;
+  if (max_separation_m >= df) return 0.5 * strength_Pa * df;
+  // Area under the law up to delta_max minus the elastic energy still held on the secant.
+  const double traction = strength_Pa * (df - max_separation_m) / (df - d0);
+  const double under_law =
+      0.5 * strength_Pa * d0 + 0.5 * (strength_Pa + traction) * (max_separation_m - d0);
+  return under_law - 0.5 * traction * max_separation_m;
+}
+
+void spring_position(const Model& model, int spring, double* x_m, double* y_m) {
+  const int e = spring / 2, k = spring % 2;
+  const int a = model.edge_block_a[e], ja = model.edge_local_a[e];
+  const int a0 = 3 * a + ja, a1 = 3 * a + (ja + 1) % 3;
+  const double s = model.semi_spring_fraction;
+  const double w0 = k == 0 ? 1.0 - s : s, w1 = 1.0 - w0;
+  *x_m = w0 * model.x0[a0] + w1 * model.x0[a1];
+  *y_m = w0 * model.y0[a0] + w1 * model.y0[a1];
+}
+
+namespace {
+
+void block_pressures(const Model& model, const double* ux, const double* uy,
+                     std::vector<double>* out, int num_threads) {
+  std::vector<double>& pressure = *out;
+  pressure.resize(model.num_blocks);
+#pragma omp parallel for num_threads(num_threads) schedule(static)
+  for (int b = 0; b < model.num_blocks; ++b) {
+    double exx = 0.0, eyy = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const int n = 3 * b + i;
+      exx += model.grad_x[n] * ux[n];
+      eyy += model.grad_y[n] * uy[n];
+    }
+    pressure[b] =
+        block_pressure_Pa(model.d11 * exx + model.d12 * eyy, model.d12 * exx + model.d11 * eyy,
+                          model.plane, model.poisson_ratio);
+  }
+}
+
+// Normal and shear stress of the two semi-springs of edge e; returns their pressure.
+double edge_stresses(const Model& model, const double* ux, const double* uy,
+                     const double* block_pressure, int e, double normal[2], double shear[2]) {
+  const double s = model.semi_spring_fraction, r = 1.0 - s;
+  const int a = model.edge_block_a[e], b = model.edge_block_b[e];
+  const int ja = model.edge_local_a[e], jb = model.edge_local_b[e];
+  const int a0 = 3 * a + ja, a1 = 3 * a + (ja + 1) % 3;
+  const int b0 = 3 * b + (jb + 1) % 3, b1 = 3 * b + jb;  // coincide with a0, a1
+  const double e0x = ux[b0] - ux[a0], e0y = uy[b0] - uy[a0];
+  const double e1x = ux[b1] - ux[a1], e1y = uy[b1] - uy[a1];
+  const double nx = model.edge_nx[e], ny = model.edge_ny[e];
+  const double area = 0.5 * model.thickness_m * model.edge_length[e];
+  const double d[2][2] = {{r * e0x + s * e1x, r * e0y + s * e1y},
+                          {s * e0x + r * e1x, s * e0y + r * e1y}};
+  for (int k = 0; k < 2; ++k) {
+    const double dn = d[k][0] * nx + d[k][1] * ny;
+    const double dt = -d[k][0] * ny + d[k][1] * nx;
+    normal[k] = model.spring_kn[e] * dn / area;
+    shear[k] = model.spring_ks[e] * dt / area;
+  }
+  return 0.5 * (block_pressure[a] + block_pressure[b]);
+}
+
+}  // namespace
+
+void spring_stresses(const Model& model, const double* ux, const double* uy, SpringStresses* out,
+                     int num_threads) {
+  const int ns = model.num_springs();
+  out->normal_Pa.resize(ns);
+  out->shear_Pa.resize(ns);
+  out->pressure_Pa.resize(ns);
+  block_pressures(model, ux, uy, &out->block_pressure_Pa, num_threads);
+  const double* bp = out->block_pressure_Pa.data();
+#pragma omp parallel for num_threads(num_threads) schedule(static)
+  for (int e = 0; e < model.num_edges; ++e) {
+    double sn[2], tau[2];
+    const double p = edge_stresses(model, ux, uy, bp, e, sn, tau);
+    for (int k = 0; k < 2; ++k) {
+      out->normal_Pa[2 * e + k] = sn[k];
+      out->shear_Pa[2 * e + k] = tau[k];
+      out->pressure_Pa[2 * e + k] = p;
+    }
+  }
+}
+
+int FractureState::num_broken() const {
+  return static_cast<int>(std::count(intact.begin(), intact.end(), std::uint8_t{0}));
+}
+
+int update_fracture(const Model& model, const data::Material& material, double time_s,
+                    const double* ux, const double* uy, FractureState* state,
+                    SpringStresses* scratch, std::vector<CrackEvent>* events, int num_threads) {
+  block_pressures(model, ux, uy, &scratch->block_pressure_Pa, num_threads);
+  const double* bp = scratch->block_pressure_Pa.data();
+  const std::uint8_t* intact = state->intact.data();
+  const int ns = model.num_springs();
+  std::vector<FractureMode>& modes = scratch->mode;
+  modes.resize(ns);
+  int failing = 0;
+#pragma omp parallel for num_threads(num_threads) schedule(static) reduction(+ : failing)
+  for (int e = 0; e < model.num_edges; ++e) {
+    modes[2 * e] = modes[2 * e + 1] = FractureMode::none;
+    if (!intact[2 * e] && !intact[2 * e + 1]) continue;
+    double sn[2], tau[2];
+    const double p = edge_stresses(model, ux, uy, bp, e, sn, tau);
+    for (int k = 0; k < 2; ++k) {
+      if (!intact[2 * e + k]) continue;
+      modes[2 * e + k] = breaking_mode(material, sn[k], tau[k], p);
+      failing += modes[2 * e + k] != FractureMode::none ? 1 : 0;
+    }
+  }
+  if (failing == 0) return 0;
+  int broken = 0;
+  for (int sp = 0; sp < ns; ++sp) {
+    const FractureMode mode = modes[sp];
+    if (mode == FractureMode::none) continue;
+    double sn2[2], tau2[2];
+    const double p = edge_stresses(model, ux, uy, bp, sp / 2, sn2, tau2);
+    const double sn = sn2[sp % 2], tau = tau2[sp % 2];
+    const int e = sp / 2;
+    const double area = 0.5 * model.thickness_m * model.edge_length[e];
+    CrackEvent ev;
+    ev.spring = sp;
+    ev.time_s = time_s;
+    spring_position(model, sp, &ev.x_m, &ev.y_m);
+    ev.mode = mode;
+    ev.normal_stress_Pa = sn;
+    ev.shear_stress_Pa = tau;
+    ev.pressure_Pa = p;
+    // F^2 / (2 K) per component, F = sigma A.
+    ev.energy_J = 0.5 * (sn * area) * (sn * area) / model.spring_kn[e] +
+                  0.5 * (tau * area) * (tau * area) / model.spring_ks[e];
+    state->intact[sp] = 0;
+    state->mode[sp] = mode;
+    state->dissipated_J += ev.energy_J;
+    events->push_back(ev);
+    ++broken;
+  }
+  return broken;
+}
+
+}  // namespace kolsky::solver

@@ -1,0 +1,101 @@
+#pragma once
+// The force kernel shared by the integrator, internal_forces() and the stable-step estimate.
+#include <cstdint>
+
+#include "kolsky/solver/model.h"
+
+namespace kolsky::solver::detail {
+
+struct KernelView {
+  const float* __restrict grad_x;
+  const float* __restrict grad_y;
+  const double* __restrict volume;
+  const int* __restrict partner_start;
+  const int* __restrict partner_end;
+  const int* __restrict start_spring;
+  const float* __restrict sxx;
+  const float* __restrict syy;
+  const float* __restrict sxy;
+  double d11, d12, d33, s;
+
+  explicit KernelView(const Model& m)
+      : grad_x(m.kernel_grad_x.data()),
+        grad_y(m.kernel_grad_y.data()),
+        volume(m.volume.data()),
+        partner_start(m.partner_start.data()),
+        partner_end(m.partner_end.data()),
+        start_spring(m.start_spring.data()),
+        sxx(m.kernel_sxx.data()),
+        syy(m.kernel_syy.data()),
+        sxy(m.kernel_sxy.data()),
+        d11(m.d11),
+        d12(m.d12),
+        d33(m.d33),
+        s(m.semi_spring_fraction) {}
+};
+
+// Forces on the three nodes of block b (f = -K u restricted to its rows): the block's own
+// constant-strain stiffness plus its share of every intact semi-spring on its edges.
+// Gather-style: reads neighbours' displacements, writes only its own three nodes. Boundary
+// edges have zero spring tensors and partners equal to their own nodes, so need no branch.
+// kAllIntact: every spring intact (`intact` unused).
+template <bool kAllIntact>
+inline __attribute__((always_inline)) void block_forces(const KernelView& k,
+                                                        const std::uint8_t* intact,
+                                                        const double* __restrict ux,
+                                                        const double* __restrict uy, int b,
+                                                        double* fx, double* fy) {
+  const int n0 = 3 * b;
+  const double gx[3] = {k.grad_x[n0], k.grad_x[n0 + 1], k.grad_x[n0 + 2]};
+  const double gy[3] = {k.grad_y[n0], k.grad_y[n0 + 1], k.grad_y[n0 + 2]};
+  const double ax[3] = {ux[n0], ux[n0 + 1], ux[n0 + 2]};
+  const double ay[3] = {uy[n0], uy[n0 + 1], uy[n0 + 2]};
+  const double exx = gx[0] * ax[0] + gx[1] * ax[1] + gx[2] * ax[2];
+  const double eyy = gy[0] * ay[0] + gy[1] * ay[1] + gy[2] * ay[2];
+  const double gxy =
+      gy[0] * ax[0] + gy[1] * ax[1] + gy[2] * ax[2] + gx[0] * ay[0] + gx[1] * ay[1] + gx[2] * ay[2];
+  const double v = k.volume[b];
+  const double sx = v * (k.d11 * exx + k.d12 * eyy);
+  const double sy = v * (k.d12 * exx + k.d11 * eyy);
+  const double sq = v * k.d33 * gxy;
+  double gx0 = 0, gy0 = 0, gx1 = 0, gy1 = 0, gx2 = 0, gy2 = 0;  // spring forces per node
+  double* const sfx[3] = {&gx0, &gx1, &gx2};
+  double* const sfy[3] = {&gy0, &gy1, &gy2};
+  const double s = k.s, r = 1.0 - s;
+#pragma GCC unroll 3
+  for (int j = 0; j < 3; ++j) {
+    const int be = n0 + j;
+    const int j1 = j == 2 ? 0 : j + 1;
+    const int p0 = k.partner_start[be], p1 = k.partner_end[be];
+    // Gaps at the two vertices of the edge: partner's coincident node minus own node.
+    const double e0x = ux[p0] - ax[j], e0y = uy[p0] - ay[j];
+    const double e1x = ux[p1] - ax[j1], e1y = uy[p1] - ay[j1];
+    double d0x = r * e0x + s * e1x, d0y = r * e0y + s * e1y;
+    double d1x = s * e0x + r * e1x, d1y = s * e0y + r * e1y;
+    if constexpr (!kAllIntact) {
+      const int sp = k.start_spring[be];
+      if (sp >= 0) {
+        const double w0 = intact[sp], w1 = intact[sp ^ 1];
+        d0x *= w0;
+        d0y *= w0;
+        d1x *= w1;
+        d1y *= w1;
+      }
+    }
+    const double kxx = k.sxx[be], kyy = k.syy[be], kxy = k.sxy[be];  // float -> double
+    const double f0x = kxx * d0x + kxy * d0y, f0y = kxy * d0x + kyy * d0y;
+    const double f1x = kxx * d1x + kxy * d1y, f1y = kxy * d1x + kyy * d1y;
+    *sfx[j] += r * f0x + s * f1x;
+    *sfy[j] += r * f0y + s * f1y;
+    *sfx[j1] += s * f0x + r * f1x;
+    *sfy[j1] += s * f0y + r * f1y;
+  }
+  fx[0] = gx0 - (gx[0] * sx + gy[0] * sq);
+  fy[0] = gy0 - (gy[0] * sy + gx[0] * sq);
+  fx[1] = gx1 - (gx[1] * sx + gy[1] * sq);
+  fy[1] = gy1 - (gy[1] * sy + gx[1] * sq);
+  fx[2] = gx2 - (gx[2] * sx + gy[2] * sq);
+  fy[2] = gy2 - (gy[2] * sy + gx[2] * sq);
+}
+
+}  // namespace kolsky::solver::detail

@@ -1,0 +1,440 @@
+#include "kolsky/solver/simulate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <unordered_map>
+#include <utility>
+
+#include "kernel.h"
+
+namespace kolsky::solver {
+namespace {
+
+std::string format_s(double seconds) {
+  std::ostringstream out;
+  out.precision(6);
+  out << seconds << " s";
+  return out.str();
+}
+
+// Linear interpolation of per-step samples v_k at t = k dt.
+double at_time(const std::vector<double>& v, double dt, double t) {
+  if (v.empty()) return 0.0;
+  const double s = std::clamp(t / dt, 0.0, static_cast<double>(v.size() - 1));
+  const auto k = static_cast<std::size_t>(std::floor(s));
+  if (k + 1 >= v.size()) return v.back();
+  const double w = s - static_cast<double>(k);
+  return (1.0 - w) * v[k] + w * v[k + 1];
+}
+
+struct ContactSums {
+  double force = 0.0;      // compressive, N
+  double stiffness = 0.0;  // of the nodes in contact, N/m
+  double kv = 0.0;         // sum of k * vx over the nodes in contact
+  double energy = 0.0;     // J
+};
+
+struct StepArrays {
+  const double* __restrict ux;
+  const double* __restrict uy;
+  double* __restrict ux_next;
+  double* __restrict uy_next;
+  double* __restrict vx;
+  double* __restrict vy;
+  const double* __restrict inv_mass;
+};
+
+struct StepConstants {
+  double c_old, c_force, dt, alpha;
+};
+
+// One central-difference step of every block: forces at u_n, v_{n+1/2}, u_{n+1} (Eqs. 9-10).
+template <bool kAllIntact>
+void step_blocks(const detail::KernelView& kernel, const std::uint8_t* intact, const StepArrays& a,
+                 const StepConstants& c, int nb, int threads, double* vmax_out,
+                 double* dissipation_out) {
+  double vmax = 0.0, dissipation = 0.0;
+  int nonfinite = 0;
+#pragma omp parallel for num_threads(threads) schedule(static) \
+    reduction(max : vmax) reduction(+ : dissipation, nonfinite)
+  for (int b = 0; b < nb; ++b) {
+    double fx[3], fy[3];
+    detail::block_forces<kAllIntact>(kernel, intact, a.ux, a.uy, b, fx, fy);
+    const double im = a.inv_mass[b];
+    for (int i = 0; i < 3; ++i) {
+      const int node = 3 * b + i;
+      const double ovx = a.vx[node], ovy = a.vy[node];
+      const double nvx = c.c_old * ovx + c.c_force * im * fx[i];
+      const double nvy = c.c_old * ovy + c.c_force * im * fy[i];
+      if (c.alpha > 0.0) {
+        const double mx = 0.5 * (nvx + ovx), my = 0.5 * (nvy + ovy);
+        dissipation += c.alpha * (mx * mx + my * my) / im * c.dt;
+      }
+      a.vx[node] = nvx;
+      a.vy[node] = nvy;
+      a.ux_next[node] = a.ux[node] + c.dt * nvx;
+      a.uy_next[node] = a.uy[node] + c.dt * nvy;
+      const double speed = std::max(std::abs(nvx), std::abs(nvy));
+      vmax = std::max(vmax, speed);
+      nonfinite += std::isfinite(speed) ? 0 : 1;  // std::max drops NaN
+    }
+  }
+  *vmax_out = nonfinite > 0 ? std::numeric_limits<double>::quiet_NaN() : vmax;
+  *dissipation_out = dissipation;
+}
+
+}  // namespace
+
+bool SimulationOptions::validate(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    *error = what;
+    return false;
+  };
+  if (!(end_time_s > 0.0)) return fail("SimulationOptions::end_time_s must be positive");
+  if (!(time_step_s >= 0.0)) return fail("SimulationOptions::time_step_s must not be negative");
+  if (!(time_step_safety > 0.0 && time_step_safety <= 1.0)) {
+    return fail("SimulationOptions::time_step_safety must lie in (0, 1]");
+  }
+  if (!(mass_damping_1_s >= 0.0))
+    return fail("SimulationOptions::mass_damping_1_s must not be negative");
+  if (num_threads < 1) return fail("SimulationOptions::num_threads must be at least 1");
+  if (!(gauge_sample_interval_s > 0.0)) {
+    return fail("SimulationOptions::gauge_sample_interval_s must be positive");
+  }
+  if (!(max_speed_m_s > 0.0)) return fail("SimulationOptions::max_speed_m_s must be positive");
+  if (!(gauge_pretrigger_s >= 0.0)) {
+    return fail("SimulationOptions::gauge_pretrigger_s must not be negative");
+  }
+  for (const PlatenDrive* p : {&incident, &transmitted}) {
+    if (p->mode == PlatenMode::prescribed_velocity && !p->velocity_m_s) {
+      return fail("a prescribed-velocity platen needs velocity_m_s");
+    }
+  }
+  if (initial_vx.size() != initial_vy.size()) {
+    return fail("SimulationOptions::initial_vx and initial_vy differ in size");
+  }
+  if (progress_interval_steps < 1)
+    return fail("SimulationOptions::progress_interval_steps must be at least 1");
+  return true;
+}
+
+SimulationResult simulate(const Model& model, const data::BarSetup& bars,
+                          const data::IncidentPulse& pulse, const SimulationOptions& options) {
+  SimulationResult r;
+  std::string error;
+  if (!options.validate(&error)) {
+    r.termination = Termination::invalid_options;
+    r.message = error;
+    return r;
+  }
+  const int nn = model.num_nodes();
+  const int nb = model.num_blocks;
+  if (!options.initial_vx.empty() && static_cast<int>(options.initial_vx.size()) != nn) {
+    r.termination = Termination::invalid_options;
+    r.message = "initial velocities must have one entry per node";
+    return r;
+  }
+  const bool bar_in = options.incident.mode == PlatenMode::bar;
+  const bool bar_out = options.transmitted.mode == PlatenMode::bar;
+  if ((bar_in && !(bars.incident.wave_speed_m_s() > 0.0 && bars.incident.area_m2() > 0.0)) ||
+      (bar_out && !(bars.transmitted.wave_speed_m_s() > 0.0 && bars.transmitted.area_m2() > 0.0))) {
+    r.termination = Termination::invalid_options;
+    r.message = "bar platens need bars with positive modulus, density and diameter";
+    return r;
+  }
+
+  const bool any_contact =
+      options.incident.mode != PlatenMode::none || options.transmitted.mode != PlatenMode::none;
+  r.stable = options.stable_step ? *options.stable_step
+                                 : stable_time_step(model, options.mass_damping_1_s, any_contact,
+                                                    options.num_threads);
+  double dt = options.time_step_safety * r.stable.limit_s;
+  if (options.time_step_s > 0.0) {
+    if (options.time_step_s > r.stable.limit_s && !options.allow_unstable_time_step) {
+      r.termination = Termination::time_step_refused;
+      r.message = "requested time step " + format_s(options.time_step_s) +
+                  " exceeds the stable limit " + format_s(r.stable.limit_s) +
+                  " (default step: " + format_s(dt) + ")";
+      return r;
+    }
+    dt = options.time_step_s;
+  }
+  r.time_step_s = dt;
+  const int nsteps = static_cast<int>(std::ceil(options.end_time_s / dt - 1e-9));
+
+  // Frame schedule: nearest step to each requested time.
+  std::vector<std::pair<int, double>> schedule;
+  for (double t : options.output_times_s) {
+    if (t < 0.0 || t > options.end_time_s * (1.0 + 1e-12)) continue;
+    schedule.emplace_back(std::min(nsteps, static_cast<int>(std::lround(t / dt))), t);
+  }
+  std::sort(schedule.begin(), schedule.end());
+  std::size_t next_frame = 0;
+
+  std::vector<double> ux(nn, 0.0), uy(nn, 0.0), ux_next(nn, 0.0), uy_next(nn, 0.0);
+  std::vector<double> vx = options.initial_vx, vy = options.initial_vy;
+  vx.resize(nn, 0.0);
+  vy.resize(nn, 0.0);
+  std::vector<double> fcx(nn, 0.0);                // platen contact force (x) per node
+  std::unordered_map<int, double> contact_old_vx;  // v_{n-1/2} of contact nodes (damping)
+  std::vector<double> vx_old, vy_old;
+  FractureState fracture(model);
+  SpringStresses fracture_scratch;
+  const std::uint8_t* intact = fracture.intact.data();
+  const bool all_intact = !options.fracture.has_value();
+  std::vector<double> inv_mass(nb);
+  for (int b = 0; b < nb; ++b) inv_mass[b] = 1.0 / model.node_mass[b];
+
+  const double alpha = options.mass_damping_1_s;
+  const double c_old = (1.0 - 0.5 * alpha * dt) / (1.0 + 0.5 * alpha * dt);
+  const double c_force = dt / (1.0 + 0.5 * alpha * dt);
+  const detail::KernelView kernel(model);
+
+  double x1 = model.min_x(), x2 = model.max_x();
+  const bool touch_in = options.incident.mode != PlatenMode::none;
+  const bool touch_out = options.transmitted.mode != PlatenMode::none;
+  const double z_in = bar_in ? bars.incident.impedance_kg_s() : 0.0;
+  const double z_out = bar_out ? bars.transmitted.impedance_kg_s() : 0.0;
+  auto incident_strain = [&](double t) {
+    return bar_in ? pulse.stress_Pa(t) / bars.incident.youngs_modulus_Pa : 0.0;
+  };
+
+  std::vector<double> step_x1, step_x2, step_f1, step_f2, step_ei, step_er, step_et;
+  step_x1.reserve(nsteps + 1);
+  double work = 0.0, damping = 0.0;
+  double f1_prev = 0.0, f2_prev = 0.0, dx1_prev = 0.0, dx2_prev = 0.0;
+  r.termination = Termination::finished;
+
+  for (int n = 0;; ++n) {
+    const double t = n * dt;
+    if (options.fracture) {
+      update_fracture(model, *options.fracture, t, ux.data(), uy.data(), &fracture,
+                      &fracture_scratch, &r.cracks, options.num_threads);
+    }
+    // Platen contacts at u_n (penalty, compression only).
+    ContactSums c1, c2;
+    if (touch_in) {
+      for (std::size_t c = 0; c < model.incident_contact_nodes.size(); ++c) {
+        const int i = model.incident_contact_nodes[c];
+        const double g = x1 - (model.x0[i] + ux[i]);
+        if (g <= 0.0) continue;
+        const double k = model.incident_contact_k[c];
+        fcx[i] = k * g;
+        c1.force += k * g;
+        c1.stiffness += k;
+        c1.kv += k * vx[i];
+        c1.energy += 0.5 * k * g * g;
+      }
+    }
+    if (touch_out) {
+      for (std::size_t c = 0; c < model.transmitted_contact_nodes.size(); ++c) {
+        const int i = model.transmitted_contact_nodes[c];
+        const double g = (model.x0[i] + ux[i]) - x2;
+        if (g <= 0.0) continue;
+        const double k = model.transmitted_contact_k[c];
+        fcx[i] = -k * g;
+        c2.force += k * g;
+        c2.stiffness += k;
+        c2.kv += k * vx[i];
+        c2.energy += 0.5 * k * g * g;
+      }
+    }
+    work += 0.5 * (f1_prev + c1.force) * dx1_prev - 0.5 * (f2_prev + c2.force) * dx2_prev;
+    f1_prev = c1.force;
+    f2_prev = c2.force;
+    const double eps_i = incident_strain(t);
+    step_x1.push_back(x1);
+    step_x2.push_back(x2);
+    step_f1.push_back(c1.force);
+    step_f2.push_back(c2.force);
+    step_ei.push_back(eps_i);
+    step_er.push_back(bar_in ? bar::reflected_strain(bars.incident, eps_i, c1.force) : 0.0);
+    step_et.push_back(bar_out ? bar::transmitted_strain(bars.transmitted, c2.force) : 0.0);
+
+    const bool frame_now = next_frame < schedule.size() && schedule[next_frame].first == n;
+    Frame frame;
+    if (frame_now) {
+      frame.requested_time_s = schedule[next_frame].second;
+      frame.time_s = t;
+      frame.step = n;
+      frame.ux = ux;
+      frame.uy = uy;
+      frame.sxx.resize(nb);
+      frame.syy.resize(nb);
+      frame.sxy.resize(nb);
+      block_stresses(model, ux.data(), uy.data(), frame.sxx.data(), frame.syy.data(),
+                     frame.sxy.data());
+      frame.energy.block_strain_J = block_strain_energy(model, ux.data(), uy.data());
+      frame.energy.spring_J = spring_energy(model, intact, ux.data(), uy.data());
+      frame.energy.contact_J = c1.energy + c2.energy;
+      frame.energy.work_bars_J = work;
+      frame.energy.damping_J = damping;
+      frame.energy.fracture_J = fracture.dissipated_J;
+      frame.spring_intact = fracture.intact;
+      frame.incident_platen_m = x1;
+      frame.transmitted_platen_m = x2;
+      frame.incident_force_N = c1.force;
+      frame.transmitted_force_N = c2.force;
+      vx_old = vx;
+      vy_old = vy;
+    } else if (n >= nsteps) {
+      r.steps = nsteps;
+      r.end_time_s = t;
+      break;
+    }
+
+    if (alpha > 0.0) {
+      for (const auto* nodes : {&model.incident_contact_nodes, &model.transmitted_contact_nodes}) {
+        for (const int i : *nodes) contact_old_vx[i] = vx[i];
+      }
+    }
+    // Central differences over all blocks (Eqs. 9-10); each block writes only its nodes.
+    double vmax = 0.0, dissipation = 0.0;
+    StepArrays arrays{ux.data(), uy.data(), ux_next.data(), uy_next.data(),
+                      vx.data(), vy.data(), inv_mass.data()};
+    const StepConstants constants{c_old, c_force, dt, alpha};
+    if (all_intact) {
+      step_blocks<true>(kernel, intact, arrays, constants, nb, options.num_threads, &vmax,
+                        &dissipation);
+    } else {
+      step_blocks<false>(kernel, intact, arrays, constants, nb, options.num_threads, &vmax,
+                         &dissipation);
+    }
+    // Platen contact forces at u_n act on their nodes' v_{n+1/2} and u_{n+1}.
+    for (const auto* nodes : {&model.incident_contact_nodes, &model.transmitted_contact_nodes}) {
+      for (const int i : *nodes) {
+        if (fcx[i] == 0.0) continue;
+        const double dv = c_force * inv_mass[i / 3] * fcx[i];
+        vx[i] += dv;
+        ux_next[i] += dt * dv;
+        if (!std::isfinite(vx[i])) vmax = std::numeric_limits<double>::quiet_NaN();
+        if (std::abs(vx[i]) > vmax) vmax = std::abs(vx[i]);
+        if (alpha > 0.0) {
+          // The kernel's dissipation used the mid-step velocity without the contact force.
+          const double mid = 0.5 * (vx[i] - dv + contact_old_vx[i]);
+          dissipation += alpha * model.node_mass[i / 3] * dt *
+                         ((mid + 0.5 * dv) * (mid + 0.5 * dv) - mid * mid);
+        }
+        fcx[i] = 0.0;
+      }
+    }
+
+    if (!(vmax <= options.max_speed_m_s)) {
+      r.termination = Termination::diverged;
+      std::ostringstream msg;
+      msg << "the solution diverged at step " << n + 1 << " (t = " << format_s(t + dt)
+          << "): a nodal speed of " << vmax << " m/s exceeds " << options.max_speed_m_s
+          << " m/s; time step " << format_s(dt) << ", stable limit " << format_s(r.stable.limit_s);
+      r.message = msg.str();
+      r.steps = n;
+      r.end_time_s = t;
+      break;
+    }
+    if (frame_now) {
+      double kinetic = 0.0;
+      for (int i = 0; i < nn; ++i) {
+        const double mx = 0.5 * (vx[i] + vx_old[i]), my = 0.5 * (vy[i] + vy_old[i]);
+        kinetic += 0.5 * model.node_mass[i / 3] * (mx * mx + my * my);
+      }
+      frame.energy.kinetic_J = kinetic;
+      frame.vx.resize(nn);
+      frame.vy.resize(nn);
+      for (int i = 0; i < nn; ++i) {
+        frame.vx[i] = 0.5 * (vx[i] + vx_old[i]);
+        frame.vy[i] = 0.5 * (vy[i] + vy_old[i]);
+      }
+      r.frames.push_back(std::move(frame));
+      // Several requested times may fall on this step.
+      while (next_frame + 1 < schedule.size() && schedule[next_frame + 1].first == n) {
+        ++next_frame;
+        Frame copy = r.frames.back();
+        copy.requested_time_s = schedule[next_frame].second;
+        r.frames.push_back(std::move(copy));
+      }
+      ++next_frame;
+    }
+    if (n >= nsteps) {
+      r.steps = nsteps;
+      r.end_time_s = t;
+      break;
+    }
+    damping += dissipation;
+
+    // Platen velocities over [t_n, t_n+1]: the bar coupling, implicit in the contact stiffness
+    // (F_n+1 = F_n + K dt (v_platen - v_nodes)).
+    double v1 = 0.0, v2 = 0.0;
+    if (bar_in) {
+      const double v_exp =
+          bar::incident_face_velocity_m_s(bars.incident, incident_strain(t + 0.5 * dt), c1.force);
+      const double beta = c1.stiffness * dt / z_in;
+      const double v_nodes = c1.stiffness > 0.0 ? c1.kv / c1.stiffness : 0.0;
+      v1 = (v_exp + beta * v_nodes) / (1.0 + beta);
+    } else if (options.incident.mode == PlatenMode::prescribed_velocity) {
+      v1 = options.incident.velocity_m_s(t + 0.5 * dt);
+    }
+    if (bar_out) {
+      const double v_exp = bar::transmitted_face_velocity_m_s(bars.transmitted, c2.force);
+      const double beta = c2.stiffness * dt / z_out;
+      const double v_nodes = c2.stiffness > 0.0 ? c2.kv / c2.stiffness : 0.0;
+      v2 = (v_exp + beta * v_nodes) / (1.0 + beta);
+    } else if (options.transmitted.mode == PlatenMode::prescribed_velocity) {
+      v2 = options.transmitted.velocity_m_s(t + 0.5 * dt);
+    }
+    dx1_prev = v1 * dt;
+    dx2_prev = v2 * dt;
+    x1 += dx1_prev;
+    x2 += dx2_prev;
+    std::swap(ux, ux_next);
+    std::swap(uy, uy_next);
+    if (options.progress && (n + 1) % options.progress_interval_steps == 0) {
+      options.progress(t + dt, options.end_time_s);
+    }
+  }
+
+  r.spring_intact = fracture.intact;
+
+  // Face waves: one sample per step from t = -pad dt, the incident wave from the pulse itself
+  // (it is known before t = 0 and after the end), the others zero before t = 0.
+  const double lag_i =
+      bar_in ? bars.incident.gauge_distance_m / bars.incident.wave_speed_m_s() : 0.0;
+  const double lag_t =
+      bar_out ? bars.transmitted.gauge_distance_m / bars.transmitted.wave_speed_m_s() : 0.0;
+  const double pre = bar_in || bar_out ? options.gauge_pretrigger_s : 0.0;
+  const int pad = static_cast<int>(std::ceil((lag_i + pre) / dt)) + 1;
+  const int recorded = static_cast<int>(step_ei.size());
+  r.face_waves.dt_s = dt;
+  r.face_waves.start_s = -pad * dt;
+  r.face_waves.incident.resize(pad + recorded + pad);
+  for (std::size_t k = 0; k < r.face_waves.incident.size(); ++k) {
+    r.face_waves.incident[k] = incident_strain(r.face_waves.start_s + static_cast<double>(k) * dt);
+  }
+  r.face_waves.reflected.assign(pad, 0.0);
+  r.face_waves.transmitted.assign(pad, 0.0);
+  r.face_waves.reflected.insert(r.face_waves.reflected.end(), step_er.begin(), step_er.end());
+  r.face_waves.transmitted.insert(r.face_waves.transmitted.end(), step_et.begin(), step_et.end());
+
+  const double t_end = (recorded - 1) * dt;
+  const double hs = options.gauge_sample_interval_s;
+  if (bar_in || bar_out) {
+    std::vector<double> times;
+    const double t_last = t_end + std::min(lag_i, lag_t);
+    const double t_first = -lag_i - pre;
+    const auto count = static_cast<long>(std::floor((t_last - t_first) / hs + 1e-9)) + 1;
+    for (long k = 0; k < count; ++k) times.push_back(t_first + static_cast<double>(k) * hs);
+    r.gauges = bar::gauge_signals(bars, r.face_waves, times);
+  }
+  const auto samples = static_cast<long>(std::floor(t_end / hs + 1e-9)) + 1;
+  for (long k = 0; k < samples; ++k) {
+    const double tk = static_cast<double>(k) * hs;
+    r.platens.time_s.push_back(tk);
+    r.platens.incident_position_m.push_back(at_time(step_x1, dt, tk));
+    r.platens.transmitted_position_m.push_back(at_time(step_x2, dt, tk));
+    r.platens.incident_force_N.push_back(at_time(step_f1, dt, tk));
+    r.platens.transmitted_force_N.push_back(at_time(step_f2, dt, tk));
+  }
+  return r;
+}
+
+}  // namespace kolsky::solver

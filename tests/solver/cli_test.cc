@@ -1,0 +1,116 @@
+// `kolsky mesh` and `kolsky simulate` end to end: case file groups and units, XDMF sidecar,
+// gauge CSV, and a refused time step.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "kolsky/data/case_file.h"
+#include "test_support.h"
+
+namespace kolsky::solver {
+namespace {
+
+const char* kScenario = R"(name = "small elastic rectangle"
+[bars.incident]
+length_mm = 2000
+diameter_mm = 75
+youngs_modulus_GPa = 210
+poisson_ratio = 0.3
+density_kg_m3 = 7800
+gauge_distance_mm = 500
+[bars.transmitted]
+length_mm = 2000
+diameter_mm = 75
+youngs_modulus_GPa = 210
+poisson_ratio = 0.3
+density_kg_m3 = 7800
+gauge_distance_mm = 500
+[specimen]
+outline = "rectangle"
+length_mm = 10
+height_mm = 10
+thickness_mm = 10
+[material]
+name = "granite"
+density_kg_m3 = 3310
+youngs_modulus_GPa = 44.9
+poisson_ratio = 0.22
+tensile_strength_MPa = 12.8
+friction_coefficient = 0.6
+[material.strength]
+model = "linear_pressure"
+tau0_MPa = 20
+alpha = 0.5
+[loading]
+shape = "half_sine"
+peak_MPa = 50
+duration_us = 40
+[mesh]
+max_element_size_mm = 2.5
+[camera]
+frame_rate_fps = 500000
+frame_count = 6
+first_frame_us = 0
+pixel_size_mm = 0.1
+width_px = 200
+height_px = 200
+specimen_centre_px = [100, 100]
+bit_depth = 10
+noise_percent = 1.0
+[output]
+end_time_us = 11
+)";
+
+TEST(Cli, MeshAndSimulateWriteTheCaseFileSidecarAndCsv) {
+  kolsky::testing::ScratchDir dir("solver-cli");
+  const auto scenario = dir / "s.toml";
+  std::ofstream(scenario) << kScenario;
+  const auto case_path = dir / "case.h5";
+  const auto msh = dir / "m.msh";
+  auto r = kolsky::testing::run_kolsky("mesh " + scenario.string() + " --out " +
+                                       case_path.string() + " --msh " + msh.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(msh));
+  {
+    data::CaseReader reader(case_path);
+    EXPECT_TRUE(reader.exists("/setup"));
+    EXPECT_EQ(reader.unit("/simulation/mesh/nodes"), "m");
+    EXPECT_GT(reader.read_matrix("/simulation/mesh/nodes").rows(), 30);
+  }
+  const auto csv = dir / "g.csv";
+  r = kolsky::testing::run_kolsky("simulate " + scenario.string() + " --out " + case_path.string() +
+                                  " --gauges-csv " + csv.string() + " --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  data::CaseReader reader(case_path);
+  EXPECT_TRUE(reader.exists("/setup"));
+  EXPECT_EQ(reader.read_vector("/simulation/frames/time").size(), 6u);
+  const auto nodes = reader.read_matrix("/simulation/mesh/nodes");
+  const auto u = reader.read_matrix("/simulation/frames/0005/displacement");
+  EXPECT_EQ(u.rows(), nodes.rows());
+  EXPECT_EQ(reader.unit("/simulation/frames/0005/displacement"), "m");
+  EXPECT_EQ(reader.unit("/simulation/frames/0005/stress"), "Pa");
+  EXPECT_EQ(reader.unit("/simulation/energy/kinetic"), "J");
+  EXPECT_GT(u.col(0).maxCoeff(), 0.0);  // pushed toward +x
+  const auto gi = reader.read_vector("/simulation/gauges/incident");
+  EXPECT_LT(*std::min_element(gi.begin(), gi.end()), -1e-5);  // compression reads negative
+  EXPECT_TRUE(std::filesystem::exists(dir / "case.simulation.xdmf"));
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "time_s,incident,transmitted");
+}
+
+TEST(Cli, ATimeStepAboveTheLimitIsRefused) {
+  kolsky::testing::ScratchDir dir("solver-cli-dt");
+  const auto scenario = dir / "s.toml";
+  std::ofstream(scenario) << kScenario;
+  const auto r = kolsky::testing::run_kolsky("simulate " + scenario.string() + " --out " +
+                                             (dir / "c.h5").string() + " --time-step-ns 1000");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("stable limit"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace kolsky::solver

@@ -1,0 +1,62 @@
+#pragma once
+// Inputs shared by the solver tests: built in code, SI units.
+#include <cmath>
+
+#include "kolsky/data/bars.h"
+#include "kolsky/data/material.h"
+#include "kolsky/data/settings.h"
+#include "kolsky/data/specimen.h"
+#include "kolsky/solver/mesh.h"
+#include "kolsky/solver/model.h"
+
+namespace kolsky::solver::testing {
+
+inline data::Material granite() {
+  data::Material m;
+  m.name = "granite";
+  m.density_kg_m3 = 3310.0;
+  m.youngs_modulus_Pa = 44.9e9;
+  m.poisson_ratio = 0.22;
+  m.tensile_strength_Pa = 12.8e6;
+  return m;
+}
+
+inline data::Specimen rectangle(double length_m, double height_m, double thickness_m) {
+  data::Specimen s;
+  s.outline.shape = data::OutlineShape::rectangle;
+  s.outline.length_m = length_m;
+  s.outline.height_m = height_m;
+  s.thickness_m = thickness_m;
+  return s;
+}
+
+inline data::Specimen disc(double diameter_m, double thickness_m) {
+  data::Specimen s;
+  s.outline.shape = data::OutlineShape::disc;
+  s.outline.diameter_m = diameter_m;
+  s.thickness_m = thickness_m;
+  return s;
+}
+
+inline data::MeshSettings mesh_settings(double size_m) {
+  data::MeshSettings m;
+  m.max_element_size_m = size_m;
+  return m;
+}
+
+inline data::Bar steel_bar(double gauge_distance_m) {
+  data::Bar b;
+  b.length_m = 2.0;
+  b.diameter_m = 0.075;
+  b.youngs_modulus_Pa = 210e9;
+  b.poisson_ratio = 0.3;
+  b.density_kg_m3 = 7800.0;
+  b.gauge_distance_m = gauge_distance_m;
+  return b;
+}
+
+inline data::BarSetup steel_bars(double gauge_distance_m) {
+  return {steel_bar(gauge_distance_m), steel_bar(gauge_distance_m)};
+}
+
+}  // namespace kolsky::solver::testing
