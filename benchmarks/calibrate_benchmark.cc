@@ -1,0 +1,142 @@
+// Calibration cost (issue 7): the elastic twin experiment on a coarse CDEM scene (a 10 mm x
+// 20 mm rectangle at 1.5 mm, about 230 blocks, 110 us), fitting the specimen modulus from a
+// start 30 % off with gauges and DIC. Reports simulations used and wall time, for 1 and 2
+// concurrent forward runs. Figures go to docs/performance.md.
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "kolsky/calibrate/calibrator.h"
+#include "kolsky/calibrate/cdem_forward_model.h"
+
+namespace {
+
+using namespace kolsky;
+using namespace kolsky::calibrate;
+
+constexpr double kTrueModulus = 44.9e9;
+
+data::Scenario scene() {
+  data::Scenario s;
+  data::Bar b;
+  b.length_m = 2.0;
+  b.diameter_m = 0.075;
+  b.youngs_modulus_Pa = 210e9;
+  b.poisson_ratio = 0.3;
+  b.density_kg_m3 = 7800.0;
+  b.gauge_distance_m = 0.5;
+  s.bars = {b, b};
+  s.specimen.outline.shape = data::OutlineShape::rectangle;
+  s.specimen.outline.length_m = 0.01;
+  s.specimen.outline.height_m = 0.02;
+  s.specimen.thickness_m = 0.02;
+  s.material.density_kg_m3 = 3310.0;
+  s.material.youngs_modulus_Pa = kTrueModulus;
+  s.material.poisson_ratio = 0.22;
+  s.material.tensile_strength_Pa = 12.8e6;
+  s.loading.shape = data::PulseShape::trapezoid;
+  s.loading.peak_Pa = 20e6;
+  s.loading.duration_s = 100e-6;
+  s.loading.rise_s = 40e-6;
+  s.mesh.max_element_size_m = 1.5e-3;
+  s.output.end_time_s = 110e-6;
+  return s;
+}
+
+struct Twin {
+  std::unique_ptr<CdemForwardModel> model;
+  Measurements data;
+  std::vector<Parameter> start;
+};
+
+const Twin& twin() {
+  static const Twin t = [] {
+    Twin w;
+    const data::Scenario s = scene();
+    CdemOptions copt;
+    const CdemForwardModel probe(s, copt);
+    copt.time_step_s = 0.9 * probe.stable_time_step_s({{"youngs_modulus", 1.6 * kTrueModulus}});
+    w.model = std::make_unique<CdemForwardModel>(s, probe.mesh(), copt);
+    const ForwardResult truth = w.model->run({{"youngs_modulus", kTrueModulus}});
+    std::mt19937 rng(5);
+    std::normal_distribution<double> gn(0.0, 1e-6), dn(0.0, 0.02);
+    for (GaugeChannel c : {GaugeChannel::reflected, GaugeChannel::transmitted}) {
+      GaugeSeries g;
+      g.name = channel_name(c);
+      g.channel = c;
+      for (double time = -10e-6; time <= 110e-6; time += 0.5e-6) {
+        g.time_s.push_back(time);
+        g.value.push_back(truth.shot->gauge(c, time) + gn(rng));
+      }
+      g.window_end_s = 110e-6;
+      g.noise_sd = baseline_noise_sd(g.time_s, g.value, 0.0);
+      w.data.gauges.push_back(g);
+    }
+    DicSeries d;
+    d.centre_px = s.camera.specimen_centre_px;
+    d.pixel_size_m = s.camera.pixel_size_m;
+    for (int i = 0; i < 5; ++i) {
+      for (int j = 0; j < 9; ++j) {
+        d.x_px.push_back(d.centre_px.x + (-4e-3 + 2e-3 * i) / d.pixel_size_m);
+        d.y_px.push_back(d.centre_px.y - (-8e-3 + 2e-3 * j) / d.pixel_size_m);
+      }
+    }
+    const int frames = 50, n = static_cast<int>(d.x_px.size());
+    d.u_px.resize(frames, n);
+    d.v_px.resize(frames, n);
+    d.valid.setOnes(frames, n);
+    for (int f = 0; f < frames; ++f) {
+      d.frame_time_s.push_back(s.camera.frame_time_s(f));
+      for (int q = 0; q < n; ++q) {
+        double ux = 0, uy = 0;
+        truth.shot->displacement((d.x_px[q] - d.centre_px.x) * d.pixel_size_m,
+                                 -(d.y_px[q] - d.centre_px.y) * d.pixel_size_m, d.frame_time_s[f],
+                                 &ux, &uy);
+        d.u_px(f, q) = ux / d.pixel_size_m + dn(rng);
+        d.v_px(f, q) = -uy / d.pixel_size_m + dn(rng);
+      }
+    }
+    d.noise_sd_px = dic_noise_sd_px(d);
+    w.data.dic.push_back(d);
+    w.start = default_parameters(s);
+    for (auto& q : w.start) q.free = q.name == "youngs_modulus";
+    find_parameter(w.start, "youngs_modulus")->value = 1.3 * kTrueModulus;
+    return w;
+  }();
+  return t;
+}
+
+void BM_ElasticTwin(benchmark::State& state) {
+  const Twin& t = twin();
+  Options opt;
+  opt.num_threads = static_cast<int>(state.range(0));
+  opt.max_simulations = 60;
+  Summary s;
+  for (auto _ : state) {
+    s = kolsky::calibrate::calibrate(*t.model, t.data, t.start, opt);
+    benchmark::DoNotOptimize(s.final_cost);
+  }
+  const double e = find_parameter(s.parameters, "youngs_modulus")->value;
+  state.counters["blocks"] = static_cast<double>(t.model->mesh().triangles.size());
+  state.counters["simulations"] = s.simulations;
+  state.counters["iterations"] = static_cast<double>(s.iterations.size());
+  state.counters["wall_s"] = s.wall_time_s;
+  state.counters["s_per_sim"] = s.wall_time_s / s.simulations;
+  state.counters["E_error_pct"] = 100.0 * (e / kTrueModulus - 1.0);
+  state.counters["converged"] = s.converged() ? 1 : 0;
+}
+BENCHMARK(BM_ElasticTwin)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+
+// One forward run of the same scene, for the cost per simulation.
+void BM_ForwardRun(benchmark::State& state) {
+  const Twin& t = twin();
+  for (auto _ : state) {
+    auto r = t.model->run({{"youngs_modulus", kTrueModulus}});
+    benchmark::DoNotOptimize(r.shot);
+  }
+}
+BENCHMARK(BM_ForwardRun)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

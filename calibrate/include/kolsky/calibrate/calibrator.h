@@ -1,0 +1,127 @@
+#pragma once
+// Fits free parameters so that a ForwardModel reproduces Measurements (docs/calibration.md).
+// Ceres trust-region least squares with bounds, in internal coordinates (parameters.h); the
+// Jacobian comes from finite differences whose forward runs execute in parallel (OpenMP,
+// Options::num_threads); residuals are noise-normalised per block; DIC blocks get a robust
+// loss. A failed trial run rejects that step; the budget, an interrupt or a failure end the
+// fit with the best point so far, marked not converged.
+#include <atomic>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "kolsky/calibrate/forward_model.h"
+#include "kolsky/calibrate/measurements.h"
+#include "kolsky/calibrate/parameters.h"
+
+namespace kolsky::calibrate {
+
+enum class RobustLoss { none, huber, cauchy };
+
+struct Options {
+  int max_simulations = 200;  // budget in forward runs (the base run counts)
+  int max_iterations = 50;
+  int num_threads = 1;  // concurrent forward runs
+  bool central_differences = true;
+  double function_tolerance = 1e-8;
+  double parameter_tolerance = 1e-8;
+  double gradient_tolerance = 1e-10;
+  RobustLoss gauge_loss = RobustLoss::none;
+  RobustLoss dic_loss = RobustLoss::huber;
+  double loss_scale = 3.0;  // in noise standard deviations
+  // Each block is weighted so that its expected share of the cost is the same whatever its
+  // sample count (docs/calibration.md); false: plain maximum likelihood.
+  bool balance_blocks = true;
+  // Staged fit: elastic and placement parameters first on data before pre_fracture_end_s
+  // (or the start run's first fracture time), then every free parameter on all data.
+  bool staged = false;
+  double pre_fracture_end_s = 0.0;  // <= 0: from the start run
+  // Identifiability: a direction of the scaled Jacobian with singular value below
+  // min_relative_singular_value * s_max, or standard deviation above max_identifiable_sd
+  // (internal units), is not determined by the data.
+  double min_relative_singular_value = 1e-6;
+  double max_identifiable_sd = 0.5;
+  double component_threshold = 0.3;  // |component| naming a parameter in such a direction
+  // Set from elsewhere (a SIGINT handler) to stop; checked between forward runs and at every
+  // iteration.
+  const std::atomic<bool>* interrupt = nullptr;
+
+  bool validate(std::string* error) const;
+};
+
+enum class Termination {
+  converged,         // Ceres met a tolerance
+  iteration_limit,   // max_iterations reached
+  budget_exhausted,  // the next Jacobian or step would exceed max_simulations
+  interrupted,       // Options::interrupt was set
+  invalid_start,     // start outside bounds, no free parameter, or the start run failed
+  failed,            // Ceres or the forward model failed at an accepted point
+};
+const char* termination_name(Termination termination);
+
+struct IterationRecord {
+  int stage = 1;
+  int iteration = 0;
+  double cost = 0.0;           // 0.5 * sum of weighted squared residuals (after loss)
+  std::vector<double> values;  // free parameters, SI, in Summary::free_names order
+  int simulations = 0;         // used so far
+  double wall_time_s = 0.0;
+  bool step_accepted = true;
+};
+
+// A direction in internal coordinates that the data do not determine.
+struct UnidentifiedDirection {
+  double singular_value = 0.0;
+  double sd_internal = 0.0;  // standard deviation along it (inf for a null direction)
+  std::vector<std::pair<std::string, double>> components;  // parameters with large components
+  std::string description;  // e.g. "0.71 ln(kn_factor) + 0.71 ln(youngs_modulus)"
+};
+
+struct Uncertainty {
+  bool computed = false;
+  std::string message;
+  double residual_scale = 1.0;  // sqrt of the reduced chi-square used to scale the covariance
+  std::vector<double> singular_values;  // of the scaled Jacobian, descending
+  std::vector<double> sd;               // per free parameter, SI (NaN where not identifiable)
+  std::vector<std::vector<double>> covariance;   // SI, free x free
+  std::vector<std::vector<double>> correlation;  // free x free
+  std::vector<bool> identifiable;                // per free parameter
+  std::vector<UnidentifiedDirection> unidentified;
+};
+
+struct BlockReport {
+  std::string name;
+  int residuals = 0;
+  double noise_sd = 0.0;   // value units
+  double weight = 1.0;     // balancing weight
+  double rms_start = 0.0;  // rms of noise-normalised residuals
+  double rms_final = 0.0;
+};
+
+struct Summary {
+  Termination termination = Termination::failed;
+  std::string message;
+  bool converged() const { return termination == Termination::converged; }
+  std::vector<Parameter> start;       // as given
+  std::vector<Parameter> parameters;  // best values
+  std::vector<std::string> free_names;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  int num_residuals = 0;
+  int simulations = 0;
+  int failed_simulations = 0;
+  double wall_time_s = 0.0;
+  std::vector<IterationRecord> iterations;
+  std::vector<BlockReport> blocks;
+  Uncertainty uncertainty;
+};
+
+// Called after every iteration (accepted or not), from the calling thread.
+using ProgressCallback = std::function<void(const IterationRecord&)>;
+
+Summary calibrate(const ForwardModel& model, const Measurements& measurements,
+                  const std::vector<Parameter>& parameters, const Options& options,
+                  const ProgressCallback& progress = {});
+
+}  // namespace kolsky::calibrate

@@ -1,0 +1,172 @@
+#include "kolsky/calibrate/measurements.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "kolsky/data/error.h"
+
+namespace kolsky::calibrate {
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+double mad_sd(const std::vector<double>& v) {
+  const double m = median(v);
+  std::vector<double> dev(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) dev[i] = std::abs(v[i] - m);
+  return 1.4826 * median(dev);
+}
+
+// Case-file inputs (docs/calibration.md, "Case-file inputs"). The /experiment/pulses and /dic
+// layouts belong to `kolsky pulses` and `kolsky dic`; every path read is in this file.
+constexpr const char* kPulsesGroup = "/experiment/pulses";
+constexpr const char* kDicGroup = "/dic";
+constexpr const char* kGaugesGroup = "/experiment/gauges";
+std::string first_existing(const data::CaseReader& r, const std::string& group,
+                           std::initializer_list<const char*> names) {
+  for (const char* n : names) {
+    const std::string p = group + "/" + n;
+    if (r.exists(p)) return p;
+  }
+  std::string all;
+  for (const char* n : names) all += (all.empty() ? "" : " or ") + group + "/" + n;
+  throw data::CaseFileError(r.path().string() + ": missing dataset " + all);
+}
+
+}  // namespace
+
+double baseline_noise_sd(const std::vector<double>& time_s, const std::vector<double>& value,
+                         double baseline_end_s) {
+  std::vector<double> v;
+  for (std::size_t i = 0; i < time_s.size() && i < value.size(); ++i) {
+    if (time_s[i] < baseline_end_s) v.push_back(value[i]);
+  }
+  if (v.size() < 8) return 0.0;
+  double mean = 0.0;
+  for (double x : v) mean += x;
+  mean /= v.size();
+  double ss = 0.0;
+  for (double x : v) ss += (x - mean) * (x - mean);
+  return std::sqrt(ss / (v.size() - 1));
+}
+
+double second_difference_noise_sd(const std::vector<double>& value) {
+  if (value.size() < 3) return 0.0;
+  std::vector<double> d2(value.size() - 2);
+  for (std::size_t i = 1; i + 1 < value.size(); ++i) {
+    d2[i - 1] = value[i + 1] - 2.0 * value[i] + value[i - 1];
+  }
+  return mad_sd(d2) / std::sqrt(6.0);
+}
+
+double dic_noise_sd_px(const DicSeries& dic) {
+  std::vector<double> d2;
+  const int frames = static_cast<int>(dic.frame_time_s.size());
+  for (int q = 0; q < static_cast<int>(dic.x_px.size()); ++q) {
+    for (int f = 1; f + 1 < frames; ++f) {
+      if (!dic.valid(f - 1, q) || !dic.valid(f, q) || !dic.valid(f + 1, q)) continue;
+      d2.push_back(dic.u_px(f + 1, q) - 2.0 * dic.u_px(f, q) + dic.u_px(f - 1, q));
+      d2.push_back(dic.v_px(f + 1, q) - 2.0 * dic.v_px(f, q) + dic.v_px(f - 1, q));
+    }
+  }
+  return d2.size() < 8 ? 0.0 : mad_sd(d2) / std::sqrt(6.0);
+}
+
+Measurements read_measurements(const data::CaseReader& reader, const data::Camera& camera,
+                               const CaseDataOptions& options) {
+  Measurements m;
+  const std::string pg = kPulsesGroup;
+  if (!reader.exists(pg) || !reader.exists(pg + "/eps_r")) {
+    throw data::CaseFileError(reader.path().string() + ": no measured pulses (" + pg +
+                              "/eps_r); run `kolsky pulses` on the gauge records first");
+  }
+  const std::vector<double> time =
+      reader.read_vector(first_existing(reader, pg, {"time_s", "time"}));
+  for (GaugeChannel c : options.channels) {
+    GaugeSeries s;
+    s.channel = c;
+    s.name = channel_name(c);
+    std::string path;
+    switch (c) {
+      case GaugeChannel::incident:
+        path = pg + "/eps_i";
+        break;
+      case GaugeChannel::reflected:
+        path = pg + "/eps_r";
+        break;
+      case GaugeChannel::transmitted:
+        path = pg + "/eps_t";
+        break;
+      case GaugeChannel::stress:
+        path = first_existing(reader, pg, {"stress_Pa", "stress"});
+        break;
+    }
+    s.value = reader.read_vector(path);
+    s.time_s = time;
+    if (s.value.size() != time.size()) {
+      throw data::CaseFileError(reader.path().string() + ": " + path +
+                                " and the time base differ in length");
+    }
+    if (time.empty()) throw data::CaseFileError(reader.path().string() + ": " + path + " is empty");
+    const bool whole = !(options.window_end_s > options.window_start_s);
+    s.window_start_s = whole ? time.front() : options.window_start_s;
+    s.window_end_s = whole ? time.back() : options.window_end_s;
+    // Pre-pulse baseline of the raw gauge record (gauge clock, before the pulse's detected
+    // start), else face-clock samples before 0, else the second-difference estimate.
+    double sd = 0.0;
+    const bool incident_bar = c != GaugeChannel::transmitted && c != GaugeChannel::stress;
+    const std::string raw =
+        std::string(kGaugesGroup) + (incident_bar ? "/incident_strain" : "/transmitted_strain");
+    const char* start_attr = incident_bar ? "incident_start_s" : "transmitted_start_s";
+    if (c != GaugeChannel::stress && reader.exists(raw) &&
+        reader.exists(std::string(kGaugesGroup) + "/time_s") &&
+        reader.has_attribute(pg, start_attr)) {
+      sd = baseline_noise_sd(reader.read_vector(std::string(kGaugesGroup) + "/time_s"),
+                             reader.read_vector(raw), reader.attribute_double(pg, start_attr));
+    }
+    if (!(sd > 0.0)) sd = baseline_noise_sd(time, s.value, 0.0);
+    if (!(sd > 0.0)) sd = second_difference_noise_sd(s.value);
+    s.noise_sd = std::max(sd, options.gauge_noise_floor);
+    if (!(s.noise_sd > 0.0)) {
+      double peak = 0.0;
+      for (double v : s.value) peak = std::max(peak, std::abs(v));
+      s.noise_sd = std::max(1e-3 * peak, std::numeric_limits<double>::min());
+    }
+    m.gauges.push_back(std::move(s));
+  }
+  if (options.use_dic && reader.exists(std::string(kDicGroup) + "/u_px")) {
+    const std::string dg = kDicGroup;
+    DicSeries d;
+    d.frame_time_s = reader.read_vector(first_existing(reader, dg, {"frame_time_s", "frame_time"}));
+    d.x_px = reader.read_vector(dg + "/x_px");
+    d.y_px = reader.read_vector(dg + "/y_px");
+    d.u_px = reader.read_matrix(dg + "/u_px");
+    d.v_px = reader.read_matrix(dg + "/v_px");
+    d.valid = reader.read_int_matrix(dg + "/valid");
+    const auto frames = static_cast<Eigen::Index>(d.frame_time_s.size());
+    const auto points = static_cast<Eigen::Index>(d.x_px.size());
+    for (const auto* mat : {&d.u_px, &d.v_px}) {
+      if (mat->rows() != frames || mat->cols() != points) {
+        throw data::CaseFileError(reader.path().string() +
+                                  ": /dic/u_px and /dic/v_px must be frames x points");
+      }
+    }
+    if (d.valid.rows() != frames || d.valid.cols() != points || d.y_px.size() != d.x_px.size()) {
+      throw data::CaseFileError(reader.path().string() +
+                                ": /dic/valid, x_px, y_px do not match u_px");
+    }
+    d.centre_px = camera.specimen_centre_px;
+    d.pixel_size_m = camera.pixel_size_m;
+    d.noise_sd_px = std::max(dic_noise_sd_px(d), options.dic_noise_floor_px);
+    m.dic.push_back(std::move(d));
+  }
+  return m;
+}
+
+}  // namespace kolsky::calibrate

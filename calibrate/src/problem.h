@@ -1,0 +1,125 @@
+#pragma once
+// Internal: the residual vector of a calibration and its finite-difference Jacobian in
+// internal coordinates, with a cache of forward runs (docs/calibration.md).
+#include <Eigen/Core>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "kolsky/calibrate/calibrator.h"
+
+namespace ceres {
+class LossFunction;
+}
+
+namespace kolsky::calibrate::detail {
+
+struct BlockLayout {
+  std::string name;
+  int offset = 0;  // first residual
+  int count = 0;
+  int group = 2;  // residuals per Ceres residual block (gauge: count, DIC: 2)
+  double weight = 1.0;
+  double noise_sd = 1.0;
+  bool dic = false;
+  const ceres::LossFunction* loss = nullptr;  // nullptr: squared loss
+};
+
+// Indices of compared samples.
+struct GaugeRows {
+  int series = 0;
+  std::vector<int> samples;
+};
+struct DicRows {
+  std::vector<int> frame, point;  // one entry per compared (frame, point)
+};
+
+class Problem {
+ public:
+  // Residuals compare data at simulation times <= max_time_s (infinity: all). `parameters`
+  // holds every parameter; the free ones are the unknowns, in order.
+  Problem(const ForwardModel& model, const Measurements& measurements,
+          std::vector<Parameter> parameters, const Options& options, double max_time_s,
+          int simulation_budget, const ceres::LossFunction* gauge_loss,
+          const ceres::LossFunction* dic_loss);
+
+  int num_free() const { return static_cast<int>(free_.size()); }
+  int num_residuals() const { return num_residuals_; }
+  const std::vector<BlockLayout>& blocks() const { return blocks_; }
+  const std::vector<Parameter>& parameters() const { return parameters_; }
+  const std::vector<int>& free_indices() const { return free_; }
+
+  std::vector<double> start_internal() const;
+  // Parameters with the free ones set from internal coordinates z.
+  std::vector<Parameter> parameters_at(const double* z) const;
+
+  // Residuals (weighted, noise-normalised) at z, and the Jacobian (d r / d z) if asked.
+  // Returns false when a needed forward run failed, the budget would be exceeded or an
+  // interrupt is set; error() says which.
+  bool evaluate(const double* z, bool jacobian);
+  const Eigen::VectorXd& residuals() const { return r_; }
+  const Eigen::MatrixXd& jacobian() const { return j_; }
+  // 0.5 * sum over residual blocks of loss(|block|^2).
+  double cost(const Eigen::VectorXd& r) const;
+  // Residuals of the start point divided by their block weight (for BlockReport).
+  Eigen::VectorXd unweighted(const Eigen::VectorXd& r) const;
+
+  // The last point whose Jacobian was computed (empty if none); restores its residuals.
+  std::vector<double> restore_jacobian_point();
+  const std::string& error() const { return error_; }
+  int simulations() const { return simulations_; }
+  int failed_simulations() const { return failed_; }
+  bool budget_hit() const { return budget_hit_; }
+  bool interrupted() const { return interrupted_; }
+  // Best point evaluated so far (lowest cost).
+  const std::vector<double>& best_z() const { return best_z_; }
+  double best_cost() const { return best_cost_; }
+  bool has_best() const { return !best_z_.empty(); }
+
+ private:
+  using Key = std::vector<double>;  // simulation parameter values in name order
+  Key key_of(const std::vector<Parameter>& p) const;
+  ParameterValues values_of_key(const Key& key) const;
+  // Runs every key not yet cached, in parallel. False on budget or interrupt.
+  bool run_all(const std::vector<Key>& keys);
+  // Residuals of a run for the comparison parameters of `p`; false if not finite.
+  bool residuals_for(const SimulatedShot& shot, const std::vector<Parameter>& p,
+                     Eigen::VectorXd* r) const;
+  void mark_failed(const Key& key);  // a run whose values are not finite
+  const ForwardResult& cached(const Key& key) const { return cache_.at(key); }
+
+  const ForwardModel& model_;
+  const Measurements& data_;
+  std::vector<Parameter> parameters_;
+  Options options_;
+  std::vector<int> free_;
+  std::vector<std::string> sim_names_;  // simulation parameters in key order
+  std::vector<GaugeRows> gauge_rows_;
+  DicRows dic_rows_;
+  std::vector<BlockLayout> blocks_;
+  int num_residuals_ = 0;
+  int budget_ = 0;
+
+  std::map<Key, ForwardResult> cache_;
+  std::vector<double> z_r_, z_j_;  // where r_ and j_ were evaluated
+  Eigen::VectorXd r_, r_j_;
+  Eigen::MatrixXd j_;
+  std::string error_;
+  int simulations_ = 0;
+  int failed_ = 0;
+  bool budget_hit_ = false;
+  bool interrupted_ = false;
+  std::vector<double> best_z_;
+  double best_cost_ = 0.0;
+};
+
+// Placement of DIC data: the reference image point (x_px, y_px) sits at the specimen-frame
+// point x = offset_x + (x_px - cx) * p, y = offset_y - (y_px - cy) * p, p = pixel size *
+// pixel_scale (image y runs downward). Displacements map with the same p and sign flip.
+struct Placement {
+  double offset_x = 0.0, offset_y = 0.0, pixel_m = 1e-4, time_offset = 0.0;
+};
+Placement placement_of(const std::vector<Parameter>& p, const DicSeries& dic);
+
+}  // namespace kolsky::calibrate::detail

@@ -1,0 +1,262 @@
+// `kolsky calibrate CASE.h5 --fit NAME[,NAME...] [--from S.toml] [--start NAME=VALUE,...]
+// [--budget N] [--threads N] --out CASE.h5`: fits CDEM constants to the measured pulses and DIC
+// fields of a case file (docs/calibration.md) and writes /calibration.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "commands.h"
+#include "kolsky/calibrate/calibration_io.h"
+#include "kolsky/calibrate/calibrator.h"
+#include "kolsky/calibrate/cdem_forward_model.h"
+#include "kolsky/data/case_file.h"
+#include "kolsky/data/error.h"
+
+namespace kolsky::pipelines {
+namespace {
+
+// Set by SIGINT; the calibrator checks it between runs and keeps the best result so far;
+// runs already started finish first.
+std::atomic<bool> g_interrupt{false};
+// A second Ctrl-C ends the process (the handler is reset to the default).
+extern "C" void on_sigint(int) {
+  g_interrupt.store(true);
+  std::signal(SIGINT, SIG_DFL);
+}
+
+struct CalibrateArgs {
+  std::string case_file;
+  std::string out;
+  std::string fit;
+  std::string from;
+  std::string start;
+  std::string bounds;
+  std::string channels;
+  std::string dic_loss;
+  int budget = 0;
+  int threads = 0;
+  int max_iterations = 0;
+  bool staged = false;
+  bool no_dic = false;
+  double pre_fracture_end_us = 0.0;
+  double window_start_us = 0.0;
+  double window_end_us = 0.0;
+};
+
+std::vector<std::string> split(const std::string& text, char sep) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, sep)) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+std::string format_value(double v, const std::string& unit) {
+  std::ostringstream s;
+  s << std::setprecision(5) << v << (unit == "1" ? "" : " " + unit);
+  return s.str();
+}
+
+void run(const CalibrateArgs& a) {
+  namespace cal = kolsky::calibrate;
+  const std::filesystem::path in = a.case_file;
+  const std::filesystem::path out = a.out.empty() ? in : std::filesystem::path(a.out);
+  if (!std::filesystem::exists(in)) throw data::InputError(a.case_file + ": no such case file");
+
+  cal::CalibrationConfig cfg;
+  if (!a.from.empty()) cfg = cal::read_calibration_config(a.from);
+  if (!a.fit.empty()) cfg.fit = split(a.fit, ',');
+  for (const auto& [k, v] : cal::parse_assignments(a.start, "--start")) cfg.start[k] = v;
+  for (const auto& item : split(a.bounds, ',')) {
+    const auto eq = item.find('=');
+    const auto colon = item.find(':', eq == std::string::npos ? 0 : eq);
+    if (eq == std::string::npos || colon == std::string::npos) {
+      throw data::InputError("--bounds: expected NAME=LOWER:UPPER, got '" + item + "'");
+    }
+    const std::string name = item.substr(0, eq);
+    const auto lo =
+        cal::parse_assignments(name + "=" + item.substr(eq + 1, colon - eq - 1), "--bounds");
+    const auto hi = cal::parse_assignments(name + "=" + item.substr(colon + 1), "--bounds");
+    cfg.bounds[lo.begin()->first] = {lo.begin()->second, hi.begin()->second};
+  }
+  if (a.budget > 0) cfg.budget = a.budget;
+  if (a.threads > 0) cfg.threads = a.threads;
+  if (a.max_iterations > 0) cfg.max_iterations = a.max_iterations;
+  if (a.staged) cfg.staged = true;
+  if (a.pre_fracture_end_us > 0.0) cfg.pre_fracture_end_s = a.pre_fracture_end_us * 1e-6;
+  if (a.window_end_us > a.window_start_us) {
+    cfg.window_start_s = a.window_start_us * 1e-6;
+    cfg.window_end_s = a.window_end_us * 1e-6;
+  }
+  if (!a.channels.empty()) {
+    std::vector<cal::GaugeChannel> ch;
+    for (const auto& c : split(a.channels, ',')) ch.push_back(cal::parse_channel(c, "--channels"));
+    cfg.channels = ch;
+  }
+  if (a.no_dic) cfg.use_dic = false;
+  if (!a.dic_loss.empty()) cfg.dic_loss = cal::parse_loss(a.dic_loss, "--dic-loss");
+  if (cfg.fit.empty()) throw data::InputError("--fit: name at least one parameter to fit");
+
+  data::Scenario scenario;
+  cal::Measurements measured;
+  {
+    const data::CaseReader reader(in);
+    scenario = data::read_setup(reader);
+    cal::CaseDataOptions dopt;
+    if (cfg.channels) dopt.channels = *cfg.channels;
+    if (cfg.window_start_s) dopt.window_start_s = *cfg.window_start_s;
+    if (cfg.window_end_s) dopt.window_end_s = *cfg.window_end_s;
+    if (cfg.use_dic) dopt.use_dic = *cfg.use_dic;
+    measured = cal::read_measurements(reader, scenario.camera, dopt);
+  }
+
+  std::vector<cal::Parameter> params = cal::default_parameters(scenario);
+  for (const auto& [name, value] : cfg.start) {
+    if (cal::Parameter* p = cal::find_parameter(params, name)) {
+      p->value = value;
+    } else {
+      cal::apply_parameters(scenario, {{name, value}});  // refuses a model mismatch
+      params.push_back(cal::catalogue_parameter(name, value));
+    }
+  }
+  for (const auto& name : cfg.fit) {
+    cal::Parameter* p = cal::find_parameter(params, name);
+    if (!p) {
+      if (!cal::is_known_parameter(name)) {
+        throw data::InputError("--fit: unknown parameter '" + name + "'");
+      }
+      throw data::InputError("--fit: " + name +
+                             " is not defined by this scenario's material or strength model; "
+                             "give a start value with --start " +
+                             name + "=VALUE");
+    }
+    p->free = true;
+  }
+  for (const auto& [name, b] : cfg.bounds) {
+    cal::Parameter* p = cal::find_parameter(params, name);
+    if (!p) throw data::InputError("--bounds: parameter '" + name + "' is not in the fit");
+    p->lower = b.first;
+    p->upper = b.second;
+  }
+
+  cal::Options opt;
+  opt.max_simulations = cfg.budget.value_or(100);
+  opt.num_threads = cfg.threads.value_or(2);
+  opt.max_iterations = cfg.max_iterations.value_or(30);
+  opt.staged = cfg.staged.value_or(false);
+  opt.pre_fracture_end_s = cfg.pre_fracture_end_s.value_or(0.0);
+  if (cfg.dic_loss) opt.dic_loss = *cfg.dic_loss;
+  g_interrupt = false;
+  opt.interrupt = &g_interrupt;
+
+  std::cout << "kolsky calibrate: meshing " << scenario.name << "\n";
+  cal::CdemOptions copt;
+  const cal::CdemForwardModel probe(scenario, copt);
+  // One time step for every run (finite differences then see no change of discretisation):
+  // 0.8 of the start's stable limit; runs much stiffer than the start fail and are rejected.
+  copt.time_step_s = 0.8 * probe.stable_time_step_s(cal::simulation_values_of(params));
+  const cal::CdemForwardModel model(scenario, probe.mesh(), copt);
+  std::cout << "  " << probe.mesh().triangles.size() << " blocks, time step "
+            << copt.time_step_s * 1e9 << " ns, " << measured.gauges.size() << " gauge series"
+            << (measured.dic.empty() ? ", no DIC" : ", DIC") << "; budget " << opt.max_simulations
+            << " simulations on " << opt.num_threads << " threads (Ctrl-C keeps the best so far)\n";
+  std::cout << "  stage  iter         cost   sims   wall_s\n";
+  auto previous = std::signal(SIGINT, on_sigint);
+  const cal::Summary s =
+      cal::calibrate(model, measured, params, opt, [](const cal::IterationRecord& r) {
+        std::cout << "  " << std::setw(5) << r.stage << std::setw(6) << r.iteration << std::setw(13)
+                  << std::setprecision(6) << r.cost << std::setw(7) << r.simulations << std::setw(9)
+                  << std::setprecision(3) << r.wall_time_s
+                  << (r.step_accepted ? "" : "  (rejected)") << std::endl;
+      });
+  std::signal(SIGINT, previous == SIG_ERR ? SIG_DFL : previous);
+
+  std::cout << "\n" << cal::termination_name(s.termination) << ": " << s.message << "\n";
+  if (s.termination == cal::Termination::invalid_start) {
+    throw data::InputError("calibration not started: " + s.message);
+  }
+  std::cout << std::left << std::setw(20) << "parameter" << std::setw(16) << "start"
+            << std::setw(16) << "result" << std::setw(16) << "sd"
+            << "note\n";
+  for (std::size_t i = 0; i < s.parameters.size(); ++i) {
+    const auto& p = s.parameters[i];
+    if (!p.free) continue;
+    std::string sd = "-", note;
+    for (std::size_t j = 0; j < s.free_names.size(); ++j) {
+      if (s.free_names[j] != p.name || !s.uncertainty.computed) continue;
+      if (s.uncertainty.identifiable[j]) {
+        sd = format_value(s.uncertainty.sd[j], p.unit);
+      } else {
+        note = "not identifiable";
+      }
+    }
+    std::cout << std::setw(20) << p.name << std::setw(16) << format_value(s.start[i].value, p.unit)
+              << std::setw(16) << format_value(p.value, p.unit) << std::setw(16) << sd << note
+              << "\n";
+  }
+  for (const auto& d : s.uncertainty.unidentified) {
+    std::cout << "not determined by the data: " << d.description << "\n";
+  }
+  if (!s.uncertainty.computed) std::cout << s.uncertainty.message << "\n";
+  std::cout << s.simulations << " simulations (" << s.failed_simulations << " failed), "
+            << std::setprecision(3) << s.wall_time_s << " s, cost " << s.initial_cost << " -> "
+            << s.final_cost << (s.converged() ? "" : "  [NOT CONVERGED]") << std::right << "\n";
+
+  if (out != in)
+    std::filesystem::copy_file(in, out, std::filesystem::copy_options::overwrite_existing);
+  data::update_case_file(out, "/calibration",
+                         [&](data::GroupWriter& g) { cal::write_calibration(g, s, opt); });
+  std::cout << "wrote " << out.string() << " /calibration\n";
+  if (s.termination == cal::Termination::failed) {
+    throw std::runtime_error("calibration failed: " + s.message);
+  }
+}
+
+std::string parameter_help() {
+  std::string text =
+      "Parameters (--fit, --start; units as suffix, e.g. tensile_strength_MPa=12):\n";
+  for (const auto& p : kolsky::calibrate::parameter_catalogue()) {
+    text += "  " + p.name + " [" + p.unit + "]: " + p.description + "\n";
+  }
+  return text;
+}
+
+}  // namespace
+
+void add_calibrate_command(CLI::App& app) {
+  auto a = std::make_shared<CalibrateArgs>();
+  auto* c = app.add_subcommand("calibrate",
+                               "Fit CDEM constants to a case file's pulses and DIC fields (Ceres)");
+  c->footer(parameter_help());
+  c->add_option("CASE", a->case_file, "Case file (HDF5) with /setup, /experiment/pulses, /dic")
+      ->required();
+  c->add_option("--fit", a->fit, "Free parameters, comma separated (see below)");
+  c->add_option("--from", a->from, "TOML file with a [calibration] table (docs/calibration.md)");
+  c->add_option("--start", a->start, "Start values NAME=VALUE,... (SI, or unit suffix)");
+  c->add_option("--bounds", a->bounds, "Bounds NAME=LOWER:UPPER,...");
+  c->add_option("--budget", a->budget, "Budget in simulations (default 100)");
+  c->add_option("--threads", a->threads, "Concurrent forward runs (default 2)");
+  c->add_option("--max-iterations", a->max_iterations, "Ceres iterations (default 30)");
+  c->add_flag("--staged", a->staged, "Elastic and placement constants first, then all");
+  c->add_option("--pre-fracture-end-us", a->pre_fracture_end_us,
+                "End of the pre-fracture window for --staged (us)");
+  c->add_option("--window-start-us", a->window_start_us, "Start of the compared gauge window (us)");
+  c->add_option("--window-end-us", a->window_end_us, "End of the compared gauge window (us)");
+  c->add_option(
+      "--channels", a->channels,
+      "Gauge channels: incident,reflected,transmitted,stress (default reflected,transmitted)");
+  c->add_flag("--no-dic", a->no_dic, "Compare gauges only");
+  c->add_option("--dic-loss", a->dic_loss, "Robust loss for DIC points: huber, cauchy, none");
+  c->add_option("--out", a->out, "Case file to write /calibration into (default: CASE)");
+  c->callback([a] { run(*a); });
+}
+
+}  // namespace kolsky::pipelines

@@ -1,0 +1,324 @@
+// Twin experiments with closed-form forward models (analytic_models.h): the truth is known.
+#include "kolsky/calibrate/calibrator.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <random>
+
+#include "analytic_models.h"
+
+namespace kolsky::calibrate {
+namespace {
+
+using testing::SpringModel;
+using testing::SpringShot;
+using testing::SpringSpecimen;
+using testing::WavyModel;
+
+constexpr double kRecoveryTolerance = 0.02;  // relative, issue 7
+constexpr double kSigmaCoverage = 2.0;       // truth within two reported standard deviations
+constexpr double kFrameInterval = 2e-6;      // camera at 5e5 fps
+constexpr double kPixel = 1e-4;              // 0.1 mm per pixel
+constexpr double kGaugeNoise = 2e-6;         // strain, a realistic gauge noise level
+constexpr double kDicNoisePx = 0.02;         // a realistic DIC noise level
+
+// Noisy gauge series of `shot` from -20 us (pre-pulse baseline) to 160 us at 0.5 us.
+GaugeSeries make_gauge(const SimulatedShot& shot, GaugeChannel c, std::mt19937& rng) {
+  std::normal_distribution<double> noise(0.0, kGaugeNoise);
+  GaugeSeries s;
+  s.name = channel_name(c);
+  s.channel = c;
+  for (double t = -20e-6; t <= 160e-6; t += 0.5e-6) {
+    s.time_s.push_back(t);
+    s.value.push_back(shot.gauge(c, t) + noise(rng));
+  }
+  s.window_start_s = 0.0;
+  s.window_end_s = 160e-6;
+  s.noise_sd = baseline_noise_sd(s.time_s, s.value, 0.0);
+  return s;
+}
+
+// DIC points on a grid over [-hx, hx] x [-hy, hy] (specimen frame at nominal placement),
+// frames at camera times; simulated at camera time + time_offset and material points at
+// offset + nominal position * pixel_scale.
+DicSeries make_dic(const SimulatedShot& shot, double hx, double hy, int nx, int ny, int frames,
+                   double time_offset, double offset_x, double offset_y, double pixel_scale,
+                   std::mt19937& rng) {
+  std::normal_distribution<double> noise(0.0, kDicNoisePx);
+  DicSeries d;
+  d.centre_px = {462.0, 384.0};
+  d.pixel_size_m = kPixel;
+  for (int i = 0; i < nx; ++i) {
+    for (int j = 0; j < ny; ++j) {
+      const double x = -hx + 2.0 * hx * i / (nx - 1);
+      const double y = -hy + 2.0 * hy * j / (ny - 1);
+      d.x_px.push_back(d.centre_px.x + x / kPixel);
+      d.y_px.push_back(d.centre_px.y - y / kPixel);
+    }
+  }
+  const int n = static_cast<int>(d.x_px.size());
+  d.u_px.resize(frames, n);
+  d.v_px.resize(frames, n);
+  d.valid.setOnes(frames, n);
+  const double p = kPixel * pixel_scale;
+  for (int f = 0; f < frames; ++f) {
+    d.frame_time_s.push_back(f * kFrameInterval);
+    for (int q = 0; q < n; ++q) {
+      const double x = offset_x + (d.x_px[q] - d.centre_px.x) * p;
+      const double y = offset_y - (d.y_px[q] - d.centre_px.y) * p;
+      double ux = 0.0, uy = 0.0;
+      shot.displacement(x, y, d.frame_time_s[f] + time_offset, &ux, &uy);
+      d.u_px(f, q) = ux / p + noise(rng);
+      d.v_px(f, q) = -uy / p + noise(rng);
+    }
+  }
+  d.noise_sd_px = dic_noise_sd_px(d);
+  return d;
+}
+
+std::vector<Parameter> spring_parameters(double kn_start) {
+  Parameter kn;
+  kn.name = "kn_factor";
+  kn.scale = Scale::log;
+  kn.value = kn_start;
+  kn.lower = 0.1;
+  kn.upper = 10.0;
+  kn.free = true;
+  Parameter e;
+  e.name = "youngs_modulus";
+  e.unit = "Pa";
+  e.scale = Scale::log;
+  e.value = 44.9e9;
+  e.lower = 1e9;
+  e.upper = 1e12;
+  Parameter dt;
+  dt.name = "time_offset";
+  dt.unit = "s";
+  dt.role = Role::comparison;
+  dt.typical = 1e-6;
+  dt.value = 0.0;
+  dt.lower = -20e-6;
+  dt.upper = 20e-6;
+  dt.fd_step = 1e-3;
+  return {kn, e, dt};
+}
+
+// The elastic twin: truth kn_factor = 1 and a camera 3.3 us late on the gauge clock.
+struct ElasticTwin {
+  static constexpr double kTrueKn = 1.0;
+  static constexpr double kTrueOffset = 3.3e-6;
+  SpringModel model;
+  Measurements data;
+  ElasticTwin() {
+    std::mt19937 rng(7);
+    const SpringShot truth(SpringSpecimen{}, 44.9e9 * kTrueKn);
+    data.gauges.push_back(make_gauge(truth, GaugeChannel::reflected, rng));
+    data.gauges.push_back(make_gauge(truth, GaugeChannel::transmitted, rng));
+    data.dic.push_back(make_dic(truth, 9e-3, 9e-3, 7, 5, 60, kTrueOffset, 0, 0, 1, rng));
+  }
+};
+
+TEST(Noise, BaselineAndSecondDifferenceEstimatesMatchTheTrueNoise) {
+  constexpr double kSd = 3e-6;
+  constexpr double kTolerance = 0.1;  // relative; 2000 samples give about 3 % scatter
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, kSd);
+  std::vector<double> t, v;
+  for (int k = 0; k < 4000; ++k) {
+    t.push_back(k * 1e-7 - 2e-4);
+    v.push_back((t.back() > 0 ? 1e-3 * std::sin(2e4 * t.back()) : 0.0) + noise(rng));
+  }
+  EXPECT_NEAR(baseline_noise_sd(t, v, 0.0), kSd, kTolerance * kSd);
+  EXPECT_NEAR(second_difference_noise_sd(v), kSd, kTolerance * kSd);
+}
+
+TEST(Calibrator, ElasticTwinRecoversStiffnessAndTimeOffsetFrom30PercentOff) {
+  ElasticTwin twin;
+  auto p = spring_parameters(1.3 * ElasticTwin::kTrueKn);
+  find_parameter(p, "time_offset")->free = true;
+  Options opt;
+  opt.num_threads = 2;
+  const Summary s = calibrate(twin.model, twin.data, p, opt);
+  ASSERT_EQ(s.termination, Termination::converged) << s.message;
+  const double kn = find_parameter(s.parameters, "kn_factor")->value;
+  const double dt = find_parameter(s.parameters, "time_offset")->value;
+  EXPECT_NEAR(kn, ElasticTwin::kTrueKn, kRecoveryTolerance * ElasticTwin::kTrueKn);
+  EXPECT_NEAR(dt, ElasticTwin::kTrueOffset, kFrameInterval);
+  ASSERT_TRUE(s.uncertainty.computed) << s.uncertainty.message;
+  ASSERT_EQ(s.free_names, (std::vector<std::string>{"kn_factor", "time_offset"}));
+  EXPECT_TRUE(s.uncertainty.identifiable[0] && s.uncertainty.identifiable[1]);
+  EXPECT_LT(std::abs(kn - ElasticTwin::kTrueKn), kSigmaCoverage * s.uncertainty.sd[0]);
+  EXPECT_LT(std::abs(dt - ElasticTwin::kTrueOffset), kSigmaCoverage * s.uncertainty.sd[1]);
+  EXPECT_GT(s.uncertainty.sd[0], 0.0);
+  EXPECT_TRUE(s.uncertainty.unidentified.empty());
+  EXPECT_LT(s.final_cost, s.initial_cost);
+  EXPECT_EQ(s.blocks.size(), 3u);
+  EXPECT_GT(s.simulations, 0);
+  EXPECT_LE(s.simulations, opt.max_simulations);
+  EXPECT_FALSE(s.iterations.empty());
+}
+
+TEST(Calibrator, ProductOfModulusAndStiffnessFactorIsFlaggedNotIdentifiable) {
+  ElasticTwin twin;
+  auto p = spring_parameters(1.3);
+  find_parameter(p, "youngs_modulus")->free = true;
+  const Summary s = calibrate(twin.model, twin.data, p, Options{});
+  ASSERT_TRUE(s.uncertainty.computed) << s.message << " / " << s.uncertainty.message;
+  ASSERT_EQ(s.uncertainty.unidentified.size(), 1u);
+  const auto& dir = s.uncertainty.unidentified.front();
+  ASSERT_EQ(dir.components.size(), 2u) << dir.description;
+  // Only E * kn_factor enters: the null direction is ln(kn) - ln(E), components 1/sqrt(2).
+  EXPECT_NEAR(std::abs(dir.components[0].second), std::sqrt(0.5), 0.05);
+  EXPECT_LT(dir.components[0].second * dir.components[1].second, 0.0);
+  EXPECT_FALSE(s.uncertainty.identifiable[0]);
+  EXPECT_FALSE(s.uncertainty.identifiable[1]);
+  EXPECT_TRUE(std::isnan(s.uncertainty.sd[0]));
+  EXPECT_NE(dir.description.find("kn_factor"), std::string::npos);
+  EXPECT_NE(dir.description.find("youngs_modulus"), std::string::npos);
+  // The measurable product is still recovered.
+  const double product = find_parameter(s.parameters, "kn_factor")->value *
+                         find_parameter(s.parameters, "youngs_modulus")->value;
+  EXPECT_NEAR(product, 44.9e9, kRecoveryTolerance * 44.9e9);
+}
+
+TEST(Calibrator, PlacementAndTimeOffsetRecoveredWithinOneFrameAndATenthOfAPixel) {
+  constexpr double kPlacementTolerancePx = 0.1;
+  constexpr double kScaleTolerance = 1e-3;
+  const double truth_dt = -2.7e-6, truth_x = 0.43e-3, truth_y = -0.21e-3, truth_s = 1.004;
+  WavyModel model;
+  std::mt19937 rng(11);
+  auto shot = model.run({}).shot;
+  Measurements data;
+  data.dic.push_back(
+      make_dic(*shot, 8e-3, 8e-3, 9, 9, 30, truth_dt, truth_x, truth_y, truth_s, rng));
+  std::vector<Parameter> p;
+  for (const char* name : {"time_offset", "offset_x", "offset_y", "pixel_scale"}) {
+    Parameter q;
+    q.name = name;
+    q.role = Role::comparison;
+    q.typical = std::string(name) == "time_offset" ? 1e-6 : (name[0] == 'o' ? 1e-4 : 0.01);
+    q.value = std::string(name) == "pixel_scale" ? 1.0 : 0.0;
+    q.lower = q.value - 20 * q.typical;
+    q.upper = q.value + 20 * q.typical;
+    q.fd_step = 1e-3;
+    q.free = true;
+    p.push_back(q);
+  }
+  const Summary s = calibrate(model, data, p, Options{});
+  ASSERT_EQ(s.termination, Termination::converged) << s.message;
+  EXPECT_NEAR(find_parameter(s.parameters, "time_offset")->value, truth_dt, kFrameInterval);
+  EXPECT_NEAR(find_parameter(s.parameters, "offset_x")->value, truth_x,
+              kPlacementTolerancePx * kPixel);
+  EXPECT_NEAR(find_parameter(s.parameters, "offset_y")->value, truth_y,
+              kPlacementTolerancePx * kPixel);
+  EXPECT_NEAR(find_parameter(s.parameters, "pixel_scale")->value, truth_s, kScaleTolerance);
+  EXPECT_EQ(s.simulations, 1);  // comparison parameters need no further forward run
+}
+
+TEST(Calibrator, StartOutsideBoundsIsRefusedWithTheParameterNamed) {
+  ElasticTwin twin;
+  auto p = spring_parameters(20.0);
+  const Summary s = calibrate(twin.model, twin.data, p, Options{});
+  EXPECT_EQ(s.termination, Termination::invalid_start);
+  EXPECT_NE(s.message.find("kn_factor"), std::string::npos) << s.message;
+  EXPECT_NE(s.message.find("outside its bounds"), std::string::npos) << s.message;
+  EXPECT_EQ(s.simulations, 0);
+  EXPECT_FALSE(s.converged());
+}
+
+TEST(Calibrator, FailedStartRunStopsWithTheModelsReason) {
+  ElasticTwin twin;
+  twin.model.fail_above = 1.2;
+  const Summary s = calibrate(twin.model, twin.data, spring_parameters(1.3), Options{});
+  EXPECT_EQ(s.termination, Termination::invalid_start);
+  EXPECT_NE(s.message.find("diverged"), std::string::npos) << s.message;
+}
+
+TEST(Calibrator, NaNInATrialStepRejectsTheStepAndTheFitContinues) {
+  ElasticTwin twin;
+  // Run 1 is the start, runs 2-3 the central differences, run 4 the first trial step.
+  twin.model.nan_run = 4;
+  Options opt;
+  opt.num_threads = 1;
+  const Summary s = calibrate(twin.model, twin.data, spring_parameters(1.3), opt);
+  ASSERT_EQ(s.termination, Termination::converged) << s.message;
+  EXPECT_NEAR(find_parameter(s.parameters, "kn_factor")->value, 1.0, kRecoveryTolerance);
+  const bool rejected = std::any_of(s.iterations.begin(), s.iterations.end(),
+                                    [](const IterationRecord& r) { return !r.step_accepted; });
+  EXPECT_TRUE(rejected);
+  EXPECT_EQ(s.failed_simulations, 1);
+}
+
+TEST(Calibrator, FailureOnBothSidesOfADifferenceStopsWithAClearReason) {
+  ElasticTwin twin;
+  twin.model.fail_above = 1.3;  // the start 1.3 runs, its + side fails
+  twin.model.nan_run = 2;       // and the - side gives NaN
+  const Summary s = calibrate(twin.model, twin.data, spring_parameters(1.3), Options{});
+  EXPECT_EQ(s.termination, Termination::failed);
+  EXPECT_NE(s.message.find("both sides"), std::string::npos) << s.message;
+  EXPECT_NE(s.message.find("kn_factor"), std::string::npos) << s.message;
+}
+
+TEST(Calibrator, BudgetKeepsTheBestPointMarkedNotConverged) {
+  ElasticTwin twin;
+  Options opt;
+  opt.max_simulations = 5;  // start + one Jacobian + one trial; the next Jacobian is refused
+  const Summary s = calibrate(twin.model, twin.data, spring_parameters(1.3), opt);
+  EXPECT_EQ(s.termination, Termination::budget_exhausted) << s.message;
+  EXPECT_FALSE(s.converged());
+  EXPECT_LE(s.simulations, opt.max_simulations);
+  EXPECT_LT(s.final_cost, s.initial_cost);
+  EXPECT_LT(std::abs(find_parameter(s.parameters, "kn_factor")->value - 1.0), 0.3);
+}
+
+TEST(Calibrator, InterruptKeepsTheBestPointMarkedNotConverged) {
+  ElasticTwin twin;
+  std::atomic<bool> stop{false};
+  Options opt;
+  opt.interrupt = &stop;
+  int calls = 0;
+  const Summary s =
+      calibrate(twin.model, twin.data, spring_parameters(1.3), opt, [&](const IterationRecord& r) {
+        if (r.iteration >= 1) stop = true;
+        ++calls;
+      });
+  EXPECT_EQ(s.termination, Termination::interrupted) << s.message;
+  EXPECT_GE(calls, 2);
+  EXPECT_LT(s.final_cost, s.initial_cost);
+}
+
+TEST(Calibrator, StagedFitRunsElasticFirstThenAllAndFlagsAParameterWithoutEffect) {
+  ElasticTwin twin;
+  auto p = spring_parameters(1.3);
+  // The spring model ignores tensile_strength: stage 1 fits kn_factor on t < 60 us, stage 2
+  // both on all data, and tensile_strength must come out as not identifiable.
+  Parameter extra;
+  extra.name = "tensile_strength";
+  extra.unit = "Pa";
+  extra.scale = Scale::log;
+  extra.value = 12.8e6;
+  extra.lower = 1e6;
+  extra.upper = 1e8;
+  extra.free = true;
+  p.push_back(extra);
+  Options opt;
+  opt.staged = true;
+  opt.pre_fracture_end_s = 60e-6;
+  const Summary s = calibrate(twin.model, twin.data, p, opt);
+  ASSERT_EQ(s.termination, Termination::converged) << s.message;
+  EXPECT_NEAR(find_parameter(s.parameters, "kn_factor")->value, 1.0, kRecoveryTolerance);
+  ASSERT_FALSE(s.iterations.empty());
+  EXPECT_EQ(s.iterations.front().stage, 1);
+  EXPECT_EQ(s.iterations.back().stage, 2);
+  ASSERT_EQ(s.free_names, (std::vector<std::string>{"kn_factor", "tensile_strength"}));
+  EXPECT_TRUE(s.uncertainty.identifiable[0]);
+  EXPECT_FALSE(s.uncertainty.identifiable[1]);
+  ASSERT_EQ(s.uncertainty.unidentified.size(), 1u);
+  EXPECT_EQ(s.uncertainty.unidentified[0].components.size(), 1u);
+}
+
+}  // namespace
+}  // namespace kolsky::calibrate

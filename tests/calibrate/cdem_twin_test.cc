@@ -1,0 +1,129 @@
+// Elastic twin experiment through the CDEM solver: synthetic gauges and DIC displacements from
+// a known specimen modulus, with realistic noise; the calibrator recovers the modulus from a
+// start 30 % off (issue 7).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "kolsky/calibrate/calibrator.h"
+#include "kolsky/calibrate/cdem_forward_model.h"
+
+namespace kolsky::calibrate {
+namespace {
+
+constexpr double kRecoveryTolerance = 0.02;  // relative, issue 7
+constexpr double kSigmaCoverage = 2.0;
+constexpr double kGaugeNoise = 1e-6;  // strain
+constexpr double kDicNoisePx = 0.02;
+constexpr double kTrueModulus = 44.9e9;
+
+data::Bar steel_bar() {
+  data::Bar b;
+  b.length_m = 2.0;
+  b.diameter_m = 0.075;
+  b.youngs_modulus_Pa = 210e9;
+  b.poisson_ratio = 0.3;
+  b.density_kg_m3 = 7800.0;
+  b.gauge_distance_m = 0.5;
+  return b;
+}
+
+// A coarse elastic scene: a 10 mm x 20 mm rectangle, 20 mm thick, 1.5 mm blocks, a 20 MPa
+// trapezoidal pulse, 110 us.
+data::Scenario coarse_scene() {
+  data::Scenario s;
+  s.name = "calibrate-twin";
+  s.bars = {steel_bar(), steel_bar()};
+  s.specimen.outline.shape = data::OutlineShape::rectangle;
+  s.specimen.outline.length_m = 0.01;
+  s.specimen.outline.height_m = 0.02;
+  s.specimen.thickness_m = 0.02;
+  s.material.name = "granite";
+  s.material.density_kg_m3 = 3310.0;
+  s.material.youngs_modulus_Pa = kTrueModulus;
+  s.material.poisson_ratio = 0.22;
+  s.material.tensile_strength_Pa = 12.8e6;
+  s.loading.shape = data::PulseShape::trapezoid;
+  s.loading.peak_Pa = 20e6;
+  s.loading.duration_s = 100e-6;
+  s.loading.rise_s = 40e-6;
+  s.mesh.max_element_size_m = 1.5e-3;
+  s.output.end_time_s = 110e-6;
+  s.output.gauge_sample_interval_s = 1e-7;
+  return s;
+}
+
+TEST(CdemTwin, ElasticModulusRecoveredWithin2PercentFrom30PercentOff) {
+  const data::Scenario scene = coarse_scene();
+  CdemOptions copt;
+  CdemForwardModel probe(scene, copt);
+  ASSERT_GT(probe.mesh().triangles.size(), 100u);
+  // One fixed step for all runs, stable up to 1.6 times the true modulus.
+  copt.time_step_s = 0.9 * probe.stable_time_step_s({{"youngs_modulus", 1.6 * kTrueModulus}});
+  const CdemForwardModel model(scene, probe.mesh(), copt);
+
+  const ForwardResult truth = model.run({{"youngs_modulus", kTrueModulus}});
+  ASSERT_TRUE(truth.ok()) << truth.message;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> gauge_noise(0.0, kGaugeNoise), dic_noise(0.0, kDicNoisePx);
+  Measurements data;
+  for (GaugeChannel c : {GaugeChannel::reflected, GaugeChannel::transmitted}) {
+    GaugeSeries g;
+    g.name = channel_name(c);
+    g.channel = c;
+    for (double t = -10e-6; t <= 110e-6; t += 0.5e-6) {
+      g.time_s.push_back(t);
+      g.value.push_back(truth.shot->gauge(c, t) + gauge_noise(rng));
+    }
+    g.window_start_s = 0.0;
+    g.window_end_s = 110e-6;
+    g.noise_sd = baseline_noise_sd(g.time_s, g.value, 0.0);
+    data.gauges.push_back(g);
+  }
+  DicSeries d;
+  d.centre_px = scene.camera.specimen_centre_px;
+  d.pixel_size_m = scene.camera.pixel_size_m;
+  for (int i = 0; i < 5; ++i) {
+    for (int j = 0; j < 9; ++j) {
+      d.x_px.push_back(d.centre_px.x + (-4e-3 + 2e-3 * i) / d.pixel_size_m);
+      d.y_px.push_back(d.centre_px.y - (-8e-3 + 2e-3 * j) / d.pixel_size_m);
+    }
+  }
+  const int frames = 50, points = static_cast<int>(d.x_px.size());
+  d.u_px.resize(frames, points);
+  d.v_px.resize(frames, points);
+  d.valid.setOnes(frames, points);
+  for (int f = 0; f < frames; ++f) {
+    d.frame_time_s.push_back(scene.camera.frame_time_s(f));
+    for (int q = 0; q < points; ++q) {
+      double ux = 0.0, uy = 0.0;
+      truth.shot->displacement((d.x_px[q] - d.centre_px.x) * d.pixel_size_m,
+                               -(d.y_px[q] - d.centre_px.y) * d.pixel_size_m, d.frame_time_s[f],
+                               &ux, &uy);
+      d.u_px(f, q) = ux / d.pixel_size_m + dic_noise(rng);
+      d.v_px(f, q) = -uy / d.pixel_size_m + dic_noise(rng);
+    }
+  }
+  d.noise_sd_px = dic_noise_sd_px(d);
+  data.dic.push_back(d);
+
+  std::vector<Parameter> p = default_parameters(scene);
+  for (auto& q : p) q.free = q.name == "youngs_modulus";
+  find_parameter(p, "youngs_modulus")->value = 1.3 * kTrueModulus;
+  Options opt;
+  opt.num_threads = 2;
+  opt.max_simulations = 40;
+  const Summary s = calibrate(model, data, p, opt);
+  ASSERT_EQ(s.termination, Termination::converged) << s.message;
+  const double e = find_parameter(s.parameters, "youngs_modulus")->value;
+  EXPECT_NEAR(e / kTrueModulus, 1.0, kRecoveryTolerance);
+  ASSERT_TRUE(s.uncertainty.computed) << s.uncertainty.message;
+  EXPECT_LT(std::abs(e - kTrueModulus), kSigmaCoverage * s.uncertainty.sd[0]);
+  std::printf("CDEM twin: %zu blocks, E %.4g GPa (sd %.3g GPa), %d simulations, %.2f s\n",
+              model.mesh().triangles.size(), e / 1e9, s.uncertainty.sd[0] / 1e9, s.simulations,
+              s.wall_time_s);
+}
+
+}  // namespace
+}  // namespace kolsky::calibrate

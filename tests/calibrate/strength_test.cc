@@ -1,0 +1,106 @@
+// Strength twin with a closed-form model: a shot that samples the extended Mohr-Coulomb
+// envelope (Eq. 5) along a pressure ramp. Over a wide pressure range a, b and k are each
+// recovered; over a narrow one only a + b and b k are measurable and the fit says so.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <random>
+
+#include "kolsky/calibrate/calibrator.h"
+
+namespace kolsky::calibrate {
+namespace {
+
+constexpr double kStrengthTolerance = 0.05;  // relative, issue 7
+constexpr double kHel = 4.5e9, kNu = 0.22;
+constexpr double kRamp = 100e-6;
+
+// tau(P) = tau_HEL (a + b exp(-k P / P_HEL)), P_HEL = HEL (1 + nu) / (3 (1 - nu)),
+// tau_HEL = HEL (1 - 2 nu) / (2 (1 - nu)); P rises linearly to p_max over kRamp.
+class EnvelopeShot : public SimulatedShot {
+ public:
+  EnvelopeShot(double a, double b, double k, double p_max) : a_(a), b_(b), k_(k), p_(p_max) {}
+  double gauge(GaugeChannel, double t) const override {
+    const double p_hel = kHel * (1 + kNu) / (3 * (1 - kNu));
+    const double tau_hel = kHel * (1 - 2 * kNu) / (2 * (1 - kNu));
+    const double p = p_ * std::clamp(t / kRamp, 0.0, 1.0);
+    return tau_hel * (a_ + b_ * std::exp(-k_ * p / p_hel));
+  }
+  void displacement(double, double, double, double* ux, double* uy) const override {
+    *ux = *uy = 0.0;
+  }
+
+ private:
+  double a_, b_, k_, p_;
+};
+
+class EnvelopeModel : public ForwardModel {
+ public:
+  explicit EnvelopeModel(double p_max) : p_(p_max) {}
+  ForwardResult run(const ParameterValues& v) const override {
+    return {ForwardStatus::ok, "",
+            std::make_shared<EnvelopeShot>(v.at("a"), v.at("b"), v.at("k"), p_)};
+  }
+
+ private:
+  double p_;
+};
+
+Summary fit_envelope(double p_max_over_p_hel) {
+  const double p_hel = kHel * (1 + kNu) / (3 * (1 - kNu));
+  const EnvelopeModel model(p_max_over_p_hel * p_hel);
+  const EnvelopeShot truth(1.15, -1.06, 1.78, p_max_over_p_hel * p_hel);
+  std::mt19937 rng(2);
+  const double tau_hel = kHel * (1 - 2 * kNu) / (2 * (1 - kNu));
+  std::normal_distribution<double> noise(0.0, 2e-3 * tau_hel);
+  GaugeSeries g;
+  g.name = "stress";
+  g.channel = GaugeChannel::stress;
+  for (double t = 0.0; t <= kRamp; t += 0.5e-6) {
+    g.time_s.push_back(t);
+    g.value.push_back(truth.gauge(GaugeChannel::stress, t) + noise(rng));
+  }
+  g.window_end_s = kRamp;
+  g.noise_sd = second_difference_noise_sd(g.value);
+  Measurements data;
+  data.gauges.push_back(g);
+  std::vector<Parameter> p;
+  for (auto [name, start] : {std::pair{"a", 1.5}, {"b", -0.75}, {"k", 2.3}}) {
+    Parameter q;
+    q.name = name;
+    q.value = start;
+    q.lower = name == std::string("b") ? -5.0 : 0.05;
+    q.upper = name == std::string("b") ? -0.05 : 5.0;
+    q.free = true;
+    p.push_back(q);
+  }
+  return calibrate(model, data, p, Options{});
+}
+
+TEST(Strength, WidePressureRangeRecoversABAndKWithin5Percent) {
+  const Summary s = fit_envelope(3.0);
+  ASSERT_EQ(s.termination, Termination::converged) << s.message;
+  EXPECT_NEAR(find_parameter(s.parameters, "a")->value, 1.15, kStrengthTolerance * 1.15);
+  EXPECT_NEAR(find_parameter(s.parameters, "b")->value, -1.06, kStrengthTolerance * 1.06);
+  EXPECT_NEAR(find_parameter(s.parameters, "k")->value, 1.78, kStrengthTolerance * 1.78);
+  ASSERT_TRUE(s.uncertainty.computed);
+  EXPECT_TRUE(s.uncertainty.unidentified.empty());
+}
+
+TEST(Strength, NarrowPressureRangeFlagsTheEnvelopeConstantsAsNotIdentifiable) {
+  // P <= 0.02 P_HEL: tau ~ tau_HEL ((a + b) - b k P*), two numbers for three constants.
+  const Summary s = fit_envelope(0.02);
+  ASSERT_TRUE(s.uncertainty.computed) << termination_name(s.termination) << ": " << s.message << " / " << s.uncertainty.message << " sims " << s.simulations;
+  ASSERT_FALSE(s.uncertainty.unidentified.empty());
+  int flagged = 0;
+  for (bool ok : s.uncertainty.identifiable) flagged += ok ? 0 : 1;
+  EXPECT_GE(flagged, 2);
+  // The measurable combination a + b is still found.
+  const double sum =
+      find_parameter(s.parameters, "a")->value + find_parameter(s.parameters, "b")->value;
+  EXPECT_NEAR(sum, 1.15 - 1.06, 0.01);
+}
+
+}  // namespace
+}  // namespace kolsky::calibrate
