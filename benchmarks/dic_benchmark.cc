@@ -1,6 +1,6 @@
 // DIC speed (issue 6): a 924 x 768 speckle pair, subset radius 15, spacing 5, whole-frame ROI,
 // biquintic and bicubic on 2 threads; and error against time over subset radius and
-// interpolation (the speed-accuracy trade-off). Figures go to docs/performance-dic.md.
+// interpolation (the speed-accuracy trade-off). Figures go to docs/performance.md.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 // Gauge analysis of a 1,000,000-sample record per channel with dispersion correction
-// (issue 3). Figures: docs/performance-pulses.md.
+// (issue 3). Figures: docs/performance.md.
 #include <benchmark/benchmark.h>
 
 #include <cmath>

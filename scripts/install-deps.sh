@@ -4,7 +4,8 @@ set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config
   libeigen3-dev libceres-dev libhdf5-dev libgmsh-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev)
+  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev
+  chromium hdf5-tools)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -14,5 +14,8 @@ void add_calibrate_command(CLI::App& app);
 void add_pulses_command(CLI::App& app);
 void add_mesh_command(CLI::App& app);
 void add_simulate_command(CLI::App& app);
+void add_synth_command(CLI::App& app);
+void add_report_command(CLI::App& app);
+void add_demo_command(CLI::App& app);
 
 }  // namespace kolsky::pipelines

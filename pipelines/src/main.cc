@@ -20,6 +20,9 @@ int main(int argc, char** argv) {
   kolsky::pipelines::add_pulses_command(app);
   kolsky::pipelines::add_mesh_command(app);
   kolsky::pipelines::add_simulate_command(app);
+  kolsky::pipelines::add_synth_command(app);
+  kolsky::pipelines::add_report_command(app);
+  kolsky::pipelines::add_demo_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,4 +1,4 @@
-// The real shots in ../shared/data/real (docs/validation-pulses.md), read as they are and
+// The real shots in ../shared/data/real (docs/validation.md), read as they are and
 // processed end to end. Expected values are physical plausibility bounds from the literature
 // (flow stress of annealed copper, strength of PMMA), not numbers taken from a previous run.
 #include <gtest/gtest.h>

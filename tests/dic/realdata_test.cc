@@ -1,7 +1,7 @@
 // The real speckle sequence ../shared/data/real/surepulse/dic-set1 (1920 x 1080 JPEG stored as
 // RGB; a dog-bone tension specimen necking): runs end to end through colour conversion,
 // reference updating and strains; the tracked fraction per frame is printed (and shown in
-// docs/validation-dic.md). Every twentieth frame, cropped to the specimen's travel, coarse
+// docs/validation.md). Every twentieth frame, cropped to the specimen's travel, coarse
 // grid, to stay fast.
 #include <gtest/gtest.h>
 

@@ -2,7 +2,7 @@
 // subset sizes. A first-order subset on a circle of radius R returns, to first order, the
 // disc average of the field, so the measured amplitude ratio follows the analytic transfer
 // function H(kR) = 2 J1(kR) / (kR) (k = 2 pi / wavelength); the test checks that and prints
-// the table of docs/validation-dic.md.
+// the table of docs/validation.md.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -2,6 +2,7 @@
 // exists, and every path in a written file is documented.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -74,6 +75,26 @@ TEST(CaseFileDoc, SetupMatchesTheDoc) {
   data::write_setup(
       path, data::load_scenario(testing::scenario_dir() / "study" / "specimen-II-100MPa.toml"));
   expect_documented(path, {"/setup"});
+}
+
+// The whole chain (kolsky demo --quick) writes every stage; each path it writes is documented
+// and each documented path is written; the report is produced and the calibration stored.
+// (Whether the calibration recovers the truth within the twin tolerance is reported in
+// docs/demo.md; the quick demo does not yet reach it.)
+TEST(Demo, QuickRunsTheWholeChainAndMatchesTheDoc) {
+  testing::ScratchDir dir("demo");
+  const auto result = testing::run_kolsky("demo --quick --out " + dir.path().string());
+  ASSERT_EQ(result.exit_code, 0) << result.output << testing::read_text_file(dir / "demo.log");
+  EXPECT_TRUE(std::filesystem::exists(dir / "report" / "report.html"));
+  EXPECT_NE(result.output.find("report.html"), std::string::npos);
+  for (const char* stage : {"1/6", "2/6", "3/6", "4/6", "5/6", "6/6"}) {
+    EXPECT_NE(result.output.find(std::string("[demo] ") + stage), std::string::npos) << stage;
+  }
+  expect_documented(dir / "case.h5",
+                    {"/setup", "/experiment", "/dic", "/simulation", "/calibration"});
+  data::CaseReader reader(dir / "case.h5");
+  const auto names = reader.read_strings("/calibration/parameters/name");
+  EXPECT_NE(std::find(names.begin(), names.end(), "kn_factor"), names.end());
 }
 
 }  // namespace

@@ -61,7 +61,8 @@ TEST(SyntheticFrames, HomogeneousStrainMatchesTheAnalyticRenderer) {
   int count = 0;
   for (int y = 5; y < 75; ++y) {
     for (int x = 5; x < 75; ++x) {
-      const double d = std::abs(double(ours.at<std::uint16_t>(y, x)) - theirs.at<std::uint16_t>(y, x)) / 65535.0;
+      const double d =
+          std::abs(double(ours.at<std::uint16_t>(y, x)) - theirs.at<std::uint16_t>(y, x)) / 65535.0;
       worst = std::max(worst, d);
       mean += d;
       ++count;
@@ -81,7 +82,8 @@ TEST(SyntheticFrames, AnOpenCrackShowsTheGapAndFlawsStayDark) {
   const auto shift = dic::fields::translation(4, 0);
   BlockCorners left = grid_blocks(0, 0, 30, 60, 6, none);
   const BlockCorners right = grid_blocks(30, 0, 60, 60, 6, shift);
-  left.reference_px.insert(left.reference_px.end(), right.reference_px.begin(), right.reference_px.end());
+  left.reference_px.insert(left.reference_px.end(), right.reference_px.begin(),
+                           right.reference_px.end());
   left.current_px.insert(left.current_px.end(), right.current_px.begin(), right.current_px.end());
   BodyImageOptions bo;
   bo.width_px = 70;

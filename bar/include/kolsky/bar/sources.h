@@ -1,6 +1,6 @@
 #pragma once
 // Bars, gauges and specimen from the parameter sheets that real SHPB tools write beside their
-// records (docs/pulses.md, docs/validation-pulses.md). Each known quirk of a sheet is fixed
+// records (docs/pulses.md, docs/validation.md). Each known quirk of a sheet is fixed
 // visibly: a named warning says what was read and what was assumed.
 //   lanl:      LANL / HopPyBar key-value sheets (the .raw header in columns 1-2, or an
 //              *_Input.dat): mm, GPa, V; strain = 2 V / (GF * excitation * gain), the

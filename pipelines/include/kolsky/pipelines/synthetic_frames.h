@@ -17,7 +17,7 @@ namespace kolsky::pipelines {
 struct BodyImageOptions {
   int width_px = 924;
   int height_px = 768;
-  int supersampling = 3;  // 1 to 8
+  int supersampling = 3;        // 1 to 8
   double gap_intensity = 0.02;  // fraction of full scale where no material is seen
   double noise_std = 0.0;       // Gaussian, fraction of full scale
   int bit_depth = 10;           // values 0 .. 2^bit_depth - 1 in a 16-bit container

@@ -1,0 +1,46 @@
+#pragma once
+// `kolsky synth`: a synthetic experiment made from a CDEM simulation of a scenario: camera
+// frames of the simulated specimen (synthetic_frames.h) as 16-bit TIFF files, and the two bar
+// gauge records with noise, as CSV and in the case file. This is how later stages are tested
+// without a laboratory, and how a lab checks that a planned test resolves what it should.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "kolsky/data/scenario.h"
+
+namespace kolsky::pipelines {
+
+struct SynthOptions {
+  std::filesystem::path case_path;        // /setup and /experiment/synthetic are written here
+  std::filesystem::path frames_dir;       // frame_NNNN.tif, frame_times.txt, gauges.csv
+  std::filesystem::path truth_case_path;  // when set: the truth simulation's /simulation
+  int frame_step = 1;                     // render every frame_step-th camera frame
+  int supersampling = 3;
+  double gauge_noise_strain = 2e-6;   // Gaussian noise std on each gauge record
+  double gauge_offset_strain = 5e-6;  // constant offset (a bridge never balances exactly)
+  double pre_trigger_s = 50e-6;       // quiet record before the incident pulse reaches the gauge
+  double speckle_sigma_px = 1.4;      // Gaussian spot size of the painted speckle
+  std::uint64_t seed = 2026;
+  int num_threads = 1;
+  std::function<void(const std::string&)> progress;  // one line per step, may be empty
+
+  bool validate(std::string* error) const;
+};
+
+struct SynthSummary {
+  int blocks = 0;
+  int frames_written = 0;
+  double simulated_time_s = 0.0;
+  double time_step_s = 0.0;
+  std::vector<std::filesystem::path> frame_files;
+  std::filesystem::path gauges_csv;
+  std::string message;
+};
+
+// Throws data::InputError for bad options and std::runtime_error when the simulation fails.
+SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const SynthOptions& options);
+
+}  // namespace kolsky::pipelines

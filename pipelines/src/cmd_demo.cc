@@ -1,0 +1,200 @@
+// `kolsky demo [--out DIR] [--quick]`: the whole chain on the embedded Specimen III at 100 MPa.
+// Each stage is the real subcommand, run as a child `kolsky` process exactly as a user would
+// type it (the commands are printed), so the demo doubles as documentation of the chain.
+#include <unistd.h>
+
+#include <sys/wait.h>
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "commands.h"
+#include "kolsky/data/case_file.h"
+#include "kolsky/data/error.h"
+#include "kolsky/pipelines/embedded_scenarios.h"
+
+namespace kolsky::pipelines {
+namespace {
+namespace fs = std::filesystem;
+
+std::string shell_quoted(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string self_path() {
+  char buffer[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", buffer, sizeof buffer - 1);
+  if (n <= 0) throw std::runtime_error("cannot find the kolsky executable (/proc/self/exe)");
+  return std::string(buffer, static_cast<std::size_t>(n));
+}
+
+// The demo's sizes: chosen so that the full run stays under 5 minutes and --quick under 1 minute
+// on a 2-core machine (docs/demo.md records measured times).
+struct DemoPlan {
+  double element_size_mm;
+  double end_time_us;
+  int frame_step;
+  int dic_subset_radius_px;
+  int dic_spacing_px;
+  int calibration_budget;
+  double start_factor;  // start of the fit, relative to the truth
+};
+
+const DemoPlan kFull{4.0, 300.0, 10, 15, 8, 12, 1.3};
+const DemoPlan kQuick{5.0, 200.0, 20, 12, 16, 10, 1.3};
+
+class Stages {
+ public:
+  Stages(std::string exe, fs::path log) : exe_(std::move(exe)), log_(std::move(log)) {}
+  void run(const std::string& name, const std::vector<std::string>& args) {
+    std::string command = shell_quoted(exe_);
+    for (const auto& a : args) command += " " + shell_quoted(a);
+    std::cout << "[demo] " << name << ": kolsky";
+    for (const auto& a : args) std::cout << " " << a;
+    std::cout << std::endl;
+    const auto t0 = std::chrono::steady_clock::now();
+    const int status =
+        std::system((command + " >> " + shell_quoted(log_.string()) + " 2>&1").c_str());
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    total_ += seconds;
+    if (status != 0) {
+      throw std::runtime_error("demo stage '" + name + "' failed (exit status " +
+                               std::to_string(WEXITSTATUS(status)) + "); see " + log_.string());
+    }
+    std::cout << "[demo] " << name << " done in " << std::fixed << std::setprecision(1) << seconds
+              << " s" << std::endl;
+  }
+  double total_s() const { return total_; }
+
+ private:
+  std::string exe_;
+  fs::path log_;
+  double total_ = 0.0;
+};
+
+// Maps calibrated parameter names onto scenario keys, for the final simulation.
+std::string scenario_key(const std::string& parameter) {
+  if (parameter == "kn_factor") return "mesh.spring_normal_stiffness_factor";
+  if (parameter == "ks_factor") return "mesh.spring_shear_stiffness_factor";
+  return "";
+}
+
+void demo(const fs::path& out, bool quick, int threads) {
+  const DemoPlan& plan = quick ? kQuick : kFull;
+  fs::create_directories(out / "scenario");
+  for (const auto& file : embedded_scenarios()) {
+    std::ofstream f(out / "scenario" / file.name, std::ios::binary | std::ios::trunc);
+    f << file.text;
+    if (!f) throw data::CaseFileError("cannot write " + (out / "scenario" / file.name).string());
+  }
+  const fs::path scenario = out / "scenario" / "specimen-III-100MPa.toml";
+  const fs::path case_file = out / "case.h5";
+  const fs::path truth = out / "truth.h5";
+  const fs::path frames = out / "frames";
+  const fs::path log = out / "demo.log";
+  for (const auto& old : {case_file, truth, log}) fs::remove(old);
+  fs::remove_all(frames);
+  std::ostringstream num;
+  auto str = [](double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  };
+  std::cout << "[demo] Specimen III (beta = 60 deg) at 100 MPa, " << plan.element_size_mm
+            << " mm blocks, " << plan.end_time_us << " us" << (quick ? " (quick)" : "")
+            << "; output in " << out.string() << ", stage logs in " << log.string() << std::endl;
+  Stages stages(self_path(), log);
+  const std::string t = std::to_string(threads);
+  stages.run(
+      "1/6 truth simulation and synthetic experiment",
+      {"synth", scenario.string(), "--out", case_file.string(), "--frames", frames.string(),
+       "--truth", truth.string(), "--element-size-mm", str(plan.element_size_mm), "--end-time-us",
+       str(plan.end_time_us), "--frame-step", std::to_string(plan.frame_step), "--threads", t});
+  stages.run(
+      "2/6 gauge analysis",
+      {"pulses", "--scenario", scenario.string(), "--gauges", (frames / "gauges.csv").string(),
+       "--time-col", "time_s", "--incident-col", "incident_strain", "--transmitted-col",
+       "transmitted_strain", "--out", case_file.string(), "--csv", (out / "pulses.csv").string(),
+       "--plot", (out / "pulses.svg").string()});
+  std::vector<std::string> dic_args = {"dic", "--reference", (frames / "frame_0000.tif").string(),
+                                       "--frames"};
+  {
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(frames)) {
+      const std::string n = entry.path().filename().string();
+      if (n.rfind("frame_", 0) == 0 && entry.path().extension() == ".tif" &&
+          n != "frame_0000.tif") {
+        names.push_back(entry.path().string());
+      }
+    }
+    std::sort(names.begin(), names.end());
+    dic_args.insert(dic_args.end(), names.begin(), names.end());
+  }
+  for (const auto& a : {std::string("--case"), case_file.string(), std::string("--frame-times"),
+                        (frames / "frame_times.txt").string(), std::string("--subset-radius"),
+                        std::to_string(plan.dic_subset_radius_px), std::string("--spacing"),
+                        std::to_string(plan.dic_spacing_px), std::string("--threads"), t,
+                        std::string("--out"), case_file.string()}) {
+    dic_args.push_back(a);
+  }
+  stages.run("3/6 DIC on the frames", dic_args);
+  stages.run(
+      "4/6 calibration from a perturbed start",
+      {"calibrate", case_file.string(), "--fit", "kn_factor", "--start",
+       "kn_factor=" + str(plan.start_factor), "--budget", std::to_string(plan.calibration_budget),
+       "--threads", t, "--out", case_file.string()});
+  // The calibrated scenario: the stored setup with the fitted values.
+  {
+    const data::CaseReader reader(case_file);
+    data::Scenario s = data::read_setup(reader);
+    std::vector<data::ScenarioOverride> overrides;
+    const auto names = reader.read_strings("/calibration/parameters/name");
+    const auto values = reader.read_vector("/calibration/parameters/result");
+    const auto free = reader.read_int_vector("/calibration/parameters/free");
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const std::string key = scenario_key(names[i]);
+      if (free[i] != 0 && !key.empty()) overrides.push_back({key, values[i]});
+    }
+    s = data::override_scenario(s, overrides);
+    std::ofstream f(out / "scenario" / "calibrated.toml", std::ios::trunc);
+    f << "# Specimen III at 100 MPa with the demo's calibrated constants (kolsky demo)\n"
+      << s.resolved_toml;
+  }
+  stages.run("5/6 simulation with the calibrated constants",
+             {"simulate", (out / "scenario" / "calibrated.toml").string(), "--out",
+              case_file.string(), "--threads", t});
+  stages.run("6/6 report", {"report", case_file.string(), "--out", (out / "report").string()});
+  std::cout << "[demo] all stages in " << std::fixed << std::setprecision(1) << stages.total_s()
+            << " s\n"
+            << (out / "report" / "report.html").string() << std::endl;
+}
+
+}  // namespace
+
+void add_demo_command(CLI::App& app) {
+  struct Args {
+    std::string out = "kolsky-demo";
+    bool quick = false;
+    int threads = 2;
+  };
+  auto a = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "demo",
+      "The whole chain on the embedded Specimen III at 100 MPa: simulate the truth, make a "
+      "synthetic experiment, analyse the gauges, run DIC, calibrate from a perturbed start, "
+      "write the report");
+  cmd->add_option("--out", a->out, "Output folder")->capture_default_str();
+  cmd->add_flag("--quick", a->quick, "Coarser and shorter, under a minute (for tests)");
+  cmd->add_option("--threads", a->threads, "Threads for each stage")->capture_default_str();
+  cmd->callback([a] { demo(a->out, a->quick, a->threads); });
+}
+
+}  // namespace kolsky::pipelines

@@ -1,0 +1,59 @@
+// `kolsky synth S.toml --out CASE.h5 --frames DIR`: a synthetic experiment from a simulation.
+#include <iostream>
+#include <memory>
+
+#include "commands.h"
+#include "kolsky/data/scenario.h"
+#include "kolsky/pipelines/synthetic_experiment.h"
+
+namespace kolsky::pipelines {
+
+void add_synth_command(CLI::App& app) {
+  struct Args {
+    std::string scenario, out, frames, truth;
+    double element_size_mm = 0.0, end_time_us = 0.0, gauge_noise_microstrain = 2.0;
+    SynthOptions options;
+  };
+  auto a = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "synth",
+      "Make a synthetic experiment from a CDEM simulation: camera frames (16-bit TIFF, speckle "
+      "carried by the blocks, cracks open as gaps) and noisy gauge records (CSV and case file)");
+  cmd->add_option("SCENARIO", a->scenario, "Scenario file (TOML)")->required();
+  cmd->add_option("--out", a->out, "Case file to write (/setup, /experiment/synthetic)")
+      ->required();
+  cmd->add_option("--frames", a->frames, "Folder for frame_NNNN.tif, frame_times.txt, gauges.csv")
+      ->required();
+  cmd->add_option("--truth", a->truth, "Also write the truth simulation to this case file");
+  cmd->add_option("--element-size-mm", a->element_size_mm, "Override mesh.max_element_size_mm");
+  cmd->add_option("--end-time-us", a->end_time_us, "Override output.end_time_us");
+  cmd->add_option("--frame-step", a->options.frame_step, "Render every N-th camera frame")
+      ->capture_default_str();
+  cmd->add_option("--supersampling", a->options.supersampling,
+                  "Sub-samples per pixel side for pixel integration")
+      ->capture_default_str();
+  cmd->add_option("--gauge-noise-microstrain", a->gauge_noise_microstrain,
+                  "Gaussian noise on each gauge record")
+      ->capture_default_str();
+  cmd->add_option("--seed", a->options.seed, "Seed of speckle and noise")->capture_default_str();
+  cmd->add_option("--threads", a->options.num_threads, "Threads")->capture_default_str();
+  cmd->callback([a] {
+    std::vector<data::ScenarioOverride> overrides;
+    if (a->element_size_mm > 0.0)
+      overrides.push_back({"mesh.max_element_size_mm", a->element_size_mm});
+    if (a->end_time_us > 0.0) overrides.push_back({"output.end_time_us", a->end_time_us});
+    data::Scenario s = data::load_scenario(a->scenario);
+    if (!overrides.empty()) s = data::override_scenario(s, overrides);
+    a->options.case_path = a->out;
+    a->options.frames_dir = a->frames;
+    a->options.truth_case_path = a->truth;
+    a->options.gauge_noise_strain = a->gauge_noise_microstrain * 1e-6;
+    a->options.progress = [](const std::string& line) { std::cerr << "synth: " << line << "\n"; };
+    const SynthSummary summary = make_synthetic_experiment(s, a->options);
+    std::cout << "synth: " << summary.message << "\n"
+              << "synth: frames in " << a->frames << ", gauges in " << summary.gauges_csv.string()
+              << ", case file " << a->out << "\n";
+  });
+}
+
+}  // namespace kolsky::pipelines

@@ -1,0 +1,139 @@
+#include "kolsky/pipelines/report.h"
+
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "kolsky/data/error.h"
+#include "report_builder.h"
+
+namespace kolsky::pipelines {
+namespace detail {
+
+std::string format_number(double value, int precision) {
+  if (!std::isfinite(value)) return "-";
+  std::ostringstream out;
+  out << std::setprecision(precision) << value;
+  return out.str();
+}
+
+ReportBuilder::ReportBuilder(std::filesystem::path figure_dir)
+    : figure_dir_(std::move(figure_dir)) {}
+
+void ReportBuilder::section(const std::string& id, const std::string& title) {
+  sections_.push_back(title);
+  html_ += "<h2 id=\"" + id + "\">" + html_escape(title) + "</h2>\n";
+}
+
+void ReportBuilder::paragraph(const std::string& html) { html_ += "<p>" + html + "</p>\n"; }
+void ReportBuilder::raw(const std::string& html) { html_ += html; }
+
+void ReportBuilder::table(const std::vector<std::string>& header,
+                          const std::vector<std::vector<std::string>>& rows) {
+  html_ += "<table><tr>";
+  for (const auto& h : header) html_ += "<th>" + html_escape(h) + "</th>";
+  html_ += "</tr>\n";
+  for (const auto& row : rows) {
+    html_ += "<tr>";
+    for (const auto& cell : row) html_ += "<td>" + html_escape(cell) + "</td>";
+    html_ += "</tr>\n";
+  }
+  html_ += "</table>\n";
+}
+
+namespace {
+void write_file(const std::filesystem::path& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << bytes;
+  if (!out) throw data::CaseFileError("cannot write figure " + path.string());
+}
+}  // namespace
+
+void ReportBuilder::plot(const std::string& stem, const LinePlot& plot,
+                         const std::string& caption) {
+  const std::string svg = render_svg(plot);
+  const auto path = figure_dir_ / (stem + ".svg");
+  write_file(path, svg);
+  figures_.push_back(path);
+  html_ += "<figure class=\"plot\" data-figure=\"" + stem + "\">" + svg + "<figcaption>" +
+           html_escape(caption) + "</figcaption></figure>\n";
+}
+
+void ReportBuilder::field(const std::string& stem, const FieldImage& field, int scale,
+                          const std::string& label, const std::string& caption) {
+  const auto png = render_field_png(field, scale);
+  const auto path = figure_dir_ / (stem + ".png");
+  write_file(path, std::string(png.begin(), png.end()));
+  figures_.push_back(path);
+  html_ += "<figure class=\"field\" data-figure=\"" + stem +
+           "\"><div class=\"fieldrow\"><img alt=\"" + html_escape(caption) +
+           "\" src=\"data:image/png;base64," + base64(png) + "\"/>" +
+           render_colorbar_svg(field, label) + "</div><figcaption>" + html_escape(caption) +
+           "</figcaption></figure>\n";
+}
+
+void ReportBuilder::begin_row() { html_ += "<div class=\"row\">\n"; }
+void ReportBuilder::end_row() { html_ += "</div>\n"; }
+void ReportBuilder::missing(const std::string& what) { missing_.push_back(what); }
+
+}  // namespace detail
+
+ReportSummary write_report(const std::filesystem::path& case_path,
+                           const std::filesystem::path& out_dir, const ReportOptions& options) {
+  const data::CaseReader reader(case_path);
+  const auto figure_dir = out_dir / "figures";
+  std::filesystem::create_directories(figure_dir);
+  detail::ReportBuilder out(figure_dir);
+  detail::report_setup(reader, out);
+  detail::report_pulses(reader, out);
+  detail::report_fields(reader, options.frames, out);
+  detail::report_calibration(reader, out);
+
+  std::string missing_html = "<h2 id=\"missing\">Not in this case file</h2>\n";
+  if (out.missing_items().empty()) {
+    missing_html += "<p>Nothing: every section had its data.</p>\n";
+  } else {
+    missing_html += "<ul>\n";
+    for (const auto& m : out.missing_items()) missing_html += "<li>" + html_escape(m) + "</li>\n";
+    missing_html += "</ul>\n";
+  }
+  std::ostringstream page;
+  page << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
+       << "<title>Kolsky report: " << html_escape(case_path.filename().string()) << "</title>\n"
+       << "<style>body{font-family:sans-serif;max-width:1400px;margin:1em auto;padding:0 1em;"
+          "color:#222}table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;"
+          "padding:2px 6px;font-size:13px;text-align:left}th{background:#f3f3f3}"
+          ".row{display:flex;flex-wrap:wrap;gap:12px}figure{margin:6px}figcaption{font-size:12px;"
+          "color:#555;max-width:640px}.fieldrow{display:flex;align-items:flex-start}"
+          ".fieldrow img{image-rendering:pixelated;border:1px solid #ccc;background:#888}"
+          ".assumed{color:#a60}.warn{color:#b00}</style>\n"
+       << "</head><body>\n<h1>Kolsky report</h1>\n<p>Case file: <code>"
+       << html_escape(std::filesystem::absolute(case_path).string())
+       << "</code>. Units are SI unless a column or axis says otherwise.</p>\n"
+       << out.html()
+       << missing_html
+       // Render check for tests and users: every figure decoded, no script error.
+       << "<p id=\"render-check\" style=\"color:#888;font-size:11px\">render check: pending</p>\n"
+       << "<script>(function(){var errors=[];window.addEventListener('error',function(e){"
+          "errors.push(String(e.message||e));});window.addEventListener('load',function(){"
+          "var imgs=document.querySelectorAll('img');var bad=0;for(var i=0;i<imgs.length;i++){"
+          "if(!imgs[i].complete||imgs[i].naturalWidth===0)bad++;}"
+          "var svgs=document.querySelectorAll('figure svg').length;"
+          "document.getElementById('render-check').textContent=(bad===0&&errors.length===0?"
+          "'render check: ok':'render check: FAILED')+' images='+imgs.length+' broken='+bad+"
+          "' svg='+svgs+' errors='+errors.length+(errors.length?' '+errors.join('; '):'');});"
+          "})();</script>\n"
+       << "</body></html>\n";
+  ReportSummary summary;
+  summary.html_path = out_dir / "report.html";
+  const auto tmp = out_dir / "report.html.tmp";
+  detail::write_file(tmp, page.str());
+  std::filesystem::rename(tmp, summary.html_path);
+  summary.sections = out.sections();
+  summary.missing = out.missing_items();
+  summary.figures = out.figures();
+  return summary;
+}
+
+}  // namespace kolsky::pipelines

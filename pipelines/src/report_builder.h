@@ -1,0 +1,51 @@
+#pragma once
+// Internal: accumulates the report's HTML, its figure files and the list of what is missing.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "kolsky/data/case_file.h"
+#include "kolsky/pipelines/svg_plot.h"
+
+namespace kolsky::pipelines::detail {
+
+class ReportBuilder {
+ public:
+  explicit ReportBuilder(std::filesystem::path figure_dir);
+  void section(const std::string& id, const std::string& title);
+  void paragraph(const std::string& html);
+  void raw(const std::string& html);
+  // Table with a header row; cells are HTML-escaped.
+  void table(const std::vector<std::string>& header,
+             const std::vector<std::vector<std::string>>& rows);
+  void plot(const std::string& file_stem, const LinePlot& plot, const std::string& caption);
+  void field(const std::string& file_stem, const FieldImage& field, int scale,
+             const std::string& label, const std::string& caption);
+  // Starts/ends a row of figures shown side by side.
+  void begin_row();
+  void end_row();
+  void missing(const std::string& what);
+
+  const std::string& html() const { return html_; }
+  const std::vector<std::string>& missing_items() const { return missing_; }
+  const std::vector<std::string>& sections() const { return sections_; }
+  const std::vector<std::filesystem::path>& figures() const { return figures_; }
+
+ private:
+  std::filesystem::path figure_dir_;
+  std::string html_;
+  std::vector<std::string> missing_;
+  std::vector<std::string> sections_;
+  std::vector<std::filesystem::path> figures_;
+};
+
+// Section writers (report_*.cc). Each adds what the case file has, and lists what it lacks.
+void report_setup(const data::CaseReader& reader, ReportBuilder& out);
+void report_pulses(const data::CaseReader& reader, ReportBuilder& out);
+void report_fields(const data::CaseReader& reader, const std::vector<int>& frames,
+                   ReportBuilder& out);
+void report_calibration(const data::CaseReader& reader, ReportBuilder& out);
+
+std::string format_number(double value, int precision = 4);
+
+}  // namespace kolsky::pipelines::detail

@@ -1,0 +1,143 @@
+// Report section: the three pulses, stress-strain, strain rate and equilibrium (Eqs. 11-13),
+// measured (/experiment/pulses) against simulated (/simulation/gauges put through the same
+// analysis, bar/pulse_analysis.h).
+#include <cmath>
+#include <optional>
+
+#include "kolsky/bar/pulse_analysis.h"
+#include "report_builder.h"
+
+namespace kolsky::pipelines::detail {
+namespace {
+
+struct Curves {
+  std::vector<double> time_us, eps_i, eps_r, eps_t, stress_MPa, strain, rate, equilibrium;
+  double peak_stress_Pa = NAN, strain_at_peak = NAN, rate_mean = NAN, equilibrium_mean = NAN;
+};
+
+std::vector<double> scaled(const std::vector<double>& v, double f) {
+  std::vector<double> out(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) out[i] = v[i] * f;
+  return out;
+}
+
+std::optional<Curves> measured(const data::CaseReader& r) {
+  const std::string g = "/experiment/pulses/";
+  if (!r.exists(g + "stress_Pa")) return std::nullopt;
+  Curves c;
+  c.time_us = scaled(r.read_vector(g + "time_s"), 1e6);
+  c.eps_i = r.read_vector(g + "eps_i");
+  c.eps_r = r.read_vector(g + "eps_r");
+  c.eps_t = r.read_vector(g + "eps_t");
+  c.stress_MPa = scaled(r.read_vector(g + "stress_Pa"), 1e-6);
+  c.strain = r.read_vector(g + "strain");
+  c.rate = r.read_vector(g + "strain_rate_per_s");
+  c.equilibrium = r.read_vector(g + "equilibrium");
+  c.peak_stress_Pa = r.attribute_double("/experiment/pulses", "peak_stress_Pa");
+  c.strain_at_peak = r.attribute_double("/experiment/pulses", "strain_at_peak");
+  c.rate_mean = r.attribute_double("/experiment/pulses", "mean_strain_rate_per_s");
+  c.equilibrium_mean = r.attribute_double("/experiment/pulses", "mean_abs_equilibrium");
+  return c;
+}
+
+std::optional<Curves> simulated(const data::CaseReader& r, std::string* why) {
+  if (!r.exists("/simulation/gauges/incident")) {
+    *why = "/simulation/gauges: simulated gauge records (kolsky simulate, or kolsky calibrate)";
+    return std::nullopt;
+  }
+  if (!r.exists("/setup/scenario_toml")) {
+    *why = "/setup: needed to analyse the simulated gauges";
+    return std::nullopt;
+  }
+  const data::Scenario s = data::read_setup(r);
+  const auto t = r.read_vector("/simulation/gauges/time");
+  const auto gi = r.read_vector("/simulation/gauges/incident");
+  const auto gt = r.read_vector("/simulation/gauges/transmitted");
+  if (t.size() < 4) {
+    *why = "/simulation/gauges holds fewer than four samples";
+    return std::nullopt;
+  }
+  // A quiet stretch before the record, as a recorder's pre-trigger, for the baseline step.
+  bar::GaugeStrains g;
+  g.dt_s = t[1] - t[0];
+  const std::size_t pre = 200;
+  g.start_s = t.front() - static_cast<double>(pre) * g.dt_s;
+  g.incident.assign(pre, 0.0);
+  g.transmitted.assign(pre, 0.0);
+  g.incident.insert(g.incident.end(), gi.begin(), gi.end());
+  g.transmitted.insert(g.transmitted.end(), gt.begin(), gt.end());
+  const bar::PulseResult p =
+      bar::analyze_pulses(s.bars, bar::specimen_section(s.specimen), g, bar::PulseOptions{});
+  if (p.termination != bar::PulseTermination::success) {
+    *why = "the simulated gauges could not be analysed: " + p.message;
+    return std::nullopt;
+  }
+  const auto& h = p.histories;
+  Curves c;
+  c.time_us = scaled(h.time_s, 1e6);
+  c.eps_i = h.eps_i;
+  c.eps_r = h.eps_r;
+  c.eps_t = h.eps_t;
+  c.stress_MPa = scaled(h.stress_Pa, 1e-6);
+  c.strain = h.strain;
+  c.rate = h.strain_rate_per_s;
+  c.equilibrium = h.equilibrium;
+  c.peak_stress_Pa = p.summary.peak_stress_Pa;
+  c.strain_at_peak = p.summary.strain_at_peak;
+  c.rate_mean = p.summary.mean_strain_rate_per_s;
+  c.equilibrium_mean = p.summary.mean_abs_equilibrium;
+  return c;
+}
+
+}  // namespace
+
+void report_pulses(const data::CaseReader& reader, ReportBuilder& out) {
+  out.section("pulses", "Bar pulses, stress and strain (Eqs. 11-13)");
+  const auto m = measured(reader);
+  std::string why;
+  const auto s = simulated(reader, &why);
+  if (!m) out.missing("/experiment/pulses: processed gauge pulses (kolsky pulses)");
+  if (!s) out.missing(why);
+  if (!m && !s) {
+    out.paragraph("Neither measured nor simulated pulses are stored.");
+    return;
+  }
+  out.paragraph(std::string("Sign convention: ") + bar::sign_convention_text() +
+                " Solid lines: measured; dashed: simulated. Pulses are shifted to the specimen "
+                "faces.");
+  LinePlot pulses{"Pulses at the specimen faces", "time (us)", "bar strain (1)", {}, 640, 400};
+  LinePlot ss{"Stress-strain (3-wave)", "strain (1)", "stress (MPa)", {}, 480, 400};
+  LinePlot rate{"Strain rate", "time (us)", "strain rate (1/s)", {}, 480, 400};
+  LinePlot eq{"Stress equilibrium (F1 - F2) / F_avg", "time (us)", "ratio (1)", {}, 480, 400};
+  auto add = [&](const Curves& c, const std::string& who, bool dashed) {
+    pulses.series.push_back({who + " incident", c.time_us, c.eps_i, "#1f77b4", dashed});
+    pulses.series.push_back({who + " reflected", c.time_us, c.eps_r, "#d62728", dashed});
+    pulses.series.push_back({who + " transmitted", c.time_us, c.eps_t, "#2ca02c", dashed});
+    ss.series.push_back({who, c.strain, c.stress_MPa, dashed ? "#ff7f0e" : "#1f77b4", dashed});
+    rate.series.push_back({who, c.time_us, c.rate, dashed ? "#ff7f0e" : "#1f77b4", dashed});
+    eq.series.push_back({who, c.time_us, c.equilibrium, dashed ? "#ff7f0e" : "#1f77b4", dashed});
+  };
+  if (m) add(*m, "measured", false);
+  if (s) add(*s, "simulated", true);
+  out.begin_row();
+  out.plot("pulses", pulses, "Incident, reflected and transmitted strain at the faces.");
+  out.plot("stress_strain", ss, "Specimen stress against strain, 3-wave (Eqs. 11, 12).");
+  out.end_row();
+  out.begin_row();
+  out.plot("strain_rate", rate, "Specimen strain rate (Eq. 13).");
+  out.plot("equilibrium", eq, "Front/back force difference over their mean.");
+  out.end_row();
+  std::vector<std::vector<std::string>> rows;
+  auto row = [&](const std::string& name, double mv, double sv, double f, const std::string& unit) {
+    rows.push_back({name + " (" + unit + ")", m ? format_number(mv * f) : "-",
+                    s ? format_number(sv * f) : "-"});
+  };
+  row("peak stress", m ? m->peak_stress_Pa : NAN, s ? s->peak_stress_Pa : NAN, 1e-6, "MPa");
+  row("strain at peak", m ? m->strain_at_peak : NAN, s ? s->strain_at_peak : NAN, 1.0, "1");
+  row("mean strain rate", m ? m->rate_mean : NAN, s ? s->rate_mean : NAN, 1.0, "1/s");
+  row("mean |equilibrium ratio|", m ? m->equilibrium_mean : NAN, s ? s->equilibrium_mean : NAN, 1.0,
+      "1");
+  out.table({"quantity", "measured", "simulated"}, rows);
+}
+
+}  // namespace kolsky::pipelines::detail

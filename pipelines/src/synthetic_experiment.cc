@@ -1,0 +1,191 @@
+#include "kolsky/pipelines/synthetic_experiment.h"
+
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <opencv2/imgcodecs.hpp>
+#include <random>
+#include <sstream>
+
+#include "kolsky/data/case_file.h"
+#include "kolsky/data/error.h"
+#include "kolsky/pipelines/synthetic_frames.h"
+#include "kolsky/solver/case_output.h"
+#include "kolsky/solver/mesh.h"
+#include "kolsky/solver/model.h"
+#include "kolsky/solver/simulate.h"
+
+namespace kolsky::pipelines {
+namespace {
+
+std::string frame_file_name(int frame) {
+  std::ostringstream name;
+  name << "frame_" << std::setw(4) << std::setfill('0') << frame << ".tif";
+  return name.str();
+}
+
+}  // namespace
+
+bool SynthOptions::validate(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    *error = m;
+    return false;
+  };
+  if (case_path.empty()) return fail("the case file (--out) is required");
+  if (frames_dir.empty()) return fail("the frames folder (--frames) is required");
+  if (frame_step < 1) return fail("--frame-step must be at least 1");
+  if (supersampling < 1 || supersampling > 8) return fail("--supersampling must lie in [1, 8]");
+  if (!(gauge_noise_strain >= 0.0)) return fail("--gauge-noise-microstrain must not be negative");
+  if (!(pre_trigger_s >= 0.0)) return fail("--pre-trigger-us must not be negative");
+  if (!(speckle_sigma_px > 0.3)) return fail("--speckle-sigma-px must exceed 0.3");
+  if (num_threads < 1) return fail("--threads must be at least 1");
+  return true;
+}
+
+SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const SynthOptions& o) {
+  std::string error;
+  if (!o.validate(&error)) throw data::InputError(error);
+  auto say = [&](const std::string& line) {
+    if (o.progress) o.progress(line);
+  };
+  std::filesystem::create_directories(o.frames_dir);
+
+  // The truth: a CDEM run with output at the rendered camera frames.
+  const solver::Mesh mesh = solver::mesh_specimen(scenario.specimen, scenario.mesh);
+  const solver::Model model =
+      solver::build_model(mesh, scenario.material, scenario.mesh, scenario.specimen.thickness_m);
+  solver::SimulationOptions run = solver::scenario_simulation_options(scenario);
+  std::vector<int> frame_index;
+  run.output_times_s.clear();
+  for (int k = 0; k < scenario.camera.frame_count; k += o.frame_step) {
+    const double t = scenario.camera.frame_time_s(k);
+    if (t < 0.0 || t > scenario.output.end_time_s) continue;
+    frame_index.push_back(k);
+    run.output_times_s.push_back(t);
+  }
+  run.num_threads = o.num_threads;
+  run.progress = [&](double t, double end) {
+    std::ostringstream line;
+    line << "simulating: t = " << std::fixed << std::setprecision(1) << t * 1e6 << " of "
+         << end * 1e6 << " us";
+    say(line.str());
+  };
+  say("simulating " + std::to_string(model.num_blocks) + " blocks");
+  const solver::SimulationResult result =
+      solver::simulate(model, scenario.bars, scenario.loading, run);
+  if (!result.ok()) throw std::runtime_error("the truth simulation failed: " + result.message);
+  if (!o.truth_case_path.empty()) {
+    data::write_setup(o.truth_case_path, scenario);
+    solver::write_simulation_case(o.truth_case_path, mesh, model, result);
+    solver::write_simulation_xdmf(o.truth_case_path, model, result);
+  }
+
+  // Frames: the speckle painted on the reference configuration, in image pixels.
+  const auto& cam = scenario.camera;
+  dic::SpeckleOptions speckle;
+  speckle.x_min_px = -32;
+  speckle.y_min_px = -32;
+  speckle.x_max_px = cam.width_px + 32;
+  speckle.y_max_px = cam.height_px + 32;
+  speckle.spot_sigma_px = o.speckle_sigma_px;
+  speckle.seed = o.seed;
+  const dic::SpecklePattern pattern(speckle);
+  auto to_px = [&](double x, double y, double* px, double* py) {
+    *px = cam.specimen_centre_px.x + x / cam.pixel_size_m;
+    *py = cam.specimen_centre_px.y - y / cam.pixel_size_m;
+  };
+  BodyImageOptions image_options;
+  image_options.width_px = cam.width_px;
+  image_options.height_px = cam.height_px;
+  image_options.supersampling = o.supersampling;
+  image_options.noise_std = cam.noise_fraction;
+  image_options.bit_depth = cam.bit_depth;
+  image_options.num_threads = o.num_threads;
+  SynthSummary summary;
+  summary.blocks = model.num_blocks;
+  summary.simulated_time_s = result.end_time_s;
+  summary.time_step_s = result.time_step_s;
+  // One time per rendered frame, in file order (the format `kolsky dic --frame-times` reads).
+  std::ofstream times(o.frames_dir / "frame_times.txt");
+  times << "time_s\n" << std::setprecision(12);
+  for (std::size_t f = 0; f < result.frames.size(); ++f) {
+    const auto& frame = result.frames[f];
+    BlockCorners corners;
+    corners.reference_px.resize(static_cast<std::size_t>(model.num_blocks));
+    corners.current_px.resize(static_cast<std::size_t>(model.num_blocks));
+    for (int b = 0; b < model.num_blocks; ++b) {
+      for (int n = 0; n < 3; ++n) {
+        const auto i = static_cast<std::size_t>(3 * b + n);
+        auto& ref = corners.reference_px[static_cast<std::size_t>(b)];
+        auto& cur = corners.current_px[static_cast<std::size_t>(b)];
+        to_px(model.x0[i], model.y0[i], &ref[2 * n], &ref[2 * n + 1]);
+        to_px(model.x0[i] + frame.ux[i], model.y0[i] + frame.uy[i], &cur[2 * n], &cur[2 * n + 1]);
+      }
+    }
+    image_options.noise_seed = o.seed + 1000 + static_cast<std::uint64_t>(frame_index[f]);
+    const cv::Mat image = render_body_image(pattern, corners, image_options);
+    const auto path = o.frames_dir / frame_file_name(frame_index[f]);
+    if (!cv::imwrite(path.string(), image)) {
+      throw data::CaseFileError("cannot write frame " + path.string());
+    }
+    summary.frame_files.push_back(path);
+    times << cam.frame_time_s(frame_index[f]) << "\n";
+    say("frame " + std::to_string(f + 1) + " of " + std::to_string(result.frames.size()) + ": " +
+        path.filename().string());
+  }
+  summary.frames_written = static_cast<int>(result.frames.size());
+
+  // Gauges in the gauge's own sense (tension positive), with a quiet pre-trigger record,
+  // an offset and Gaussian noise.
+  const auto& g = result.gauges;
+  const double dt = g.time_s.size() > 1 ? g.time_s[1] - g.time_s[0] : run.gauge_sample_interval_s;
+  const int pre = static_cast<int>(std::round(o.pre_trigger_s / dt));
+  std::mt19937_64 rng(o.seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<double> time, incident, transmitted;
+  const double t0 = g.time_s.empty() ? 0.0 : g.time_s.front();
+  for (int k = -pre; k < static_cast<int>(g.time_s.size()); ++k) {
+    time.push_back(t0 + k * dt);
+    const double gi = k < 0 ? 0.0 : -g.incident_gauge[static_cast<std::size_t>(k)];
+    const double gt = k < 0 ? 0.0 : -g.transmitted_gauge[static_cast<std::size_t>(k)];
+    incident.push_back(gi + o.gauge_offset_strain + o.gauge_noise_strain * noise(rng));
+    transmitted.push_back(gt - o.gauge_offset_strain + o.gauge_noise_strain * noise(rng));
+  }
+  summary.gauges_csv = o.frames_dir / "gauges.csv";
+  {
+    std::ofstream csv(summary.gauges_csv);
+    csv << "time_s,incident_strain,transmitted_strain\n" << std::setprecision(10);
+    for (std::size_t k = 0; k < time.size(); ++k) {
+      csv << time[k] << "," << incident[k] << "," << transmitted[k] << "\n";
+    }
+    if (!csv) throw data::CaseFileError("cannot write " + summary.gauges_csv.string());
+  }
+
+  data::write_setup(o.case_path, scenario);
+  data::update_case_file(o.case_path, "/experiment/synthetic", [&](data::GroupWriter& w) {
+    w.set_attribute("description",
+                    std::string("synthetic experiment made by kolsky synth from a CDEM run"));
+    w.set_attribute("seed", static_cast<std::int64_t>(o.seed));
+    w.set_attribute("gauge_noise_strain", o.gauge_noise_strain);
+    w.set_attribute("gauge_offset_strain", o.gauge_offset_strain);
+    w.set_attribute("camera_noise_fraction", cam.noise_fraction);
+    w.set_attribute("time_step_s", result.time_step_s);
+    w.set_attribute("blocks", static_cast<std::int64_t>(model.num_blocks));
+    w.write("gauge_time", time, "s");
+    w.write("incident_gauge", incident, "1");
+    w.write("transmitted_gauge", transmitted, "1");
+    std::vector<std::int64_t> frames(frame_index.begin(), frame_index.end());
+    w.write("frame_index", frames, "1");
+    w.write("frame_time", run.output_times_s, "s");
+    std::vector<std::string> files;
+    for (const auto& p : summary.frame_files) files.push_back(p.filename().string());
+    w.write_strings("frame_file", files);
+  });
+  std::ostringstream msg;
+  msg << summary.frames_written << " frames and " << time.size() << " gauge samples from "
+      << model.num_blocks << " blocks";
+  summary.message = msg.str();
+  return summary;
+}
+
+}  // namespace kolsky::pipelines
