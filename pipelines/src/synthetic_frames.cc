@@ -9,8 +9,8 @@ namespace kolsky::pipelines {
 
 cv::Mat render_body_image(const dic::SpecklePattern& pattern, const BlockCorners& blocks,
                           const BodyImageOptions& o) {
-  if (o.width_px < 1 || o.height_px < 1 || o.supersampling < 1 || o.supersampling > 8 || o.bit_depth < 8 ||
-      o.bit_depth > 16 || o.noise_std < 0.0) {
+  if (o.width_px < 1 || o.height_px < 1 || o.supersampling < 1 || o.supersampling > 8 ||
+      o.bit_depth < 8 || o.bit_depth > 16 || o.noise_std < 0.0) {
     throw std::invalid_argument("render_body_image: bad options");
   }
   if (blocks.reference_px.size() != blocks.current_px.size()) {
@@ -26,7 +26,8 @@ cv::Mat render_body_image(const dic::SpecklePattern& pattern, const BlockCorners
     const double y_lo = std::min({c[1], c[3], c[5]}), y_hi = std::max({c[1], c[3], c[5]});
     const int b0 = std::max(0, static_cast<int>(std::floor((y_lo + 0.5) / band_rows)));
     const int b1 = std::min(bands - 1, static_cast<int>(std::floor((y_hi + 0.5) / band_rows)));
-    for (int b = b0; b <= b1; ++b) in_band[static_cast<std::size_t>(b)].push_back(static_cast<int>(t));
+    for (int b = b0; b <= b1; ++b)
+      in_band[static_cast<std::size_t>(b)].push_back(static_cast<int>(t));
   }
   std::vector<double> sum(static_cast<std::size_t>(W) * H, 0.0);
   // One bit per sub-sample: a sub-sample on an edge shared by two blocks is counted once.
@@ -46,7 +47,8 @@ cv::Mat render_body_image(const dic::SpecklePattern& pattern, const BlockCorners
       const int sx0 = std::max(0, static_cast<int>(std::ceil((x_lo + 0.5) * n - 0.5)));
       const int sx1 = std::min(W * n - 1, static_cast<int>(std::floor((x_hi + 0.5) * n - 0.5)));
       const int sy0 = std::max(row_lo * n, static_cast<int>(std::ceil((y_lo + 0.5) * n - 0.5)));
-      const int sy1 = std::min(row_hi * n - 1, static_cast<int>(std::floor((y_hi + 0.5) * n - 0.5)));
+      const int sy1 =
+          std::min(row_hi * n - 1, static_cast<int>(std::floor((y_hi + 0.5) * n - 0.5)));
       for (int sy = sy0; sy <= sy1; ++sy) {
         const double y = -0.5 + (sy + 0.5) * step;
         for (int sx = sx0; sx <= sx1; ++sx) {
@@ -57,7 +59,8 @@ cv::Mat render_body_image(const dic::SpecklePattern& pattern, const BlockCorners
           const double l0 = 1.0 - l1 - l2;
           const double eps = -1e-12;
           if (l0 < eps || l1 < eps || l2 < eps) continue;
-          const std::size_t p = static_cast<std::size_t>(sy / n) * W + static_cast<std::size_t>(sx / n);
+          const std::size_t p =
+              static_cast<std::size_t>(sy / n) * W + static_cast<std::size_t>(sx / n);
           const std::uint64_t bit = std::uint64_t{1} << ((sy % n) * n + (sx % n));
           if (covered[p] & bit) continue;
           covered[p] |= bit;

@@ -91,7 +91,9 @@ TEST(Strength, WidePressureRangeRecoversABAndKWithin5Percent) {
 TEST(Strength, NarrowPressureRangeFlagsTheEnvelopeConstantsAsNotIdentifiable) {
   // P <= 0.02 P_HEL: tau ~ tau_HEL ((a + b) - b k P*), two numbers for three constants.
   const Summary s = fit_envelope(0.02);
-  ASSERT_TRUE(s.uncertainty.computed) << termination_name(s.termination) << ": " << s.message << " / " << s.uncertainty.message << " sims " << s.simulations;
+  ASSERT_TRUE(s.uncertainty.computed)
+      << termination_name(s.termination) << ": " << s.message << " / " << s.uncertainty.message
+      << " sims " << s.simulations;
   ASSERT_FALSE(s.uncertainty.unidentified.empty());
   int flagged = 0;
   for (bool ok : s.uncertainty.identifiable) flagged += ok ? 0 : 1;
