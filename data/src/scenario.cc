@@ -274,6 +274,49 @@ OutputSettings read_output(TomlReader t) {
   return o;
 }
 
+StressPathSpec read_stress_path(TomlReader t, const Specimen& specimen) {
+  StressPathSpec p;
+  p.name = t.text("name");
+  // The name becomes an HDF5 group and a CSV file name.
+  if (p.name.empty() ||
+      p.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                               "0123456789_-") != std::string::npos) {
+    t.fail("name",
+           "must be a non-empty word of letters, digits, '_' and '-' (got '" + p.name + "')");
+  }
+  p.polyline_m = t.pairs("points_mm", kMm);
+  p.from_flaw = t.text("from_flaw", "");
+  const bool has_offset = t.has("offset_mm");
+  p.offset_m = t.number("offset_mm", kMm, Bound::any, 0.0);
+  p.count = t.integer("count", 2, 100000, 11);
+  if (p.polyline_m.empty() == p.from_flaw.empty()) {
+    t.fail_here("give either points_mm (a polyline) or from_flaw (a slot's name), not both");
+  }
+  if (!p.from_flaw.empty()) {
+    bool found = false;
+    for (const auto& f : specimen.flaws) {
+      found = found || (std::holds_alternative<SlotFlaw>(f) && flaw_name(f) == p.from_flaw);
+    }
+    if (!found) t.fail("from_flaw", "no slot named '" + p.from_flaw + "' in [[specimen.slot]]");
+  } else {
+    if (has_offset) t.fail("offset_mm", "applies to from_flaw paths only");
+    if (p.polyline_m.size() < 2) t.fail("points_mm", "a polyline needs at least two points");
+    double length = 0.0;
+    for (std::size_t i = 1; i < p.polyline_m.size(); ++i) {
+      length += std::hypot(p.polyline_m[i].x - p.polyline_m[i - 1].x,
+                           p.polyline_m[i].y - p.polyline_m[i - 1].y);
+    }
+    if (!(length > 0.0)) t.fail("points_mm", "the polyline has zero length");
+    for (const Point2& q : p.polyline_m) {
+      if (!inside_outline(specimen.outline, q)) {
+        t.fail("points_mm", "a point lies outside the specimen outline");
+      }
+    }
+  }
+  t.finish();
+  return p;
+}
+
 void check_camera_view(const Scenario& s, const std::string& source) {
   // The specimen must lie in the camera's field of view.
   const auto& c = s.camera;
@@ -363,6 +406,14 @@ Scenario parse_scenario(const std::string& toml_text, const std::string& source_
   s.mesh = read_mesh(root.table("mesh"));
   s.camera = read_camera(root.table("camera"));
   s.output = read_output(root.table("output"));
+  for (auto& t : root.table_array("stress_path")) {
+    s.stress_paths.push_back(read_stress_path(t, s.specimen));
+    for (std::size_t i = 0; i + 1 < s.stress_paths.size(); ++i) {
+      if (s.stress_paths[i].name == s.stress_paths.back().name) {
+        t.fail("name", "two stress paths are named '" + s.stress_paths.back().name + "'");
+      }
+    }
+  }
   root.finish();
   std::set<std::string> names;
   for (std::size_t i = 0; i < s.specimen.flaws.size(); ++i) {

@@ -233,6 +233,34 @@ Point2 TomlReader::pair(const std::string& key, const Unit& unit) {
   return {v[0], v[1]};
 }
 
+std::vector<Point2> TomlReader::pairs(const std::string& key, const Unit& unit) {
+  const toml::node* node = find(key);
+  if (node == nullptr) return {};
+  const toml::array* array = node->as_array();
+  if (array == nullptr) {
+    fail_at(*node, key, "expected an array of [x, y] pairs, got " + type_name(*node));
+  }
+  std::vector<Point2> out;
+  std::string shown;
+  for (const auto& item : *array) {
+    const toml::array* xy = item.as_array();
+    if (xy == nullptr || xy->size() != 2 || !(*xy)[0].is_number() || !(*xy)[1].is_number()) {
+      fail_at(item, key, "expected [x, y] pairs of numbers, found " + type_name(item));
+    }
+    const double x = *(*xy)[0].value<double>(), y = *(*xy)[1].value<double>();
+    if (!std::isfinite(x) || !std::isfinite(y)) fail_at(item, key, "must be finite");
+    out.push_back({x * unit.to_si, y * unit.to_si});
+    if (out.size() <= 4) {
+      shown +=
+          (shown.empty() ? "" : ", ") + ("[" + format_number(x) + ", " + format_number(y) + "]");
+    }
+  }
+  if (out.size() > 4) shown += ", ... (" + std::to_string(out.size()) + " points)";
+  record(key, *node, "[" + shown + "]", unit,
+         out.empty() ? std::numeric_limits<double>::quiet_NaN() : out.front().x);
+  return out;
+}
+
 TomlReader TomlReader::table(const std::string& key) {
   auto t = optional_table(key);
   if (!t) fail(key, "missing table [" + full_key(key) + "]");

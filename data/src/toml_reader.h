@@ -37,6 +37,8 @@ class TomlReader {
                      std::optional<std::string> fallback = std::nullopt);
   Point2 pair(const std::string& key, const Unit& unit);
   std::vector<double> numbers(const std::string& key, const Unit& unit, bool required);
+  // An array of [x, y] pairs (a polyline); empty when the key is absent.
+  std::vector<Point2> pairs(const std::string& key, const Unit& unit);
 
   bool has(const std::string& key) const;
   TomlReader table(const std::string& key);

@@ -1,5 +1,6 @@
 // `kolsky simulate S.toml --out CASE.h5 [--gauges-csv FILE] [--threads N]
-//  [--element-size-mm X] [--end-time-us T]`: the CDEM simulation of the scenario's SHPB test.
+//  [--element-size-mm X] [--end-time-us T] [--stress-paths-csv DIR]`: the CDEM simulation of the
+//  scenario's SHPB test.
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include "kolsky/solver/mesh.h"
 #include "kolsky/solver/model.h"
 #include "kolsky/solver/simulate.h"
+#include "kolsky/solver/stress_paths.h"
 
 namespace kolsky::pipelines {
 namespace {
@@ -25,6 +27,7 @@ struct SimulateArgs {
   std::string scenario;
   std::string out;
   std::string gauges_csv;
+  std::string stress_paths_csv;
   int threads = 1;
   double element_size_mm = 0.0;
   double end_time_us = 0.0;
@@ -85,7 +88,13 @@ void run_simulate(const SimulateArgs& a) {
   data::write_setup(a.out, s);
   solver::write_simulation_case(a.out, mesh, model, r);
   solver::write_simulation_xdmf(a.out, model, r);
+  const auto paths = solver::scenario_stress_paths(s.stress_paths, s.specimen, model, r.frames);
+  solver::write_stress_paths_case(a.out, paths);
   if (!a.gauges_csv.empty()) write_gauges_csv(a.gauges_csv, r);
+  if (!a.stress_paths_csv.empty()) {
+    for (const auto& f : solver::write_stress_paths_csv(a.stress_paths_csv, paths))
+      std::cout << "stress path -> " << f.string() << "\n";
+  }
   std::cout << "simulate: " << r.steps << " steps of " << r.time_step_s * 1e9
             << " ns (stable limit " << r.stable.limit_s * 1e9 << " ns) to " << r.end_time_s * 1e6
             << " us, " << r.frames.size() << " frames, " << wall << " s wall ("
@@ -107,6 +116,9 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--gauges-csv", args->gauges_csv,
                   "Also write the simulated gauges (time_s, incident, transmitted strain; "
                   "tension positive) to this CSV file");
+  cmd->add_option("--stress-paths-csv", args->stress_paths_csv,
+                  "Also write the scenario's [[stress_path]]s, one CSV per path, into this "
+                  "folder (time_s, point, x_mm, y_mm, max_principal_MPa, max_shear_MPa)");
   cmd->add_option("--threads", args->threads, "OpenMP threads (default 1)");
   cmd->add_option("--element-size-mm", args->element_size_mm,
                   "Maximum element size (mm), replacing mesh.max_element_size_mm");

@@ -1,9 +1,14 @@
 #include "kolsky/solver/stress_paths.h"
 
 #include <cmath>
+#include <fstream>
+#include <iomanip>
 #include <limits>
+#include <stdexcept>
 #include <utility>
+#include <variant>
 
+#include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
 
 namespace kolsky::solver {
@@ -94,6 +99,105 @@ PathSample sample_path(const StressPath& path, const double* sxx, const double* 
     out.max_shear_Pa.push_back(r);
   }
   return out;
+}
+
+std::vector<data::Point2> stress_path_points(const data::StressPathSpec& spec,
+                                             const data::Specimen& specimen) {
+  if (spec.from_flaw.empty()) return points_along(spec.polyline_m, spec.count);
+  for (const auto& f : specimen.flaws) {
+    const auto* slot = std::get_if<data::SlotFlaw>(&f);
+    if (slot == nullptr || slot->name != spec.from_flaw) continue;
+    const double c = std::cos(slot->angle_rad), s = std::sin(slot->angle_rad);
+    const double hx = 0.5 * slot->length_m * c, hy = 0.5 * slot->length_m * s;
+    const double ox = -s * spec.offset_m, oy = c * spec.offset_m;
+    return points_along({{slot->centre_m.x - hx + ox, slot->centre_m.y - hy + oy},
+                         {slot->centre_m.x + hx + ox, slot->centre_m.y + hy + oy}},
+                        spec.count);
+  }
+  throw data::InputError("", 0, "stress_path.from_flaw",
+                         "stress path '" + spec.name + "': no slot named '" + spec.from_flaw + "'");
+}
+
+std::vector<StressPathSeries> sample_stress_paths(const std::vector<StressPath>& paths,
+                                                  const std::vector<Frame>& frames) {
+  std::vector<StressPathSeries> out;
+  for (const StressPath& path : paths) {
+    StressPathSeries s;
+    s.name = path.name;
+    s.points = path.points;
+    s.block = path.block;
+    for (const Frame& f : frames) {
+      s.frame_time_s.push_back(f.requested_time_s);
+      const PathSample sample = sample_path(path, f.sxx.data(), f.syy.data(), f.sxy.data());
+      s.max_principal_Pa.insert(s.max_principal_Pa.end(), sample.max_principal_Pa.begin(),
+                                sample.max_principal_Pa.end());
+      s.max_shear_Pa.insert(s.max_shear_Pa.end(), sample.max_shear_Pa.begin(),
+                            sample.max_shear_Pa.end());
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+std::vector<StressPathSeries> scenario_stress_paths(const std::vector<data::StressPathSpec>& specs,
+                                                    const data::Specimen& specimen,
+                                                    const Model& model,
+                                                    const std::vector<Frame>& frames) {
+  std::vector<StressPath> paths;
+  for (const auto& spec : specs) {
+    paths.push_back(locate_path(model, spec.name, stress_path_points(spec, specimen)));
+  }
+  return sample_stress_paths(paths, frames);
+}
+
+void write_stress_paths_case(const std::filesystem::path& case_path,
+                             const std::vector<StressPathSeries>& series) {
+  if (series.empty()) return;
+  data::update_case_file(case_path, "/simulation/stress_paths", [&](data::GroupWriter& g) {
+    g.set_attribute("count", static_cast<std::int64_t>(series.size()));
+    g.set_attribute("sign", std::string("tension positive; in-plane sigma_1 and tau_max"));
+    for (const auto& s : series) {
+      data::GroupWriter p = g.subgroup(s.name);
+      const Eigen::Index n = s.num_points(), f = s.num_frames();
+      data::RowMatrixXd points(n, 2), principal(f, n), shear(f, n);
+      for (Eigen::Index k = 0; k < n; ++k) {
+        points(k, 0) = s.points[k].x;
+        points(k, 1) = s.points[k].y;
+      }
+      for (Eigen::Index i = 0; i < f; ++i) {
+        for (Eigen::Index k = 0; k < n; ++k) {
+          principal(i, k) = s.max_principal(static_cast<int>(i), static_cast<int>(k));
+          shear(i, k) = s.max_shear(static_cast<int>(i), static_cast<int>(k));
+        }
+      }
+      p.write("points_m", points, "m");
+      p.write("frame_time_s", s.frame_time_s, "s");
+      p.write("max_principal_stress_Pa", principal, "Pa");
+      p.write("max_shear_stress_Pa", shear, "Pa");
+    }
+  });
+}
+
+std::vector<std::filesystem::path> write_stress_paths_csv(
+    const std::filesystem::path& dir, const std::vector<StressPathSeries>& series) {
+  std::filesystem::create_directories(dir);
+  std::vector<std::filesystem::path> written;
+  for (const auto& s : series) {
+    const std::filesystem::path path = dir / (s.name + ".csv");
+    std::ofstream out(path);
+    if (!out) throw std::runtime_error("cannot write " + path.string());
+    out << "time_s,point,x_mm,y_mm,max_principal_MPa,max_shear_MPa\n" << std::setprecision(10);
+    for (int f = 0; f < s.num_frames(); ++f) {
+      for (int k = 0; k < s.num_points(); ++k) {
+        out << s.frame_time_s[f] << ',' << k + 1 << ',' << s.points[k].x * 1e3 << ','
+            << s.points[k].y * 1e3 << ',' << s.max_principal(f, k) * 1e-6 << ','
+            << s.max_shear(f, k) * 1e-6 << '\n';
+      }
+    }
+    if (!out) throw std::runtime_error("cannot write " + path.string());
+    written.push_back(path);
+  }
+  return written;
 }
 
 }  // namespace kolsky::solver

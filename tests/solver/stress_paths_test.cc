@@ -3,11 +3,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
 #include <vector>
 
+#include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
+#include "kolsky/solver/case_output.h"
 #include "kolsky/solver/stress_paths.h"
 #include "solver_test_util.h"
+#include "test_support.h"
 
 namespace kolsky::solver {
 namespace {
@@ -88,6 +94,180 @@ TEST(StressPaths, EachPointIsLocatedInTheBlockThatContainsIt) {
   EXPECT_GE(outside.block[0], 0);
   const int n = 3 * outside.block[0];
   EXPECT_GT((model.x0[n] + model.x0[n + 1] + model.x0[n + 2]) / 3.0, 0.007);
+}
+
+// A frame whose blocks carry the homogeneous plane stress (sx, sy, sq), through the
+// displacement field of that stress: the block stresses come from the model's kinematics.
+Frame homogeneous_frame(const Model& model, const data::Material& mat, double time_s, double sx,
+                        double sy, double sq) {
+  const double E = mat.youngs_modulus_Pa, nu = mat.poisson_ratio;
+  const double exx = (sx - nu * sy) / E, eyy = (sy - nu * sx) / E;
+  const double gxy = sq * 2.0 * (1.0 + nu) / E;
+  Frame f;
+  f.requested_time_s = time_s;
+  f.time_s = time_s;
+  f.ux.resize(model.num_nodes());
+  f.uy.resize(model.num_nodes());
+  for (int n = 0; n < model.num_nodes(); ++n) {
+    f.ux[n] = exx * model.x0[n] + 0.5 * gxy * model.y0[n];
+    f.uy[n] = eyy * model.y0[n] + 0.5 * gxy * model.x0[n];
+  }
+  f.sxx.resize(model.num_blocks);
+  f.syy.resize(model.num_blocks);
+  f.sxy.resize(model.num_blocks);
+  block_stresses(model, f.ux.data(), f.uy.data(), f.sxx.data(), f.syy.data(), f.sxy.data());
+  return f;
+}
+
+// Stress states by hand (Pa): (sx, sy, sxy) -> sigma_1 = mean + R, tau_max = R.
+struct HandState {
+  double sx, sy, sq, sigma1, tau;
+};
+// (30, -10, 15) MPa: mean 10, R 25. (-40, -40, 0): equal biaxial compression, sigma_1 = -40,
+// R = 0. (0, 20, -20): mean 10, R = sqrt(10^2 + 20^2) = sqrt(500).
+const HandState kStates[3] = {
+    {30e6, -10e6, 15e6, 35e6, 25e6},
+    {-40e6, -40e6, 0.0, -40e6, 0.0},
+    {0.0, 20e6, -20e6, 10e6 + std::sqrt(500.0) * 1e6, std::sqrt(500.0) * 1e6}};
+constexpr double kAbsoluteStressTolerance = 1.0;  // Pa, for the zero shear of the second state
+constexpr double kCsvTolerance = 1e-6;            // MPa, CSV written with 10 digits
+
+struct Fixture {
+  data::Material mat = testing::granite();
+  data::MeshSettings ms = testing::mesh_settings(2e-3);
+  data::Specimen specimen = testing::rectangle(0.02, 0.01, 0.01);
+  Mesh mesh = mesh_specimen(specimen, ms);
+  Model model = build_model(mesh, mat, ms, 0.01);
+  std::vector<Frame> frames;
+  Fixture() {
+    for (int k = 0; k < 3; ++k) {
+      const auto& h = kStates[k];
+      frames.push_back(homogeneous_frame(model, mat, 2e-6 * k, h.sx, h.sy, h.sq));
+    }
+  }
+  std::vector<StressPathSeries> sample() const {
+    data::StressPathSpec line;
+    line.name = "vee";
+    line.polyline_m = {{-0.008, -0.004}, {0.0, 0.004}, {0.008, -0.004}};
+    line.count = 7;
+    data::StressPathSpec axis;
+    axis.name = "axis";
+    axis.polyline_m = {{-0.009, 0.0}, {0.009, 0.0}};
+    axis.count = 11;
+    return scenario_stress_paths({line, axis}, specimen, model, frames);
+  }
+};
+
+TEST(StressPaths, EveryFrameIsSampledWithTheHandValues) {
+  const Fixture fx;
+  const auto series = fx.sample();
+  ASSERT_EQ(series.size(), 2u);
+  EXPECT_EQ(series[0].num_points(), 7);
+  EXPECT_EQ(series[1].num_points(), 11);
+  EXPECT_NEAR(series[0].points[3].x, 0.0, kGeometryTolerance);  // the corner, mid-way
+  EXPECT_NEAR(series[0].points[3].y, 0.004, kGeometryTolerance);
+  for (const auto& s : series) {
+    ASSERT_EQ(s.num_frames(), 3);
+    for (int f = 0; f < 3; ++f) {
+      EXPECT_DOUBLE_EQ(s.frame_time_s[f], 2e-6 * f);
+      const double tol1 = kStressTolerance * std::abs(kStates[f].sigma1);
+      const double tol2 =
+          std::max(kAbsoluteStressTolerance, kStressTolerance * std::abs(kStates[f].tau));
+      for (int k = 0; k < s.num_points(); ++k) {
+        EXPECT_NEAR(s.max_principal(f, k), kStates[f].sigma1, tol1) << s.name << " " << f << k;
+        EXPECT_NEAR(s.max_shear(f, k), kStates[f].tau, tol2) << s.name << " " << f << k;
+      }
+    }
+  }
+}
+
+TEST(StressPaths, CaseFileAndCsvFollowTheSchema) {
+  const Fixture fx;
+  const auto series = fx.sample();
+  kolsky::testing::ScratchDir dir("stress-paths");
+  const auto case_path = dir / "case.h5";
+  write_mesh_case(case_path, fx.mesh, fx.model);
+  write_stress_paths_case(case_path, series);
+  data::CaseReader reader(case_path);
+  EXPECT_TRUE(reader.exists("/simulation/mesh/nodes"));  // the rest of /simulation is kept
+  for (const auto& s : series) {
+    const std::string g = "/simulation/stress_paths/" + s.name + "/";
+    const auto points = reader.read_matrix(g + "points_m");
+    const auto times = reader.read_vector(g + "frame_time_s");
+    const auto principal = reader.read_matrix(g + "max_principal_stress_Pa");
+    const auto shear = reader.read_matrix(g + "max_shear_stress_Pa");
+    EXPECT_EQ(reader.unit(g + "points_m"), "m");
+    EXPECT_EQ(reader.unit(g + "frame_time_s"), "s");
+    EXPECT_EQ(reader.unit(g + "max_principal_stress_Pa"), "Pa");
+    EXPECT_EQ(reader.unit(g + "max_shear_stress_Pa"), "Pa");
+    ASSERT_EQ(points.rows(), s.num_points());
+    ASSERT_EQ(points.cols(), 2);
+    ASSERT_EQ(times.size(), 3u);
+    ASSERT_EQ(principal.rows(), 3);
+    ASSERT_EQ(principal.cols(), s.num_points());
+    ASSERT_EQ(shear.rows(), 3);
+    ASSERT_EQ(shear.cols(), s.num_points());
+    for (int f = 0; f < 3; ++f) {
+      for (int k = 0; k < s.num_points(); ++k) {
+        EXPECT_NEAR(
+            principal(f, k), kStates[f].sigma1,
+            std::max(kAbsoluteStressTolerance, kStressTolerance * std::abs(kStates[f].sigma1)));
+        EXPECT_NEAR(shear(f, k), kStates[f].tau,
+                    std::max(kAbsoluteStressTolerance, kStressTolerance * kStates[f].tau));
+      }
+    }
+    EXPECT_NEAR(points(0, 0), s.points[0].x, kGeometryTolerance);
+  }
+
+  const auto files = write_stress_paths_csv(dir / "paths", series);
+  ASSERT_EQ(files.size(), 2u);
+  EXPECT_EQ(files[0].filename(), "vee.csv");
+  std::ifstream in(files[0]);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "time_s,point,x_mm,y_mm,max_principal_MPa,max_shear_MPa");
+  int rows = 0;
+  for (std::string row; std::getline(in, row); ++rows) {
+    std::istringstream cells(row);
+    double t, point, x, y, s1, tau;
+    char c;
+    ASSERT_TRUE(cells >> t >> c >> point >> c >> x >> c >> y >> c >> s1 >> c >> tau) << row;
+    const int f = rows / 7, k = rows % 7;
+    EXPECT_NEAR(t, 2e-6 * f, 1e-15);
+    EXPECT_EQ(point, k + 1);
+    EXPECT_NEAR(x, series[0].points[k].x * 1e3, kCsvTolerance);
+    EXPECT_NEAR(s1, kStates[f].sigma1 * 1e-6, kCsvTolerance + kStressTolerance * 40.0);
+    EXPECT_NEAR(tau, kStates[f].tau * 1e-6, kCsvTolerance + kStressTolerance * 25.0);
+  }
+  EXPECT_EQ(rows, 3 * 7);
+}
+
+TEST(StressPaths, FlawPathRunsTipToTipWithItsOffset) {
+  data::Specimen specimen = testing::disc(0.075, 0.025);
+  data::SlotFlaw slot;
+  slot.name = "inclined_flaw";
+  slot.centre_m = {0.018, 0.0};
+  slot.length_m = 0.015;
+  slot.width_m = 0.001;
+  slot.angle_rad = std::acos(-1.0) / 3.0;  // 60 deg
+  specimen.flaws.push_back(slot);
+  data::StressPathSpec spec;
+  spec.name = "inclined";
+  spec.from_flaw = "inclined_flaw";
+  spec.offset_m = 0.001;
+  spec.count = 11;
+  const auto p = stress_path_points(spec, specimen);
+  ASSERT_EQ(p.size(), 11u);
+  // Tip 1 at centre - 7.5 mm (cos 60, sin 60), shifted 1 mm along (-sin 60, cos 60).
+  const double c = 0.5, s = std::sqrt(3.0) / 2.0;
+  EXPECT_NEAR(p[0].x, 0.018 - 0.0075 * c - 0.001 * s, kGeometryTolerance);
+  EXPECT_NEAR(p[0].y, -0.0075 * s + 0.001 * c, kGeometryTolerance);
+  EXPECT_NEAR(p[10].x, 0.018 + 0.0075 * c - 0.001 * s, kGeometryTolerance);
+  EXPECT_NEAR(p[10].y, 0.0075 * s + 0.001 * c, kGeometryTolerance);
+  EXPECT_NEAR(std::hypot(p[5].x - (0.018 - 0.001 * s), p[5].y - 0.001 * c), 0.0,
+              kGeometryTolerance);  // Point 6 abreast of the centre
+  spec.from_flaw = "no_such_flaw";
+  EXPECT_THROW(stress_path_points(spec, specimen), data::InputError);
 }
 
 }  // namespace

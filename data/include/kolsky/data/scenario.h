@@ -34,6 +34,7 @@ struct Scenario {
   MeshSettings mesh;
   Camera camera;
   OutputSettings output;
+  std::vector<StressPathSpec> stress_paths;  // [[stress_path]], in file order
 
   std::vector<ResolvedValue> resolved;  // every value read, in reading order
   std::string resolved_toml;            // the merged scenario (bases applied) as TOML text

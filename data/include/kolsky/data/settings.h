@@ -1,5 +1,6 @@
 #pragma once
 // Mesh, camera and output settings of a scenario. SI units.
+#include <string>
 #include <vector>
 
 #include "kolsky/data/specimen.h"
@@ -36,6 +37,18 @@ struct Camera {
   double noise_fraction = 0.01;  // Gaussian noise std as a fraction of full scale
 
   double frame_time_s(int frame) const { return first_frame_time_s + frame / frame_rate_Hz; }
+};
+
+// A stress path (the study's Figs. 7 and 8; docs/scenario-format.md `[[stress_path]]`): `count`
+// points evenly spaced by arc length along `polyline_m`, or, when `from_flaw` names a slot,
+// along that slot's long axis from tip to tip (Points 1 and `count` at the tips), shifted by
+// `offset_m` along the slot's normal (-sin a, cos a).
+struct StressPathSpec {
+  std::string name;
+  std::vector<Point2> polyline_m;  // empty when from_flaw is set
+  std::string from_flaw;
+  double offset_m = 0.0;
+  int count = 11;
 };
 
 struct OutputSettings {

@@ -6,11 +6,14 @@
 //   maximum shear stress      tau_max = R = sqrt(((s_xx - s_yy) / 2)^2 + s_xy^2),
 // the in-plane values (Eq. 3 with sigma_1, sigma_3 the in-plane principal stresses), tension
 // positive. A point in no block (in a flaw) takes the block whose centroid is nearest.
+#include <filesystem>
 #include <string>
 #include <vector>
 
+#include "kolsky/data/settings.h"
 #include "kolsky/data/specimen.h"
 #include "kolsky/solver/model.h"
+#include "kolsky/solver/simulate.h"
 
 namespace kolsky::solver {
 
@@ -43,5 +46,53 @@ struct PathSample {
 // Samples the block stresses (per block, Pa) at the path's points.
 PathSample sample_path(const StressPath& path, const double* sxx, const double* syy,
                        const double* sxy);
+
+// The sample points of a scenario's `[[stress_path]]`: `spec.count` points by arc length along
+// its polyline, or along the named slot's long axis from tip to tip (Point 1 at the tip at
+// centre - L/2 (cos a, sin a), Point N at the other), shifted by spec.offset_m along the slot's
+// normal (-sin a, cos a). Throws data::InputError for an unknown slot.
+std::vector<data::Point2> stress_path_points(const data::StressPathSpec& spec,
+                                             const data::Specimen& specimen);
+
+// One path sampled at every output frame. Row f of the F x N matrices (row-major in the
+// vectors: value of frame f at point k is [f * N + k]) belongs to frame_time_s[f].
+struct StressPathSeries {
+  std::string name;
+  std::vector<data::Point2> points;  // m
+  std::vector<int> block;
+  std::vector<double> frame_time_s;  // requested frame times
+  std::vector<double> max_principal_Pa;
+  std::vector<double> max_shear_Pa;
+
+  int num_points() const { return static_cast<int>(points.size()); }
+  int num_frames() const { return static_cast<int>(frame_time_s.size()); }
+  double max_principal(int frame, int point) const {
+    return max_principal_Pa[static_cast<std::size_t>(frame) * points.size() + point];
+  }
+  double max_shear(int frame, int point) const {
+    return max_shear_Pa[static_cast<std::size_t>(frame) * points.size() + point];
+  }
+};
+
+// Samples every path at every frame, from the frames' block stresses (sample_path).
+std::vector<StressPathSeries> sample_stress_paths(const std::vector<StressPath>& paths,
+                                                  const std::vector<Frame>& frames);
+
+// Locates and samples the scenario's paths in a finished run.
+std::vector<StressPathSeries> scenario_stress_paths(const std::vector<data::StressPathSpec>& specs,
+                                                    const data::Specimen& specimen,
+                                                    const Model& model,
+                                                    const std::vector<Frame>& frames);
+
+// Writes /simulation/stress_paths/<name>/{points_m, frame_time_s, max_principal_stress_Pa,
+// max_shear_stress_Pa} (docs/case-file.md) into an existing case file, after
+// write_simulation_case (which replaces /simulation). Nothing is written for no paths.
+void write_stress_paths_case(const std::filesystem::path& case_path,
+                             const std::vector<StressPathSeries>& series);
+
+// One CSV per path, DIR/<name>.csv: time_s, point (1..N), x_mm, y_mm, max_principal_MPa,
+// max_shear_MPa; one row per frame and point. Creates DIR. Returns the files written.
+std::vector<std::filesystem::path> write_stress_paths_csv(
+    const std::filesystem::path& dir, const std::vector<StressPathSeries>& series);
 
 }  // namespace kolsky::solver

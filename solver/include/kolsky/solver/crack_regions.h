@@ -1,0 +1,67 @@
+#pragma once
+// Crack regions T1-T5 of the study (PAPER.md "What the study reports", Fig. 9; docs/study.md
+// "Crack regions"): a geometric classification of broken springs by the specimen's three
+// features on the loading diameter, in the order the load meets them: the perpendicular
+// crack-like flaw, the hole, the inclined crack-like flaw.
+//
+// With x_p, x_h, x_i the x of the three features' centres (specimen frame, x from the incident
+// toward the transmitted bar), a broken spring at reference position (x, y) lies in
+//   T1  x <  x_p                       loading (incident) end to the perpendicular flaw
+//   T2  x_p <= x < x_h, d_p <= d_h     from the perpendicular flaw toward the hole
+//   T3  x_p <= x < x_h, d_p >  d_h     from the hole back toward the perpendicular flaw
+//   T4  x_h <= x < x_i                 hole to inclined flaw
+//   T5  x >= x_i                       inclined flaw to the transmitted end
+// d_p, d_h the distances to the boundaries of the perpendicular flaw and of the hole. T2 and T3
+// share the ligament between the two features; which one a spring belongs to is the feature it
+// is nearer to. The classification uses positions only, not the order in which springs broke.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "kolsky/data/specimen.h"
+#include "kolsky/solver/fracture.h"
+
+namespace kolsky::solver {
+
+inline constexpr int kNumCrackRegions = 5;
+// "T1" .. "T5" for region index 0 .. 4.
+std::string crack_region_name(int region);
+
+struct CrackRegionOptions {
+  // Names of the features in the scenario ([[specimen.slot]] and [[specimen.ellipse]]).
+  std::string perpendicular_flaw = "perpendicular_flaw";
+  std::string hole = "hole";
+  std::string inclined_flaw = "inclined_flaw";
+
+  // False, with a message, for an empty name.
+  bool validate(std::string* message) const;
+};
+
+// The features located in a specimen.
+struct CrackRegionGeometry {
+  double perpendicular_x_m = 0.0, hole_x_m = 0.0, inclined_x_m = 0.0;
+  std::vector<data::Point2> perpendicular_boundary, hole_boundary;  // closed polygons
+};
+
+// Throws data::InputError when a named feature is missing, is of the wrong kind (the flaws
+// must be slots, the hole an ellipse or a slot), or the three are not in the order
+// perpendicular flaw, hole, inclined flaw along +x.
+CrackRegionGeometry crack_region_geometry(const data::Specimen& specimen,
+                                          const CrackRegionOptions& options = {});
+
+// Region index 0 .. 4 (T1 .. T5) of a point.
+int crack_region(const CrackRegionGeometry& geometry, data::Point2 p);
+
+struct CrackRegionCounts {
+  std::array<int, kNumCrackRegions> tension{};  // broken springs per region, by mode
+  std::array<int, kNumCrackRegions> shear{};
+  std::array<double, kNumCrackRegions> first_time_s{};  // NaN where none broke
+
+  int total(int region) const { return tension[region] + shear[region]; }
+  int total() const;
+};
+
+CrackRegionCounts count_crack_regions(const CrackRegionGeometry& geometry,
+                                      const std::vector<CrackEvent>& cracks);
+
+}  // namespace kolsky::solver

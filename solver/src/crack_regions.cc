@@ -1,0 +1,114 @@
+#include "kolsky/solver/crack_regions.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <variant>
+
+#include "kolsky/data/error.h"
+#include "kolsky/data/geometry.h"
+
+namespace kolsky::solver {
+namespace {
+
+// Chord error of the feature polygons used for distances (m): far below any element size.
+constexpr double kPolygonChordError = 1e-6;
+
+double distance_to_polygon(const std::vector<data::Point2>& poly, data::Point2 p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const data::Point2 a = poly[i], b = poly[(i + 1) % poly.size()];
+    const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
+    const double t =
+        len2 > 0.0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, std::hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy)));
+  }
+  return best;
+}
+
+const data::Flaw& find_feature(const data::Specimen& s, const std::string& name,
+                               const std::string& role, bool slot_only) {
+  for (const auto& f : s.flaws) {
+    if (data::flaw_name(f) != name) continue;
+    if (slot_only && !std::holds_alternative<data::SlotFlaw>(f)) {
+      throw data::InputError(
+          "", 0, "specimen",
+          "crack regions: the " + role + " '" + name + "' must be a [[specimen.slot]]");
+    }
+    return f;
+  }
+  throw data::InputError("", 0, "specimen",
+                         "crack regions: no flaw named '" + name + "' for the " + role);
+}
+
+data::Point2 centre_of(const data::Flaw& f) {
+  return std::visit([](const auto& flaw) { return flaw.centre_m; }, f);
+}
+
+}  // namespace
+
+std::string crack_region_name(int region) { return "T" + std::to_string(region + 1); }
+
+bool CrackRegionOptions::validate(std::string* message) const {
+  if (perpendicular_flaw.empty() || hole.empty() || inclined_flaw.empty()) {
+    if (message) *message = "crack regions need the names of all three features";
+    return false;
+  }
+  return true;
+}
+
+CrackRegionGeometry crack_region_geometry(const data::Specimen& specimen,
+                                          const CrackRegionOptions& options) {
+  std::string message;
+  if (!options.validate(&message)) throw data::InputError(message);
+  const auto& perp = find_feature(specimen, options.perpendicular_flaw, "perpendicular flaw", true);
+  const auto& hole = find_feature(specimen, options.hole, "hole", false);
+  const auto& incl = find_feature(specimen, options.inclined_flaw, "inclined flaw", true);
+  CrackRegionGeometry g;
+  g.perpendicular_x_m = centre_of(perp).x;
+  g.hole_x_m = centre_of(hole).x;
+  g.inclined_x_m = centre_of(incl).x;
+  if (!(g.perpendicular_x_m < g.hole_x_m && g.hole_x_m < g.inclined_x_m)) {
+    throw data::InputError("", 0, "specimen",
+                           "crack regions: the perpendicular flaw, the hole and the inclined "
+                           "flaw must lie in this order from the incident end (centres at x = " +
+                               std::to_string(g.perpendicular_x_m * 1e3) + ", " +
+                               std::to_string(g.hole_x_m * 1e3) + ", " +
+                               std::to_string(g.inclined_x_m * 1e3) + " mm)");
+  }
+  g.perpendicular_boundary = data::flaw_polygon(perp, kPolygonChordError);
+  g.hole_boundary = data::flaw_polygon(hole, kPolygonChordError);
+  return g;
+}
+
+int crack_region(const CrackRegionGeometry& g, data::Point2 p) {
+  if (p.x < g.perpendicular_x_m) return 0;
+  if (p.x < g.hole_x_m) {
+    return distance_to_polygon(g.perpendicular_boundary, p) <=
+                   distance_to_polygon(g.hole_boundary, p)
+               ? 1
+               : 2;
+  }
+  if (p.x < g.inclined_x_m) return 3;
+  return 4;
+}
+
+int CrackRegionCounts::total() const {
+  int n = 0;
+  for (int r = 0; r < kNumCrackRegions; ++r) n += total(r);
+  return n;
+}
+
+CrackRegionCounts count_crack_regions(const CrackRegionGeometry& geometry,
+                                      const std::vector<CrackEvent>& cracks) {
+  CrackRegionCounts c;
+  c.first_time_s.fill(std::numeric_limits<double>::quiet_NaN());
+  for (const CrackEvent& e : cracks) {
+    const int r = crack_region(geometry, {e.x_m, e.y_m});
+    (e.mode == FractureMode::shear ? c.shear : c.tension)[r] += 1;
+    if (!(c.first_time_s[r] <= e.time_s)) c.first_time_s[r] = e.time_s;
+  }
+  return c;
+}
+
+}  // namespace kolsky::solver

@@ -1,0 +1,111 @@
+// Crack regions T1-T5 (crack_regions.h, docs/study.md "Crack regions") on hand-made crack
+// records: broken springs placed by hand at positions whose region follows from the rule.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "kolsky/data/error.h"
+#include "kolsky/data/scenario.h"
+#include "kolsky/solver/crack_regions.h"
+#include "test_support.h"
+
+namespace kolsky::solver {
+namespace {
+
+data::Specimen study_specimen(const char* scene) {
+  return data::load_scenario(kolsky::testing::scenario_dir() / "study" / scene).specimen;
+}
+
+CrackEvent crack(double x_mm, double y_mm, double time_us, FractureMode mode) {
+  CrackEvent c;
+  c.x_m = x_mm * 1e-3;
+  c.y_m = y_mm * 1e-3;
+  c.time_s = time_us * 1e-6;
+  c.mode = mode;
+  return c;
+}
+
+struct Placed {
+  double x_mm, y_mm;
+  int region;  // 0..4 = T1..T5
+};
+
+// Specimen III (flaw centres -18 and +18 mm, hole 10 x 6 mm at the centre, slots 15 x 1 mm).
+const Placed kPlaced[] = {
+    {-30.0, 0.0, 0},  // between the incident end and the perpendicular flaw
+    {-19.0, 7.0, 0},  // beside the flaw, incident side
+    {-18.0, 9.0, 1},  // just beyond the upper tip, x on the flaw's centre line: T2
+    {-16.0, 4.0, 1},  // 1.5 mm from the flaw face, 11 mm from the hole
+    {-10.0, 0.0, 2},  // flaw face at -17.5 (7.5 mm), hole vertex at -5 (5 mm): nearer the hole
+    {-13.0, 0.0, 1},  // 4.5 mm from the flaw face, 8 mm from the hole
+    {-6.0, 0.0, 2},   // 1 mm from the hole, 11.5 mm from the flaw
+    {-3.0, 3.5, 2},   // just outside the hole's upper edge
+    {0.0, -5.0, 3},   // below the hole centre: x = x_hole belongs to T4
+    {10.0, 2.0, 3},   // ligament between the hole and the inclined flaw
+    {18.0, 10.0, 4},  // on the inclined flaw's centre line and beyond
+    {33.0, -1.0, 4},  // near the transmitted end
+};
+
+TEST(CrackRegions, HandPlacedSpringsFallInTheirRegions) {
+  const CrackRegionGeometry g = crack_region_geometry(study_specimen("specimen-III-100MPa.toml"));
+  EXPECT_NEAR(g.perpendicular_x_m, -0.018, 1e-12);
+  EXPECT_NEAR(g.hole_x_m, 0.0, 1e-12);
+  EXPECT_NEAR(g.inclined_x_m, 0.018, 1e-12);
+  for (const auto& p : kPlaced) {
+    EXPECT_EQ(crack_region(g, {p.x_mm * 1e-3, p.y_mm * 1e-3}), p.region)
+        << "(" << p.x_mm << ", " << p.y_mm << ")";
+  }
+  // The T2 / T3 split is the equidistance line: on the axis between the flaw face (-17.5) and
+  // the hole vertex (-5), at x = -11.25.
+  EXPECT_EQ(crack_region(g, {-11.3e-3, 0.0}), 1);
+  EXPECT_EQ(crack_region(g, {-11.2e-3, 0.0}), 2);
+}
+
+TEST(CrackRegions, CountsByModeAndFirstTimePerRegion) {
+  const CrackRegionGeometry g = crack_region_geometry(study_specimen("specimen-I-100MPa.toml"));
+  const std::vector<CrackEvent> record = {
+      crack(-30, 0, 20, FractureMode::tension), crack(-31, 1, 21, FractureMode::shear),
+      crack(-16, 6, 35, FractureMode::tension), crack(-6, 0, 50, FractureMode::tension),
+      crack(30, 0, 25, FractureMode::tension),  crack(31, 2, 26, FractureMode::tension),
+      crack(32, 2, 27, FractureMode::shear),
+  };
+  const CrackRegionCounts c = count_crack_regions(g, record);
+  EXPECT_EQ(c.tension[0], 1);
+  EXPECT_EQ(c.shear[0], 1);
+  EXPECT_EQ(c.total(1), 1);
+  EXPECT_EQ(c.total(2), 1);
+  EXPECT_EQ(c.total(3), 0);
+  EXPECT_EQ(c.tension[4], 2);
+  EXPECT_EQ(c.shear[4], 1);
+  EXPECT_EQ(c.total(), 7);
+  EXPECT_NEAR(c.first_time_s[0], 20e-6, 1e-15);
+  EXPECT_NEAR(c.first_time_s[1], 35e-6, 1e-15);
+  EXPECT_NEAR(c.first_time_s[2], 50e-6, 1e-15);
+  EXPECT_TRUE(std::isnan(c.first_time_s[3]));
+  EXPECT_NEAR(c.first_time_s[4], 25e-6, 1e-15);
+  EXPECT_EQ(crack_region_name(0), "T1");
+  EXPECT_EQ(crack_region_name(4), "T5");
+}
+
+TEST(CrackRegions, MissingOrMisplacedFeaturesAreRefused) {
+  const data::Specimen s = study_specimen("specimen-II-100MPa.toml");
+  CrackRegionOptions o;
+  o.hole = "no_such_hole";
+  EXPECT_THROW(crack_region_geometry(s, o), data::InputError);
+  o = {};
+  o.perpendicular_flaw = "hole";  // an ellipse, not a slot
+  EXPECT_THROW(crack_region_geometry(s, o), data::InputError);
+  o = {};
+  std::swap(o.perpendicular_flaw, o.inclined_flaw);  // wrong order along x
+  EXPECT_THROW(crack_region_geometry(s, o), data::InputError);
+  o = {};
+  o.hole.clear();
+  std::string message;
+  EXPECT_FALSE(o.validate(&message));
+  EXPECT_FALSE(message.empty());
+  EXPECT_THROW(crack_region_geometry(s, o), data::InputError);
+}
+
+}  // namespace
+}  // namespace kolsky::solver
