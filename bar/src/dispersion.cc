@@ -91,6 +91,20 @@ double first_mode_root(double k, const Speeds& s, double start) {
   }
   return start;  // not reached for 0 < nu < 0.5: the first mode lies between 0.5 c_0 and c_0
 }
+// Mean over surface axial strain of the first mode at wavenumber k (radius 1) and phase
+// velocity ratio x, in the real form (pochhammer_strain_ratio in dispersion.h; both the mean
+// and the surface value multiplied by (k^2 - beta^2) J1(beta a) / (beta a) and divided by k^2).
+double strain_ratio_at(double x, double k, const Speeds& s) {
+  const double k2 = k * k;
+  const double a2 = k2 * (x * x / (s.c1_rel * s.c1_rel) - 1.0);  // alpha^2
+  const double b2 = k2 * (x * x / (s.c2_rel * s.c2_rel) - 1.0);  // beta^2
+  const double ca0 = c0_fn(a2), ca1 = c1_fn(a2);
+  const double cb0 = c0_fn(b2), cb1 = c1_fn(b2);
+  const double mean = 2.0 * ca1 * (k2 - b2 + 2.0 * a2) * cb1 / k2;
+  const double surface = (ca0 * (k2 - b2) * cb1 + 2.0 * a2 * ca1 * cb0) / k2;
+  return mean / surface;
+}
+
 // Smallest 2^a 3^b 5^c >= n: sizes the mixed-radix FFT handles fast.
 std::size_t fft_size(std::size_t n) {
   std::size_t best = 1;
@@ -118,6 +132,13 @@ double pochhammer_phase_velocity_ratio(double nu, double a_over_lambda) {
   return root;
 }
 
+double pochhammer_strain_ratio(double nu, double a_over_lambda) {
+  assert(nu > 0.0 && nu < 0.5 && a_over_lambda >= 0.0);
+  if (a_over_lambda < 1e-3) return 1.0;
+  const double x = pochhammer_phase_velocity_ratio(nu, a_over_lambda);
+  return strain_ratio_at(x, 2.0 * kPi * a_over_lambda, relative_speeds(nu));
+}
+
 DispersionTable::DispersionTable(double nu, double max_a_over_lambda, int points)
     : poisson_ratio_(nu) {
   assert(points >= 2);
@@ -136,23 +157,35 @@ DispersionTable::DispersionTable(double nu, double max_a_over_lambda, int points
     previous = r;
     frequency_.push_back(al * r);  // f a / c_0 = (a / Lambda)(c / c_0)
     ratio_.push_back(r);
+    if (al < 1e-3) {
+      strain_ratio_.push_back(1.0);
+    } else if (al <= kStrainRatioMaxRadiusOverWavelength) {
+      strain_ratio_.push_back(strain_ratio_at(r, 2.0 * kPi * al, s));
+    } else {
+      strain_ratio_.push_back(strain_ratio_.back());  // held beyond the limit
+    }
   }
 }
 
-double DispersionTable::phase_velocity_ratio(double fn) const {
-  if (fn <= frequency_.front()) return ratio_.front();
-  if (fn >= frequency_.back()) return ratio_.back();
+double DispersionTable::lookup(const std::vector<double>& values, double fn) const {
+  if (fn <= frequency_.front()) return values.front();
+  if (fn >= frequency_.back()) return values.back();
   const auto it = std::upper_bound(frequency_.begin(), frequency_.end(), fn);
   const std::size_t j = static_cast<std::size_t>(it - frequency_.begin());
   const double w = (fn - frequency_[j - 1]) / (frequency_[j] - frequency_[j - 1]);
-  return (1.0 - w) * ratio_[j - 1] + w * ratio_[j];
+  return (1.0 - w) * values[j - 1] + w * values[j];
 }
+
+double DispersionTable::phase_velocity_ratio(double fn) const { return lookup(ratio_, fn); }
+
+double DispersionTable::strain_ratio(double fn) const { return lookup(strain_ratio_, fn); }
 
 std::vector<double> correct_dispersion(const std::vector<double>& pulse, double dt_s,
                                        double distance_m, const data::Bar& bar,
-                                       const DispersionTable& table) {
+                                       const DispersionTable& table, DispersionCorrection what) {
   const std::size_t n = pulse.size();
-  if (n < 2 || distance_m == 0.0) return pulse;
+  const bool amplitude = what == DispersionCorrection::phase_and_amplitude;
+  if (n < 2 || (distance_m == 0.0 && !amplitude)) return pulse;
   // Ramp the end values to zero over an eighth of the length either side, then pad.
   const std::size_t hold = n / 8 + 1;
   const std::size_t m = fft_size(n + 2 * hold);
@@ -180,10 +213,11 @@ std::vector<double> correct_dispersion(const std::vector<double>& pulse, double 
     const double ratio = table.phase_velocity_ratio(f * a / c0);
     const double omega = 2.0 * kPi * f;
     const double phase = -omega * distance_m * (1.0 / (ratio * c0) - 1.0 / c0);
+    const double gain = amplitude ? table.strain_ratio(f * a / c0) : 1.0;
     if (2 * k == m) {
-      spec[k] *= std::cos(phase);  // Nyquist bin stays real
+      spec[k] *= gain * std::cos(phase);  // Nyquist bin stays real
     } else {
-      spec[k] *= std::complex<double>(std::cos(phase), std::sin(phase));
+      spec[k] *= gain * std::complex<double>(std::cos(phase), std::sin(phase));
     }
   }
   std::vector<double> y;

@@ -142,6 +142,8 @@ bool PulseOptions::validate(std::string* error) const {
     return fail("foot_fraction must lie in (0, detection_fraction)");
   if (lowpass_cutoff_Hz < 0.0) return fail("lowpass_cutoff_Hz must be >= 0");
   if (num_threads < 1) return fail("num_threads must be >= 1");
+  if (dispersion_amplitude && !dispersion_correction)
+    return fail("dispersion_amplitude needs dispersion_correction (--dispersion)");
   if (windows.duration_s && !(*windows.duration_s > 0.0))
     return fail("window duration must be > 0");
   return true;
@@ -355,7 +357,10 @@ PulseResult analyze_pulses(const data::BarSetup& bars, const SpecimenSection& sp
     data::Bar b = bar;
     b.density_kg_m3 = b.youngs_modulus_Pa / (c * c);  // c_0 = the wave speed in use
     const DispersionTable table(b.poisson_ratio);
-    const std::vector<double> q = correct_dispersion(p, dt, distance, b, table);
+    const std::vector<double> q =
+        correct_dispersion(p, dt, distance, b, table,
+                           options.dispersion_amplitude ? DispersionCorrection::phase_and_amplitude
+                                                        : DispersionCorrection::phase);
     return std::vector<double>(q.begin() + static_cast<std::ptrdiff_t>(margin),
                                q.begin() + static_cast<std::ptrdiff_t>(margin + count));
   };
@@ -368,6 +373,8 @@ PulseResult analyze_pulses(const data::BarSetup& bars, const SpecimenSection& sp
     if (p == 2) *pulses[p] = extract(gt, g_t, -bt.gauge_distance_m, bt, c_t);
   }
   sum.dispersion_corrected = options.dispersion_correction;
+  sum.dispersion_amplitude_corrected =
+      options.dispersion_correction && options.dispersion_amplitude;
 
   const double t0 = g_i + lag_i;
   const double ka = bi.youngs_modulus_Pa * bi.area_m2();

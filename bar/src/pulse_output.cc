@@ -206,13 +206,21 @@ void write_pulses_svg(const std::filesystem::path& path, const PulseResult& r,
   out << pulses_svg(r, title);
 }
 
+namespace {
+std::vector<std::string> warning_lines(const std::vector<Warning>& w) {
+  std::vector<std::string> out;
+  for (const auto& x : w) out.push_back(x.code + ": " + x.message);
+  return out;
+}
+}  // namespace
+
 void write_pulses_case(const std::filesystem::path& case_path, const GaugeRecordInfo& g,
                        const PulseResult& r, const SpecimenSection& specimen) {
-  auto warning_lines = [](const std::vector<Warning>& w) {
-    std::vector<std::string> out;
-    for (const auto& x : w) out.push_back(x.code + ": " + x.message);
-    return out;
-  };
+  write_gauges_group(case_path, g);
+  write_pulses_group(case_path, r, specimen, "/experiment/gauges");
+}
+
+void write_gauges_group(const std::filesystem::path& case_path, const GaugeRecordInfo& g) {
   data::update_case_file(case_path, "/experiment/gauges", [&](data::GroupWriter& w) {
     w.write("time_s", g.time_s, "s");
     w.write("incident_signal", g.incident_signal, g.signal_unit);
@@ -230,6 +238,10 @@ void write_pulses_case(const std::filesystem::path& case_path, const GaugeRecord
     w.write_strings("sources", g.sources);
     w.write_strings("warnings", warning_lines(g.warnings));
   });
+}
+
+void write_pulses_group(const std::filesystem::path& case_path, const PulseResult& r,
+                        const SpecimenSection& specimen, const std::string& gauges_group) {
   data::update_case_file(case_path, "/experiment/pulses", [&](data::GroupWriter& w) {
     const auto& h = r.histories;
     const auto names = pulses_csv_columns(h);
@@ -271,9 +283,14 @@ void write_pulses_case(const std::filesystem::path& case_path, const GaugeRecord
         "lowpass",
         std::string(s.lowpass ? "zero-phase Butterworth, 2nd order, run twice" : "none"));
     w.set_attribute("dispersion_correction",
-                    std::string(s.dispersion_corrected ? "Pochhammer-Chree first mode" : "none"));
+                    std::string(!s.dispersion_corrected ? "none"
+                                : s.dispersion_amplitude_corrected
+                                    ? "Pochhammer-Chree first mode, phase and amplitude "
+                                      "(mean/surface strain)"
+                                    : "Pochhammer-Chree first mode, phase only"));
     w.set_attribute("specimen_cross_section_m2", specimen.cross_section_m2);
     w.set_attribute("specimen_length_m", specimen.length_m);
+    w.set_attribute("gauges_group", gauges_group);
     w.write_strings("warnings", warning_lines(r.warnings));
   });
 }

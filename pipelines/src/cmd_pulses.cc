@@ -2,7 +2,12 @@
 // strain rate (issue 3; docs/pulses.md). Reads the records (bar/gauge_record.h), takes the
 // bars and specimen from a scenario, a lab's parameter sheet or flags, runs
 // bar::analyze_pulses, prints the summary and warnings, and writes the case file, CSV and SVG.
+// With --case the record is read back from a case file instead (bar/case_gauges.h): a stored
+// record, the synthetic experiment's gauges or a simulation's gauges; bars and specimen come
+// from the case file's /setup unless --scenario, --params or flags give them, and only
+// /experiment/pulses of that case file is replaced.
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -10,10 +15,12 @@
 #include <sstream>
 
 #include "commands.h"
+#include "kolsky/bar/case_gauges.h"
 #include "kolsky/bar/gauge_record.h"
 #include "kolsky/bar/pulse_analysis.h"
 #include "kolsky/bar/pulse_output.h"
 #include "kolsky/bar/sources.h"
+#include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
 #include "kolsky/data/scenario.h"
 #include "kolsky/data/units.h"
@@ -25,6 +32,7 @@ using data::units::mm;
 struct PulsesArgs {
   std::string scenario, out, csv, plot;
   std::vector<std::string> gauges;
+  std::string case_in, gauges_from = "experiment";
   std::string format = "generic";
   std::string params, params_format = "lanl";
   std::string time_col;
@@ -39,7 +47,7 @@ struct PulsesArgs {
       gauge_incident_mm, gauge_transmitted_mm, specimen_diameter_mm, specimen_length_mm;
   std::string polarity;
   std::optional<double> lowpass_kHz;
-  bool dispersion = false;
+  bool dispersion = false, dispersion_amplitude = false;
   std::string wave_speed = "nominal";
   std::optional<double> incident_start_us, reflected_start_us, transmitted_start_us, window_us;
 };
@@ -168,22 +176,61 @@ std::string fmt(double v, int precision = 5) {
 
 void run(const PulsesArgs& a) {
   std::vector<bar::Warning> warnings;
-  if (a.gauges.empty())
-    throw data::InputError("", 0, "--gauges", "give at least one --gauges file");
+  const bool from_case = !a.case_in.empty();
+  if (from_case && !a.gauges.empty())
+    throw data::InputError("", 0, "--case",
+                           "give either --gauges (a text record) or --case (a case file's "
+                           "record), not both");
+  if (!from_case && a.gauges.empty())
+    throw data::InputError("", 0, "--gauges", "give at least one --gauges file, or --case");
+  if (!from_case && a.out.empty())
+    throw data::InputError("", 0, "--out", "give --out CASE.h5 for the results");
+  if (from_case && !a.out.empty() &&
+      std::filesystem::weakly_canonical(a.out) != std::filesystem::weakly_canonical(a.case_in))
+    throw data::InputError("", 0, "--out",
+                           "--case " + a.case_in +
+                               " writes /experiment/pulses into that case "
+                               "file; --out " +
+                               a.out + " names another one");
+  if (from_case && a.signal == "volts")
+    throw data::InputError("", 0, "--signal",
+                           "records in a case file are strains; --signal volts does not apply");
+  const std::string out_path = from_case ? a.case_in : a.out;
+  std::optional<bar::CaseGaugeRecord> case_record;
+  std::unique_ptr<data::CaseReader> reader;
+  if (from_case) {
+    const bar::CaseGaugeSource source =
+        bar::parse_case_gauge_source(a.gauges_from, "--gauges-from");
+    reader = std::make_unique<data::CaseReader>(a.case_in);
+    case_record = bar::read_case_gauges(*reader, source);
+  }
+  const std::string record_name =
+      from_case ? a.case_in + ":" + case_record->group : a.gauges.front();
   data::BarSetup bars;
   std::optional<bar::SpecimenSection> specimen;
   std::optional<bar::Polarity> polarity;
   bool have_bars = false, have_circuit = false;
   std::string setup_from = "flags";
+  const bool bars_by_flags = a.bar_diameter_mm && a.bar_modulus_GPa && a.bar_density &&
+                             a.gauge_incident_mm && a.gauge_transmitted_mm &&
+                             a.specimen_diameter_mm && a.specimen_length_mm;
+  std::optional<data::Scenario> scenario;
   if (!a.scenario.empty()) {
-    const data::Scenario s = data::load_scenario(a.scenario);
-    bars = s.bars;
-    specimen = bar::specimen_section(s.specimen);
+    scenario = data::load_scenario(a.scenario);
+    setup_from = a.scenario;
+  } else if (from_case && a.params.empty() &&
+             (reader->exists("/setup/scenario_toml") || !bars_by_flags)) {
+    scenario = data::read_setup(*reader);  // CaseFileError naming the file when absent
+    setup_from = a.case_in + ":/setup";
+  }
+  if (scenario) {
+    bars = scenario->bars;
+    specimen = bar::specimen_section(scenario->specimen);
     have_bars = true;
     have_circuit =
         bars.incident.gauge.strain_per_volt > 0.0 || bars.incident.gauge.excitation_V > 0.0;
-    setup_from = a.scenario;
   }
+  reader.reset();  // closed before the case file is rewritten
   std::string params = a.params;
   std::string params_format = a.params_format;
   if (params.empty() && a.format == "lanl-raw") {
@@ -240,8 +287,15 @@ void run(const PulsesArgs& a) {
         "", 0, "--specimen-diameter-mm",
         "specimen missing (scenario, --params or --specimen-diameter-mm and --specimen-length-mm)");
 
-  Channels ch = read_channels(a, &warnings);
-  const bool volts = a.signal == "volts" || (a.signal == "auto" && have_circuit);
+  Channels ch;
+  if (from_case) {
+    ch.info = case_record->info;
+    ch.start_s = case_record->strains.start_s;
+    ch.dt_s = case_record->strains.dt_s;
+  } else {
+    ch = read_channels(a, &warnings);
+  }
+  const bool volts = !from_case && (a.signal == "volts" || (a.signal == "auto" && have_circuit));
   ch.info.signal_unit = volts ? "V" : "1";
   if (volts) {
     ch.info.incident_strain_per_unit = bar::strain_per_volt(bars.incident.gauge, "incident gauge");
@@ -269,7 +323,8 @@ void run(const PulsesArgs& a) {
                             " taken from " + params + " (override with --polarity)"});
   }
   if (a.lowpass_kHz) opt.lowpass_cutoff_Hz = *a.lowpass_kHz * 1e3;
-  opt.dispersion_correction = a.dispersion;
+  opt.dispersion_correction = a.dispersion || a.dispersion_amplitude;
+  opt.dispersion_amplitude = a.dispersion_amplitude;
   opt.wave_speed = a.wave_speed == "measured" ? bar::WaveSpeedSource::incident_reflected_delay
                                               : bar::WaveSpeedSource::modulus_density;
   if (a.incident_start_us) opt.windows.incident_start_s = *a.incident_start_us * 1e-6;
@@ -288,12 +343,16 @@ void run(const PulsesArgs& a) {
   ch.info.warnings = warnings;
   bar::PulseResult stored = r;
   stored.warnings = warnings;
-  bar::write_pulses_case(a.out, ch.info, stored, *specimen);
+  if (from_case) {
+    bar::write_pulses_group(out_path, stored, *specimen, case_record->group);
+  } else {
+    bar::write_pulses_case(out_path, ch.info, stored, *specimen);
+  }
   if (!a.csv.empty()) bar::write_pulses_csv(a.csv, r.histories);
-  if (!a.plot.empty()) bar::write_pulses_svg(a.plot, r, "kolsky pulses: " + a.gauges.front());
+  if (!a.plot.empty()) bar::write_pulses_svg(a.plot, r, "kolsky pulses: " + record_name);
 
   const auto& s = r.summary;
-  std::cout << "kolsky pulses: " << a.gauges.front() << " (bars and specimen from " << setup_from
+  std::cout << "kolsky pulses: " << record_name << " (bars and specimen from " << setup_from
             << ")\n"
             << "  sign convention: " << bar::sign_convention_text() << "\n"
             << "  test mode: " << (s.mode == bar::TestMode::compression ? "compression" : "tension")
@@ -306,7 +365,10 @@ void run(const PulsesArgs& a) {
             << " us\n"
             << "  low-pass: "
             << (s.lowpass ? fmt(s.lowpass_cutoff_Hz / 1e3) + " kHz (zero phase)" : "none")
-            << "; dispersion correction: " << (s.dispersion_corrected ? "Pochhammer-Chree" : "none")
+            << "; dispersion correction: "
+            << (!s.dispersion_corrected            ? "none"
+                : s.dispersion_amplitude_corrected ? "Pochhammer-Chree, phase and amplitude"
+                                                   : "Pochhammer-Chree, phase only")
             << "\n"
             << "  peak stress (3-wave): " << fmt(s.peak_stress_Pa / 1e6) << " MPa at strain "
             << fmt(s.strain_at_peak) << ", t = " << fmt(s.time_at_peak_s * 1e6) << " us\n"
@@ -316,7 +378,8 @@ void run(const PulsesArgs& a) {
   if (!r.histories.brazilian_stress_Pa.empty())
     std::cout << "  Brazilian tensile stress 2P/(pi D t), peak: "
               << fmt(s.peak_brazilian_stress_Pa / 1e6) << " MPa\n";
-  std::cout << "  wrote " << a.out << " (/experiment/gauges, /experiment/pulses)"
+  std::cout << "  wrote " << out_path
+            << (from_case ? " (/experiment/pulses)" : " (/experiment/gauges, /experiment/pulses)")
             << (a.csv.empty() ? "" : ", " + a.csv) << (a.plot.empty() ? "" : ", " + a.plot) << "\n";
 }
 
@@ -330,8 +393,14 @@ void add_pulses_command(CLI::App& app) {
       "(Eqs. 11-13; compression positive)");
   c->add_option("--scenario", a->scenario, "Scenario file (TOML): bars, gauges and specimen");
   c->add_option("--gauges", a->gauges,
-                "Gauge record(s): CSV / text export; repeat for one file per channel")
-      ->required();
+                "Gauge record(s): CSV / text export; repeat for one file per channel");
+  c->add_option("--case", a->case_in,
+                "Read the record from this case file instead of --gauges, and write "
+                "/experiment/pulses into it (bars and specimen from its /setup by default)");
+  c->add_option("--gauges-from", a->gauges_from,
+                "With --case: experiment (/experiment/gauges), synthetic (/experiment/synthetic) "
+                "or simulation (/simulation/gauges)")
+      ->check(CLI::IsMember({"experiment", "synthetic", "simulation"}));
   c->add_option("--format", a->format, "Record layout")
       ->check(CLI::IsMember({"generic", "lanl-raw"}));
   c->add_option("--params", a->params,
@@ -339,8 +408,8 @@ void add_pulses_command(CLI::App& app) {
   c->add_option("--params-format", a->params_format, "Parameter sheet kind")
       ->check(CLI::IsMember({"lanl", "surepulse"}));
   c->add_option("--out", a->out,
-                "Case file (HDF5) to write /experiment/gauges and /experiment/pulses into")
-      ->required();
+                "Case file (HDF5) to write /experiment/gauges and /experiment/pulses into "
+                "(required with --gauges)");
   c->add_option("--csv", a->csv, "CSV of the histories (contract column names)");
   c->add_option("--plot", a->plot, "SVG plot of the pulses and the stress-strain curve");
   c->add_option("--time-col", a->time_col,
@@ -387,7 +456,10 @@ void add_pulses_command(CLI::App& app) {
       ->check(CLI::IsMember({"auto", "compression", "tension"}));
   c->add_option("--lowpass-kHz", a->lowpass_kHz, "Zero-phase low-pass cutoff, kHz (default: none)");
   c->add_flag("--dispersion", a->dispersion,
-              "Pochhammer-Chree dispersion correction of each pulse");
+              "Pochhammer-Chree dispersion correction of each pulse (phase)");
+  c->add_flag("--dispersion-amplitude", a->dispersion_amplitude,
+              "Dispersion correction of phase and amplitude: also the mean-to-surface strain "
+              "factor of the first mode (implies --dispersion)");
   c->add_option("--wave-speed", a->wave_speed,
                 "Bar wave speed: nominal sqrt(E/rho) or measured from the incident-reflected delay")
       ->check(CLI::IsMember({"nominal", "measured"}));

@@ -269,6 +269,12 @@ TEST(PulseAnalysis, OptionsValidate) {
   o.detection_fraction = 1.5;
   EXPECT_FALSE(o.validate(&error));
   EXPECT_FALSE(error.empty());
+  PulseOptions amplitude_alone;
+  amplitude_alone.dispersion_amplitude = true;  // needs dispersion_correction
+  EXPECT_FALSE(amplitude_alone.validate(&error));
+  EXPECT_NE(error.find("dispersion_correction"), std::string::npos) << error;
+  amplitude_alone.dispersion_correction = true;
+  EXPECT_TRUE(amplitude_alone.validate(&error));
 }
 
 }  // namespace

@@ -82,6 +82,9 @@ struct PulseOptions {
   ManualWindows windows;
   double lowpass_cutoff_Hz = 0.0;  // 0: no filter; else zero-phase Butterworth (filter.h)
   bool dispersion_correction = false;
+  // With dispersion_correction: also the mean-to-surface strain factor of the first mode
+  // (dispersion.h, DispersionCorrection::phase_and_amplitude).
+  bool dispersion_amplitude = false;
   WaveSpeedSource wave_speed = WaveSpeedSource::modulus_density;
   int num_threads = 1;  // OpenMP threads for the three pulses' extraction and correction
 
@@ -123,6 +126,7 @@ struct PulseSummary {
   bool lowpass = false;
   double lowpass_cutoff_Hz = 0.0;
   bool dispersion_corrected = false;
+  bool dispersion_amplitude_corrected = false;
 };
 
 enum class PulseTermination { success, failure };

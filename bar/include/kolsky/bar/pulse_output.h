@@ -30,8 +30,16 @@ struct GaugeRecordInfo {
   std::vector<Warning> warnings;
 };
 
-// Writes /experiment/gauges and /experiment/pulses (one update_case_file call each).
+// Writes /experiment/gauges and /experiment/pulses (one update_case_file call each); the
+// pulses' attribute `gauges_group` is "/experiment/gauges".
 void write_pulses_case(const std::filesystem::path& case_path, const GaugeRecordInfo& gauges,
                        const PulseResult& result, const SpecimenSection& specimen);
+
+// The two halves of write_pulses_case. write_pulses_group replaces /experiment/pulses only and
+// records in its attribute `gauges_group` the case-file group that holds the analysed record
+// (a record read back from a case file is not written again: nothing stored is lost).
+void write_gauges_group(const std::filesystem::path& case_path, const GaugeRecordInfo& gauges);
+void write_pulses_group(const std::filesystem::path& case_path, const PulseResult& result,
+                        const SpecimenSection& specimen, const std::string& gauges_group);
 
 }  // namespace kolsky::bar
