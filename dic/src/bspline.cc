@@ -1,5 +1,6 @@
 #include "kolsky/dic/bspline.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -50,37 +51,113 @@ void prefilter_line(double* line, int n, int stride, const double* poles, int po
 
 }  // namespace detail
 
+namespace {
+
+// The prefilter of prefilter_line applied down the columns [c0, c1) of a row-major array, with
+// the recursions running across the columns (contiguous, vectorisable) instead of one strided
+// column at a time. Same arithmetic per column as prefilter_line when the causal initial value
+// is the truncated sum (rows > horizon); shorter images use prefilter_line per column.
+void prefilter_columns(double* data, int rows, int row_stride, int c0, int c1, const double* poles,
+                       int pole_count, std::vector<double>& init) {
+  if (rows < 2 || c1 <= c0) return;
+  const int width = c1 - c0;
+  auto row = [&](int r) { return data + static_cast<std::ptrdiff_t>(r) * row_stride + c0; };
+  double gain = 1.0;
+  for (int p = 0; p < pole_count; ++p) gain *= (1.0 - poles[p]) * (1.0 - 1.0 / poles[p]);
+  for (int p = 0; p < pole_count; ++p) {
+    const int horizon = static_cast<int>(std::ceil(std::log(1e-16) / std::log(std::abs(poles[p]))));
+    if (horizon >= rows) {
+      for (int c = c0; c < c1; ++c) {
+        detail::prefilter_line(data + c, rows, row_stride, poles, pole_count);
+      }
+      return;
+    }
+  }
+  for (int r = 0; r < rows; ++r) {
+    double* a = row(r);
+    for (int c = 0; c < width; ++c) a[c] *= gain;
+  }
+  init.resize(static_cast<std::size_t>(width));
+  for (int p = 0; p < pole_count; ++p) {
+    const double z = poles[p];
+    const int horizon = static_cast<int>(std::ceil(std::log(1e-16) / std::log(std::abs(z))));
+    std::fill(init.begin(), init.end(), 0.0);
+    double zk = 1.0;
+    for (int k = 0; k < horizon; ++k) {
+      const double* a = row(k);
+      for (int c = 0; c < width; ++c) init[c] += zk * a[c];
+      zk *= z;
+    }
+    std::copy(init.begin(), init.end(), row(0));
+    for (int r = 1; r < rows; ++r) {
+      double* a = row(r);
+      const double* prev = row(r - 1);
+      for (int c = 0; c < width; ++c) a[c] += z * prev[c];
+    }
+    {
+      double* last = row(rows - 1);
+      const double* before = row(rows - 2);
+      const double q = z / (z * z - 1.0);
+      for (int c = 0; c < width; ++c) last[c] = q * (last[c] + z * before[c]);
+    }
+    for (int r = rows - 2; r >= 0; --r) {
+      double* a = row(r);
+      const double* next = row(r + 1);
+      for (int c = 0; c < width; ++c) a[c] = z * (next[c] - a[c]);
+    }
+  }
+}
+
+}  // namespace
+
 BSplineImage::BSplineImage(const cv::Mat& image, Interpolation interpolation)
+    : BSplineImage(image, interpolation, 1) {}
+
+BSplineImage::BSplineImage(const cv::Mat& image, Interpolation interpolation, int num_threads)
     : interpolation_(interpolation), width_(image.cols), height_(image.rows) {
   if (image.empty() || image.channels() != 1) {
     throw std::invalid_argument("BSplineImage: need a non-empty one-channel image");
   }
+  if (num_threads < 1) throw std::invalid_argument("BSplineImage: num_threads must be >= 1");
   cv::Mat data;
   image.convertTo(data, CV_64F);
   static constexpr double kCubicPoles[] = {-0.2679491924311228};  // sqrt(3) - 2
   static constexpr double kQuinticPoles[] = {-0.4305753470999738, -0.04309628820326465};
   const double* poles = interpolation == Interpolation::bicubic ? kCubicPoles : kQuinticPoles;
   const int pole_count = interpolation == Interpolation::bicubic ? 1 : 2;
-  for (int r = 0; r < height_; ++r) {
-    detail::prefilter_line(data.ptr<double>(r), width_, 1, poles, pole_count);
-  }
   const int row_stride = static_cast<int>(data.step1());
-  for (int c = 0; c < width_; ++c) {
-    detail::prefilter_line(data.ptr<double>(0) + c, height_, row_stride, poles, pole_count);
-  }
   const int pad = padding();
   stride_ = width_ + 2 * pad;
-  coefficients_.assign(static_cast<std::size_t>(stride_) * (height_ + 2 * pad), 0.0);
+  coefficients_.resize(static_cast<std::size_t>(stride_) * (height_ + 2 * pad));
   auto mirror = [](int k, int n) {
     if (n == 1) return 0;
     const int period = 2 * (n - 1);
     k = ((k % period) + period) % period;
     return k < n ? k : period - k;
   };
-  for (int r = -pad; r < height_ + pad; ++r) {
-    const double* src = data.ptr<double>(mirror(r, height_));
-    double* dst = &coefficients_[static_cast<std::size_t>(r + pad) * stride_ + pad];
-    for (int c = -pad; c < width_ + pad; ++c) dst[c] = src[mirror(c, width_)];
+  // Every row, every block of columns and every padded row is independent, so the result does
+  // not depend on the thread count.
+  constexpr int kColumnBlock = 64;
+  const int blocks = (width_ + kColumnBlock - 1) / kColumnBlock;
+  const int height = height_, width = width_;
+#pragma omp parallel num_threads(num_threads)
+  {
+#pragma omp for schedule(static)
+    for (int r = 0; r < height; ++r) {
+      detail::prefilter_line(data.ptr<double>(r), width, 1, poles, pole_count);
+    }
+    std::vector<double> init;
+#pragma omp for schedule(static)
+    for (int b = 0; b < blocks; ++b) {
+      prefilter_columns(data.ptr<double>(0), height, row_stride, b * kColumnBlock,
+                        std::min(width, (b + 1) * kColumnBlock), poles, pole_count, init);
+    }
+#pragma omp for schedule(static)
+    for (int r = -pad; r < height + pad; ++r) {
+      const double* src = data.ptr<double>(mirror(r, height));
+      double* dst = &coefficients_[static_cast<std::size_t>(r + pad) * stride_ + pad];
+      for (int c = -pad; c < width + pad; ++c) dst[c] = src[mirror(c, width)];
+    }
   }
 }
 

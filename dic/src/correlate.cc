@@ -34,6 +34,16 @@ bool Options::validate(std::string* error) const {
   return true;
 }
 
+NcorrDefaults ncorr_defaults(int width_px, int height_px) {
+  // MATLAB's round() rounds halves away from zero, as std::lround does.
+  const double sum = static_cast<double>(width_px) + height_px;
+  NcorrDefaults d;
+  d.subset_radius_px = static_cast<int>(std::clamp(std::lround(sum / 2.0 / 35.0), 10L, 200L));
+  const long ncorr_spacing = std::clamp(std::lround((sum - 400.0) / 2.0 / 400.0), 0L, 20L);
+  d.spacing_px = static_cast<int>(ncorr_spacing) + 1;
+  return d;
+}
+
 const char* status_name(PointStatus status) {
   switch (status) {
     case PointStatus::valid:
@@ -110,18 +120,23 @@ struct Correlator::Impl {
   std::vector<int> unit_of;                   // per point
   std::vector<std::vector<int>> unit_points;  // per unit
   std::vector<std::vector<int>> seed_candidates;
+  std::vector<int> unit_order;  // largest unit first (the order threads take them in)
 
   void make_units();
+  // `hint`: a converged solution elsewhere in the unit (reseeding), searched around first.
   bool seed_unit(const std::vector<int>& candidates, const BSplineImage& deformed,
-                 const cv::Mat& deformed32, const Field* previous, detail::Workspace& ws,
-                 Field& field, int* tried, int* seed) const;
+                 const cv::Mat& deformed32, const Field* previous, const ShapeParameters* hint,
+                 detail::Workspace& ws, Field& field, int* tried, int* seed) const;
   // Seed candidates among the points of `unit` not yet reached, spread a subset radius apart.
   std::vector<int> reseed_candidates(int unit, const std::vector<unsigned char>& visited) const;
 };
 
 void Correlator::Impl::make_units() {
-  // Per region, split the points into num_threads bands of rows with equal counts; each
-  // 4-connected part of a band is one propagation unit with its own seed.
+  // Per region, split the points into kBandsPerRegion bands of rows with equal counts (fewer
+  // for small regions, at least kMinPointsPerBand points each); each 4-connected part of a band
+  // is one propagation unit with its own seed. The split does not depend on num_threads, and
+  // units never touch each other's points, so the results are the same for any thread count;
+  // the units are then shared out among the threads (dynamic schedule, largest first).
   std::vector<std::vector<int>> by_region;
   for (std::size_t k = 0; k < grid.size(); ++k) {
     const auto r = static_cast<std::size_t>(grid.region[k]);
@@ -130,10 +145,12 @@ void Correlator::Impl::make_units() {
   }
   std::vector<int> band(grid.size(), 0);
   constexpr int kMinPointsPerBand = 400;
+  // Four bands keep two (or four) threads evenly loaded at the cost of four seeds per region.
+  constexpr int kBandsPerRegion = 4;
   for (const auto& points : by_region) {
     if (points.empty()) continue;
     const int count = static_cast<int>(points.size());
-    const int bands = std::clamp(count / kMinPointsPerBand, 1, options.num_threads);
+    const int bands = std::clamp(count / kMinPointsPerBand, 1, kBandsPerRegion);
     for (int m = 0; m < count; ++m)
       band[points[m]] = static_cast<int>(static_cast<long long>(m) * bands / count);
   }
@@ -199,6 +216,10 @@ void Correlator::Impl::make_units() {
     }
     seed_candidates[u] = chosen;
   }
+  unit_order.resize(unit_points.size());
+  for (std::size_t u = 0; u < unit_points.size(); ++u) unit_order[u] = static_cast<int>(u);
+  std::stable_sort(unit_order.begin(), unit_order.end(),
+                   [&](int a, int b) { return unit_points[a].size() > unit_points[b].size(); });
 }
 
 namespace {
@@ -277,21 +298,34 @@ std::vector<int> Correlator::Impl::reseed_candidates(
 }
 
 bool Correlator::Impl::seed_unit(const std::vector<int>& candidates, const BSplineImage& deformed,
-                                 const cv::Mat& def32, const Field* previous, detail::Workspace& ws,
-                                 Field& field, int* tried, int* seed) const {
+                                 const cv::Mat& def32, const Field* previous,
+                                 const ShapeParameters* hint, detail::Workspace& ws, Field& field,
+                                 int* tried, int* seed) const {
   const int half = options.subset_radius_px;
   for (int k : candidates) {
     const int x = grid.x_px[k], y = grid.y_px[k];
+    // A candidate whose subset is too small would fail whatever the guess: skip the search.
+    if (!detail::subset_large_enough(ref, x, y, options, ws)) continue;
     std::vector<ShapeParameters> guesses;
     int u0 = 0, v0 = 0;
+    int radius = options.seed_search_radius_px;
     if (previous && previous->solution[k]) {
       guesses.push_back(previous->solution[k]->p);
       u0 = static_cast<int>(std::lround(previous->solution[k]->p.u));
       v0 = static_cast<int>(std::lround(previous->solution[k]->p.v));
+    } else if (hint) {
+      // Reseeding a unit: near the unit's converged seed first (two subset radii), then the
+      // whole image.
+      u0 = static_cast<int>(std::lround(hint->u));
+      v0 = static_cast<int>(std::lround(hint->v));
+      if (radius == 0) radius = 2 * half;
     }
-    const int radius = options.seed_search_radius_px;
+    PointStatus last = PointStatus::not_converged;
     for (int attempt = 0; attempt < 3; ++attempt) {
       if (attempt == 1 || (attempt == 2 && radius > 0)) {
+        // The warped subset left the image at the nearby optimum: the whole image would find
+        // the same peak.
+        if (attempt == 2 && last == PointStatus::left_image) break;
         const auto d =
             ncc_search(reference32, def32, x, y, half, u0, v0, attempt == 1 ? radius : 0);
         if (!d) continue;
@@ -306,6 +340,7 @@ bool Correlator::Impl::seed_unit(const std::vector<int>& candidates, const BSpli
       ++*tried;
       const detail::SubsetOutcome r =
           detail::solve_subset(ref, deformed, x, y, guess, false, 0.0, options, ws);
+      last = r.status;
       if (r.status == PointStatus::valid) {
         field.status[k] = PointStatus::valid;
         field.solution[k] = r.solution;
@@ -348,7 +383,7 @@ FrameResult Correlator::correlate(const cv::Mat& deformed, const Field* previous
     throw std::invalid_argument("DIC: deformed image differs from the reference in size");
   }
   if (previous && previous->status.size() != m.grid.size()) previous = nullptr;
-  const BSplineImage spline(deformed, m.options.interpolation);
+  const BSplineImage spline(deformed, m.options.interpolation, m.options.num_threads);
   cv::Mat def32;
   deformed.convertTo(def32, CV_32F);
   FrameResult result;
@@ -360,7 +395,8 @@ FrameResult Correlator::correlate(const cv::Mat& deformed, const Field* previous
   std::vector<int> tried(units, 0), seeds(units, 0), first_seed(units, -1);
   std::vector<unsigned char> visited(n, 0);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(m.options.num_threads)
-  for (int u = 0; u < units; ++u) {
+  for (int t = 0; t < units; ++t) {
+    const int u = m.unit_order[t];
     detail::Workspace ws;
     // Seed, propagate; then reseed what stayed unreached (regions cut by a discontinuity).
     for (int round = 0; round < kMaxSeedRounds; ++round) {
@@ -368,7 +404,9 @@ FrameResult Correlator::correlate(const cv::Mat& deformed, const Field* previous
       const std::vector<int> candidates =
           round == 0 ? m.seed_candidates[u] : m.reseed_candidates(u, visited);
       if (candidates.empty() ||
-          !m.seed_unit(candidates, spline, def32, previous, ws, field, &tried[u], &seed)) {
+          !m.seed_unit(candidates, spline, def32, previous,
+                       round == 0 ? nullptr : &field.solution[first_seed[u]]->p, ws, field,
+                       &tried[u], &seed)) {
         break;
       }
       ++seeds[u];

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
@@ -12,7 +13,7 @@ ReferenceData make_reference_data(const cv::Mat& reference, const Roi& roi, cons
   ReferenceData d;
   d.width = reference.cols;
   d.height = reference.rows;
-  const BSplineImage spline(reference, o.interpolation);
+  const BSplineImage spline(reference, o.interpolation, o.num_threads);
   d.f.create(d.height, d.width, CV_64F);
   d.fx.create(d.height, d.width, CV_64F);
   d.fy.create(d.height, d.width, CV_64F);
@@ -102,12 +103,15 @@ inline double interpolate(const double* coeffs, int stride, double x, double y) 
   const int pad = BSplineImage::padding();
   const double* c =
       coeffs + static_cast<std::ptrdiff_t>(iy - offset + pad) * stride + (ix - offset + pad);
-  double sum = 0.0;
-  for (int j = 0; j < N; ++j, c += stride) {
-    double row = 0.0;
-    for (int i = 0; i < N; ++i) row += wx[i] * c[i];
-    sum += wy[j] * row;
+  // Columns first (wy), then one dot product with wx: N independent accumulators.
+  double col[N];
+  for (int i = 0; i < N; ++i) col[i] = wy[0] * c[i];
+  for (int j = 1; j < N; ++j) {
+    c += stride;
+    for (int i = 0; i < N; ++i) col[i] += wy[j] * c[i];
   }
+  double sum = 0.0;
+  for (int i = 0; i < N; ++i) sum += wx[i] * col[i];
   return sum;
 }
 
@@ -118,106 +122,130 @@ struct Fit {
   int iterations = 0;
 };
 
+using SdMatrix = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 6>>;
+using ColumnMap = Eigen::Map<const Eigen::VectorXd>;
+
+// IC-GN on the subset ws.dx, ws.dy (Blaber et al. 2015, Eqs. 10-22 in their numbering: ZNSSD,
+// first-order shape function, inverse composition). Everything that depends only on the
+// reference is computed once per call: the zero-mean subset f - fm, its norm, the steepest-
+// descent images SD (stored column-major, n x 6) and the Gauss-Newton Hessian H = SD^T SD. Each
+// iteration is then one pass that interpolates the warped subset (no allocation: the workspace
+// vectors keep their capacity) followed by vectorised reductions.
 template <int N>
-Fit gauss_newton(const ReferenceData& ref, const BSplineImage& deformed, int xc, int yc,
-                 const ShapeParameters& guess, const Options& o, Workspace& ws) {
+[[gnu::always_inline]] inline Fit gauss_newton(const ReferenceData& ref,
+                                               const BSplineImage& deformed, int xc, int yc,
+                                               const ShapeParameters& guess, const Options& o,
+                                               Workspace& ws) {
   Fit fit;
   const std::size_t n = ws.dx.size();
+  const auto ni = static_cast<Eigen::Index>(n);
   ws.f.resize(n);
   ws.sd.resize(6 * n);
   ws.g.resize(n);
+  ws.ddx.resize(n);
+  ws.ddy.resize(n);
+  double* sd = ws.sd.data();
+  const std::size_t fstep = ref.f.step1();
+  const double* f0 = ref.f.ptr<double>(0);
+  const double* fx0 = ref.fx.ptr<double>(0);
+  const double* fy0 = ref.fy.ptr<double>(0);
   double fm = 0.0;
+  int dx_min = 0, dx_max = 0, dy_min = 0, dy_max = 0;
   for (std::size_t k = 0; k < n; ++k) {
-    ws.f[k] = ref.f.at<double>(yc + ws.dy[k], xc + ws.dx[k]);
+    const int dxk = ws.dx[k], dyk = ws.dy[k];
+    const std::size_t at = static_cast<std::size_t>(yc + dyk) * fstep + (xc + dxk);
+    const double gx = fx0[at], gy = fy0[at];
+    ws.f[k] = f0[at];
     fm += ws.f[k];
+    ws.ddx[k] = dxk;
+    ws.ddy[k] = dyk;
+    sd[k] = gx;
+    sd[n + k] = gx * dxk;
+    sd[2 * n + k] = gx * dyk;
+    sd[3 * n + k] = gy;
+    sd[4 * n + k] = gy * dxk;
+    sd[5 * n + k] = gy * dyk;
+    dx_min = std::min(dx_min, dxk);
+    dx_max = std::max(dx_max, dxk);
+    dy_min = std::min(dy_min, dyk);
+    dy_max = std::max(dy_max, dyk);
   }
   fm /= static_cast<double>(n);
-  // Steepest-descent images SD_k = grad f . dW/dp, Hessian H = sum SD^T SD, and the sums
-  // A = sum SD (f - fm), S = sum SD that let one pass per iteration form the ZNSSD gradient:
-  // sum SD ((f - fm) - r (g - gm)) = A - r (sum SD g - gm S).
   double ss = 0.0;
-  double h[21] = {};
-  double a[6] = {}, ssd[6] = {};
   for (std::size_t k = 0; k < n; ++k) {
     const double d = ws.f[k] - fm;
     ws.f[k] = d;
     ss += d * d;
-    const double gx = ref.fx.at<double>(yc + ws.dy[k], xc + ws.dx[k]);
-    const double gy = ref.fy.at<double>(yc + ws.dy[k], xc + ws.dx[k]);
-    double* sd = &ws.sd[6 * k];
-    sd[0] = gx;
-    sd[1] = gx * ws.dx[k];
-    sd[2] = gx * ws.dy[k];
-    sd[3] = gy;
-    sd[4] = gy * ws.dx[k];
-    sd[5] = gy * ws.dy[k];
-    int e = 0;
-    for (int r = 0; r < 6; ++r) {
-      a[r] += sd[r] * d;
-      ssd[r] += sd[r];
-      for (int c = 0; c <= r; ++c) h[e++] += sd[r] * sd[c];
-    }
   }
   const double df = std::sqrt(ss);
   if (!(df > 1e-9 * n)) {
     fit.status = PointStatus::no_texture;
     return fit;
   }
-  Mat6 hm;
-  for (int r = 0, e = 0; r < 6; ++r) {
-    for (int c = 0; c <= r; ++c, ++e) hm(r, c) = hm(c, r) = h[e];
-  }
-  const Eigen::LLT<Mat6> llt(hm);
+  // Steepest-descent images SD_k = grad f . dW/dp, Hessian H = SD^T SD, and the sums
+  // A = SD^T (f - fm), S = SD^T 1 that let one pass per iteration form the ZNSSD gradient:
+  // SD^T ((f - fm) - r (g - gm)) = A - r (SD^T g - gm S).
+  const SdMatrix sdm(sd, ni, 6);
+  const ColumnMap fz(ws.f.data(), ni);
+  Mat6 hm = Mat6::Zero();
+  hm.selfadjointView<Eigen::Lower>().rankUpdate(sdm.transpose());
+  const Eigen::LLT<Mat6> llt(hm.selfadjointView<Eigen::Lower>());
   if (llt.info() != Eigen::Success) {
     fit.status = PointStatus::no_texture;
     return fit;
   }
+  const Vec6 a = sdm.transpose() * fz;
+  const Vec6 ssd = sdm.colwise().sum().transpose();
   const double* coeffs = deformed.coefficients();
   const int stride = deformed.stride();
   const double radius = o.subset_radius_px;
   const double xmax = deformed.width() - 1.0, ymax = deformed.height() - 1.0;
   const double nd = static_cast<double>(n);
-  ws.ddx.resize(n);
-  ws.ddy.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    ws.ddx[k] = ws.dx[k];
-    ws.ddy[k] = ws.dy[k];
-  }
   const double* ddx = ws.ddx.data();
   const double* ddy = ws.ddy.data();
+  double* g = ws.g.data();
+  const ColumnMap gv(g, ni);
   ShapeParameters p = guess;
   for (int it = 1; it <= o.max_iterations; ++it) {
     fit.iterations = it;
     const double a11 = 1.0 + p.ux, a12 = p.uy, a21 = p.vx, a22 = 1.0 + p.vy;
     const double x0 = xc + p.u, y0 = yc + p.v;
-    double sg = 0.0, sgg = 0.0, sfg = 0.0;
-    double sdg[6] = {};
-    for (std::size_t k = 0; k < n; ++k) {
-      const double x = x0 + a11 * ddx[k] + a12 * ddy[k];
-      const double y = y0 + a21 * ddx[k] + a22 * ddy[k];
-      if (!(x >= 0.0 && y >= 0.0 && x <= xmax && y <= ymax)) {
-        fit.status = PointStatus::left_image;
-        return fit;
-      }
-      const double g = interpolate<N>(coeffs, stride, x, y);
-      ws.g[k] = g;
-      sg += g;
-      sgg += g * g;
-      sfg += ws.f[k] * g;
-      const double* sd = &ws.sd[6 * k];
-      for (int m = 0; m < 6; ++m) sdg[m] += sd[m] * g;
+    // The warped subset lies in the warped bounding box (affine map): when its four corners
+    // are inside the image, so is every sample and the per-sample test is skipped.
+    bool box_inside = true;
+    for (int corner = 0; corner < 4; ++corner) {
+      const double cx = corner & 1 ? dx_max : dx_min, cy = corner & 2 ? dy_max : dy_min;
+      const double x = x0 + a11 * cx + a12 * cy, y = y0 + a21 * cx + a22 * cy;
+      box_inside = box_inside && x >= 0.0 && y >= 0.0 && x <= xmax && y <= ymax;
     }
+    if (box_inside) {
+      for (std::size_t k = 0; k < n; ++k) {
+        g[k] = interpolate<N>(coeffs, stride, x0 + a11 * ddx[k] + a12 * ddy[k],
+                              y0 + a21 * ddx[k] + a22 * ddy[k]);
+      }
+    } else {
+      for (std::size_t k = 0; k < n; ++k) {
+        const double x = x0 + a11 * ddx[k] + a12 * ddy[k];
+        const double y = y0 + a21 * ddx[k] + a22 * ddy[k];
+        if (!(x >= 0.0 && y >= 0.0 && x <= xmax && y <= ymax)) {
+          fit.status = PointStatus::left_image;
+          return fit;
+        }
+        g[k] = interpolate<N>(coeffs, stride, x, y);
+      }
+    }
+    const double sg = gv.sum();
     const double gm = sg / nd;
-    const double gg = sgg - nd * gm * gm;
+    const double gg = gv.squaredNorm() - nd * gm * gm;
     const double dgn = std::sqrt(std::max(gg, 0.0));
     if (!(dgn > 1e-9 * nd)) {
       fit.status = PointStatus::low_correlation;
       return fit;
     }
-    fit.zncc = sfg / (df * dgn);
+    fit.zncc = fz.dot(gv) / (df * dgn);
     const double ratio = df / dgn;
-    Vec6 b;
-    for (int m = 0; m < 6; ++m) b[m] = a[m] - ratio * (sdg[m] - gm * ssd[m]);
+    const Vec6 sdg = sdm.transpose() * gv;
+    const Vec6 b = a - ratio * (sdg - gm * ssd);
     const Vec6 dp = -llt.solve(b);
     // W(p) <- W(p) o W(dp)^-1 (inverse composition), W = [1+ux uy u; vx 1+vy v; 0 0 1].
     // W(dp)^-1 = [B^-1, -B^-1 t] with B = I + grad(dp), t = (du, dv).
@@ -253,12 +281,49 @@ Fit gauss_newton(const ReferenceData& ref, const BSplineImage& deformed, int xc,
   return fit;
 }
 
-Fit run_fit(const ReferenceData& ref, const BSplineImage& deformed, int xc, int yc,
-            const ShapeParameters& guess, const Options& o, Workspace& ws) {
-  return deformed.interpolation() == Interpolation::bicubic
-             ? gauss_newton<4>(ref, deformed, xc, yc, guess, o, ws)
-             : gauss_newton<6>(ref, deformed, xc, yc, guess, o, ws);
+// The same IC-GN compiled twice: for any x86-64, and with AVX2 and FMA (wider vectors and
+// fused multiply-adds in the interpolation and the reductions), chosen once at run time from the
+// processor's features. Both give the same answer to rounding; on one machine every thread uses
+// the same one.
+#define KOLSKY_DIC_FIT_ARGS                                               \
+  const ReferenceData &ref, const BSplineImage &deformed, int xc, int yc, \
+      const ShapeParameters &guess, const Options &o, Workspace &ws
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target("avx2,fma"))) Fit gauss_newton_cubic_avx2(KOLSKY_DIC_FIT_ARGS) {
+  return gauss_newton<4>(ref, deformed, xc, yc, guess, o, ws);
 }
+__attribute__((target("avx2,fma"))) Fit gauss_newton_quintic_avx2(KOLSKY_DIC_FIT_ARGS) {
+  return gauss_newton<6>(ref, deformed, xc, yc, guess, o, ws);
+}
+bool has_avx2_fma() {
+#ifdef KOLSKY_DIC_GENERIC_ONLY  // for comparing the two builds
+  return false;
+#endif
+  static const bool yes = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return yes;
+}
+#else
+bool has_avx2_fma() { return false; }
+#endif
+Fit gauss_newton_cubic(KOLSKY_DIC_FIT_ARGS) {
+  return gauss_newton<4>(ref, deformed, xc, yc, guess, o, ws);
+}
+Fit gauss_newton_quintic(KOLSKY_DIC_FIT_ARGS) {
+  return gauss_newton<6>(ref, deformed, xc, yc, guess, o, ws);
+}
+
+Fit run_fit(KOLSKY_DIC_FIT_ARGS) {
+  const bool cubic = deformed.interpolation() == Interpolation::bicubic;
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (has_avx2_fma()) {
+    return cubic ? gauss_newton_cubic_avx2(ref, deformed, xc, yc, guess, o, ws)
+                 : gauss_newton_quintic_avx2(ref, deformed, xc, yc, guess, o, ws);
+  }
+#endif
+  return cubic ? gauss_newton_cubic(ref, deformed, xc, yc, guess, o, ws)
+               : gauss_newton_quintic(ref, deformed, xc, yc, guess, o, ws);
+}
+#undef KOLSKY_DIC_FIT_ARGS
 
 // Keeps the subset pixels outside a coherent patch of large normalised residuals (5 x 5 local
 // mean of N r^2 above max(4 median, 0.25); N r^2 ~ 2 for uncorrelated pixels), connected to
@@ -402,6 +467,12 @@ double residual_level(const ReferenceData& ref, const BSplineImage& deformed, in
     return 0.0;
   }
   return median;
+}
+
+bool subset_large_enough(const ReferenceData& ref, int xc, int yc, const Options& o,
+                         Workspace& ws) {
+  build_subset(ref, xc, yc, o.subset_radius_px, ws);
+  return ws.dx.size() >= o.min_subset_fraction * ref.circle_dx.size() && ws.dx.size() >= 6;
 }
 
 SubsetOutcome solve_subset(const ReferenceData& ref, const BSplineImage& deformed, int xc, int yc,

@@ -39,6 +39,9 @@ struct SubsetOutcome {
 SubsetOutcome solve_subset(const ReferenceData& ref, const BSplineImage& deformed, int xc, int yc,
                            const ShapeParameters& guess, bool guess_converged, double noise_level,
                            const Options& o, Workspace& ws);
+// True when the (truncated) subset at (xc, yc) keeps enough pixels to be solved
+// (min_subset_fraction of the full circle, and at least 6).
+bool subset_large_enough(const ReferenceData& ref, int xc, int yc, const Options& o, Workspace& ws);
 double residual_level(const ReferenceData& ref, const BSplineImage& deformed, int xc, int yc,
                       const ShapeParameters& p, const Options& o, Workspace& ws);
 

@@ -85,6 +85,30 @@ TEST(BSpline, ReproducesLinearFunctionUpToTheBorder) {
   }
 }
 
+// The threaded prefilter (rows, then blocks of 64 columns) gives the same coefficients for any
+// thread count, and still reproduces the samples, on an image wider than one column block.
+TEST(BSpline, ThreadedPrefilterMatchesOneThreadAndReproducesSamples) {
+  const cv::Mat image = sampled(150, 130);
+  for (Interpolation interpolation : {Interpolation::bicubic, Interpolation::biquintic}) {
+    const BSplineImage one(image, interpolation);
+    const BSplineImage two(image, interpolation, 2);
+    const BSplineImage three(image, interpolation, 3);
+    ASSERT_EQ(one.stride(), two.stride());
+    const std::size_t count =
+        static_cast<std::size_t>(one.stride()) * (image.rows + 2 * BSplineImage::padding());
+    for (std::size_t k = 0; k < count; ++k) {
+      ASSERT_EQ(one.coefficients()[k], two.coefficients()[k]) << k;
+      ASSERT_EQ(one.coefficients()[k], three.coefficients()[k]) << k;
+    }
+    double node = 0.0;
+    for (int r = 0; r < image.rows; ++r)
+      for (int c = 0; c < image.cols; ++c)
+        node = std::max(node, std::abs(two.value(c, r) - image.at<double>(r, c)));
+    EXPECT_LT(node, kNodeTolerance) << interpolation_name(interpolation);
+  }
+  EXPECT_THROW(BSplineImage(image, Interpolation::bicubic, 0), std::invalid_argument);
+}
+
 TEST(BSpline, WeightsArePartitionsOfUnity) {
   for (double t : {0.0, 0.1, 0.5, 0.77, 0.999}) {
     double w[6], d[6];

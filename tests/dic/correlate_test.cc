@@ -41,6 +41,80 @@ TEST(Options, DefaultsFollowNcorr) {
   EXPECT_EQ(o.interpolation, Interpolation::biquintic);
 }
 
+// Ncorr's heuristic (ncorr_gui_setdicparams.m): radius round((w + h) / 70) in [10, 200], grid
+// step round((w + h - 400) / 800) + 1 with the skip in [0, 20]; the values below are worked by
+// hand from that formula.
+TEST(Options, NcorrDefaultsForFrameSizes) {
+  const NcorrDefaults kirana = ncorr_defaults(924, 768);  // (1692 / 70 = 24.2, 1292 / 800 = 1.6)
+  EXPECT_EQ(kirana.subset_radius_px, 24);
+  EXPECT_EQ(kirana.spacing_px, 3);
+  const Options o;
+  EXPECT_EQ(o.subset_radius_px, kirana.subset_radius_px);
+  EXPECT_EQ(o.spacing_px, kirana.spacing_px);
+  const NcorrDefaults square = ncorr_defaults(512, 512);  // 14.6 -> 15; 0.78 -> 1
+  EXPECT_EQ(square.subset_radius_px, 15);
+  EXPECT_EQ(square.spacing_px, 2);
+  const NcorrDefaults tiny = ncorr_defaults(100, 100);  // 2.9 -> 10 (minimum); -0.25 -> 0
+  EXPECT_EQ(tiny.subset_radius_px, 10);
+  EXPECT_EQ(tiny.spacing_px, 1);
+  const NcorrDefaults big = ncorr_defaults(4000, 3000);  // 100; 8.25 -> 8
+  EXPECT_EQ(big.subset_radius_px, 100);
+  EXPECT_EQ(big.spacing_px, 9);
+  const NcorrDefaults huge = ncorr_defaults(20000, 20000);  // 285.7 -> 200; 49.5 -> 20
+  EXPECT_EQ(huge.subset_radius_px, 200);
+  EXPECT_EQ(huge.spacing_px, 21);
+}
+
+// The propagation units (bands) are fixed independently of num_threads and never share points,
+// so 1, 2 and 3 threads give bit-identical fields.
+TEST(Threads, ResultsDoNotDependOnThreadCount) {
+  const int size = 220;
+  const SpecklePattern pattern(testing::test_speckle(size, 11));
+  RenderOptions r;
+  r.width_px = r.height_px = size;
+  r.supersampling = 2;
+  r.noise_std = 0.01;
+  const cv::Mat reference = render_speckle(pattern, r);
+  r.noise_seed = 5;
+  const cv::Mat deformed =
+      render_speckle(pattern, r,
+                     fields::sum(fields::translation(1.3, -0.6),
+                                 fields::homogeneous_strain(0.004, -0.003, 0.001, 110, 110)));
+  Options o;
+  o.subset_radius_px = 10;
+  o.spacing_px = 4;
+  for (Interpolation interpolation : {Interpolation::bicubic, Interpolation::biquintic}) {
+    o.interpolation = interpolation;
+    std::vector<FrameResult> results;
+    for (int threads : {1, 2, 3}) {
+      o.num_threads = threads;
+      const Correlator c(reference, whole_frame_roi(size, size), o);
+      results.push_back(c.correlate(deformed));
+    }
+    const FrameResult& one = results[0];
+    EXPECT_EQ(one.summary.units, 4);  // 55 x 55 points: four bands
+    EXPECT_GT(one.field.valid_count(), 0.85 * one.field.status.size());
+    for (std::size_t t = 1; t < results.size(); ++t) {
+      const FrameResult& other = results[t];
+      EXPECT_EQ(other.summary.units, one.summary.units);
+      EXPECT_EQ(other.seed_points, one.seed_points);
+      ASSERT_EQ(other.field.status.size(), one.field.status.size());
+      int differing = 0;
+      for (std::size_t k = 0; k < one.field.status.size(); ++k) {
+        const auto& a = one.field.solution[k];
+        const auto& b = other.field.solution[k];
+        const bool same = one.field.status[k] == other.field.status[k] &&
+                          a.has_value() == b.has_value() &&
+                          (!a || (a->p.u == b->p.u && a->p.v == b->p.v && a->p.ux == b->p.ux &&
+                                  a->p.uy == b->p.uy && a->p.vx == b->p.vx && a->p.vy == b->p.vy &&
+                                  a->zncc == b->zncc && a->iterations == b->iterations));
+        differing += !same;
+      }
+      EXPECT_EQ(differing, 0) << interpolation_name(interpolation) << ", thread count " << t + 1;
+    }
+  }
+}
+
 TEST(Regions, SeparateRegionsCorrelatedSeparatelyAndFlatAreaInvalid) {
   const int size = 160;
   const SpecklePattern pattern(testing::test_speckle(size));

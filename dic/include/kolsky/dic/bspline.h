@@ -17,6 +17,9 @@ class BSplineImage {
   BSplineImage() = default;
   // `image`: one channel, any depth; values are used as they are (no rescaling).
   BSplineImage(const cv::Mat& image, Interpolation interpolation);
+  // The same coefficients, computed with `num_threads` OpenMP threads (rows, then blocks of
+  // columns); the result does not depend on the thread count.
+  BSplineImage(const cv::Mat& image, Interpolation interpolation, int num_threads);
 
   int width() const { return width_; }
   int height() const { return height_; }
@@ -47,12 +50,15 @@ class BSplineImage {
 namespace detail {
 // Weights of the 4 (cubic) or 6 (quintic) coefficients around x = floor(x) + t, t in [0, 1):
 // indices floor(x) - 1 .. floor(x) + 2 (cubic) or floor(x) - 2 .. floor(x) + 3 (quintic).
+// The weights multiply by the reciprocals of 6 and 120 (no divisions: they sit in the IC-GN
+// inner loop, twice per sample).
 inline void cubic_weights(double t, double* w) {
+  constexpr double k6 = 1.0 / 6.0;
   const double t2 = t * t, t3 = t2 * t, s = 1.0 - t;
-  w[0] = s * s * s / 6.0;
-  w[1] = (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0;
-  w[2] = (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0;
-  w[3] = t3 / 6.0;
+  w[0] = s * s * s * k6;
+  w[1] = (0.5 * t3 - t2) + 4.0 * k6;
+  w[3] = t3 * k6;
+  w[2] = 1.0 - w[0] - w[1] - w[3];  // partition of unity
 }
 inline void cubic_derivative_weights(double t, double* w) {
   const double s = 1.0 - t;
@@ -67,16 +73,17 @@ inline void quintic_weights(double t, double* w) {
   const double t2 = t * t, t4 = t2 * t2, t5 = t4 * t;
   const double a2 = a * a, a4 = a2 * a2, a5 = a4 * a;
   const double tp = 1.0 + t, ap = 1.0 + a;  // distances in [1, 2)
+  constexpr double k120 = 1.0 / 120.0;
   auto mid = [](double d) {
     const double d2 = d * d, d3 = d2 * d, d4 = d2 * d2, d5 = d4 * d;
-    return (51.0 + 75.0 * d - 210.0 * d2 + 150.0 * d3 - 45.0 * d4 + 5.0 * d5) / 120.0;
+    return (51.0 + 75.0 * d - 210.0 * d2 + 150.0 * d3 - 45.0 * d4 + 5.0 * d5) * k120;
   };
-  w[0] = a5 / 120.0;
+  w[0] = a5 * k120;
   w[1] = mid(tp);
-  w[2] = (66.0 - 60.0 * t2 + 30.0 * t4 - 10.0 * t5) / 120.0;
-  w[3] = (66.0 - 60.0 * a2 + 30.0 * a4 - 10.0 * a5) / 120.0;
+  w[2] = (66.0 - 60.0 * t2 + 30.0 * t4 - 10.0 * t5) * k120;
+  w[3] = (66.0 - 60.0 * a2 + 30.0 * a4 - 10.0 * a5) * k120;
   w[4] = mid(ap);
-  w[5] = t5 / 120.0;
+  w[5] = t5 * k120;
 }
 inline void quintic_derivative_weights(double t, double* w) {
   // d/dx of the weights above; distance to coefficient k is t - k.

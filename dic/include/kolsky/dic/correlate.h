@@ -16,13 +16,14 @@
 namespace kolsky::dic {
 
 struct Options {
-  // Ncorr-like defaults (docs/dic.md): subset radius 24 px, grid step 3 px, biquintic.
+  // Ncorr's defaults for a 924 x 768 frame (ncorr_defaults(924, 768), docs/dic.md): subset
+  // radius 24 px, grid step 3 px; biquintic.
   int subset_radius_px = 24;
   int spacing_px = 3;
   Interpolation interpolation = Interpolation::biquintic;
   // IC-GN stops when the update moves the subset edge by less than this (|du|, |dv| and
   // R * |d grad u|, Euclidean), or fails after max_iterations.
-  double convergence_tolerance_px = 1e-4;
+  double convergence_tolerance_px = 1e-3;
   int max_iterations = 50;
   // A point is valid only if ZNCC >= min_correlation (ZNSSD = 2 (1 - ZNCC) <= 2 (1 - min)).
   double min_correlation = 0.9;
@@ -36,10 +37,23 @@ struct Options {
   // position (0: the whole image), then IC-GN.
   int seed_search_radius_px = 0;
   std::vector<cv::Point> seeds_px;  // given seeds (reference pixels); empty: automatic
-  int num_threads = 1;              // one propagation front per thread and region
+  // Threads sharing the propagation units (up to 4 bands per region, fixed independently of
+  // this number, so the results do not depend on it).
+  int num_threads = 1;
 
   bool validate(std::string* error) const;
 };
+
+// Ncorr's initial DIC parameters for an image of the given size (ncorr_gui_setdicparams.m of
+// Ncorr v1.2, Blaber et al. 2015): subset radius round((w + h) / 2 / 35) clamped to [10, 200],
+// and Ncorr's "spacing" (pixels skipped between points) round((w + h - 400) / 2 / 400) clamped
+// to [0, 20], i.e. a grid step of spacing + 1 px. For 924 x 768: radius 24, step 3 px, which
+// are the Options defaults.
+struct NcorrDefaults {
+  int subset_radius_px = 24;
+  int spacing_px = 3;  // Kolsky's grid step (Ncorr's spacing + 1)
+};
+NcorrDefaults ncorr_defaults(int width_px, int height_px);
 
 // Why a point has, or has not, a result. Only `valid` points carry numbers.
 enum class PointStatus {
