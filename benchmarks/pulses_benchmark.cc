@@ -66,6 +66,7 @@ void BM_PulsesDispersion(benchmark::State& state) {
   const auto spec = bar::cylinder_section(0.010, 0.005);
   bar::PulseOptions opt;
   opt.dispersion_correction = state.range(1) != 0;
+  opt.dispersion_amplitude = state.range(1) == 2;  // 2: phase and amplitude (M1 factor)
   opt.num_threads = static_cast<int>(state.range(2));
   for (auto _ : state) {
     const auto r = bar::analyze_pulses(b, spec, g, opt);
@@ -76,6 +77,7 @@ void BM_PulsesDispersion(benchmark::State& state) {
 }
 BENCHMARK(BM_PulsesDispersion)
     ->Args({1000000, 1, 1})
+    ->Args({1000000, 2, 1})
     ->Args({1000000, 1, 2})
     ->Args({1000000, 0, 1})
     ->Unit(benchmark::kMillisecond)
