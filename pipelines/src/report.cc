@@ -1,5 +1,6 @@
 #include "kolsky/pipelines/report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -73,6 +74,32 @@ void ReportBuilder::field(const std::string& stem, const FieldImage& field, int 
            "</figcaption></figure>\n";
 }
 
+void ReportBuilder::overlay_figure(const std::string& stem, const std::vector<unsigned char>& png,
+                                   int width_px, int height_px, const std::string& overlay,
+                                   const std::string& caption) {
+  const std::string w = std::to_string(width_px), h = std::to_string(height_px);
+  const std::string data_uri = "data:image/png;base64," + base64(png);
+  const std::string svg = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + w +
+                          "\" height=\"" + h + "\" viewBox=\"0 0 " + w + " " + h +
+                          "\" font-family=\"sans-serif\">\n<image width=\"" + w + "\" height=\"" +
+                          h + "\" href=\"" + data_uri + "\"/>\n" + overlay + "</svg>\n";
+  const auto path = figure_dir_ / (stem + ".svg");
+  write_file(path, svg);
+  figures_.push_back(path);
+  // Shown at most 760 px wide, the overlay scaled with the image.
+  const double shown = std::min(760.0, static_cast<double>(width_px));
+  const std::string sw = format_number(shown), sh = format_number(shown * height_px / width_px);
+  html_ += "<figure class=\"overlay\" data-figure=\"" + stem +
+           "\"><div style=\"position:relative;width:" + sw + "px;height:" + sh +
+           "px\"><img alt=\"" + html_escape(caption) + "\" src=\"" + data_uri +
+           "\" style=\"position:absolute;left:0;top:0;width:" + sw + "px;height:" + sh +
+           "px\"/><svg xmlns=\"http://www.w3.org/2000/svg\" style=\"position:absolute;left:0;"
+           "top:0\" width=\"" +
+           sw + "\" height=\"" + sh + "\" viewBox=\"0 0 " + w + " " + h +
+           "\" font-family=\"sans-serif\">" + overlay + "</svg></div><figcaption>" +
+           html_escape(caption) + "</figcaption></figure>\n";
+}
+
 void ReportBuilder::begin_row() { html_ += "<div class=\"row\">\n"; }
 void ReportBuilder::end_row() { html_ += "</div>\n"; }
 void ReportBuilder::missing(const std::string& what) { missing_.push_back(what); }
@@ -88,6 +115,8 @@ ReportSummary write_report(const std::filesystem::path& case_path,
   detail::report_setup(reader, out);
   detail::report_pulses(reader, out);
   detail::report_fields(reader, options.frames, out);
+  detail::report_cracks(reader, out);
+  detail::report_stress_paths(reader, out);
   detail::report_calibration(reader, out);
 
   std::string missing_html = "<h2 id=\"missing\">Not in this case file</h2>\n";

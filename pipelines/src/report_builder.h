@@ -21,6 +21,12 @@ class ReportBuilder {
   void plot(const std::string& file_stem, const LinePlot& plot, const std::string& caption);
   void field(const std::string& file_stem, const FieldImage& field, int scale,
              const std::string& label, const std::string& caption);
+  // An image (PNG bytes, width x height px) with SVG drawn over it in the image's own pixel
+  // coordinates (`overlay`: SVG elements). The page shows an <img> under an inline <svg>; the
+  // figure file is one SVG with the image embedded.
+  void overlay_figure(const std::string& file_stem, const std::vector<unsigned char>& png,
+                      int width_px, int height_px, const std::string& overlay,
+                      const std::string& caption);
   // Starts/ends a row of figures shown side by side.
   void begin_row();
   void end_row();
@@ -45,6 +51,8 @@ void report_pulses(const data::CaseReader& reader, ReportBuilder& out);
 void report_fields(const data::CaseReader& reader, const std::vector<int>& frames,
                    ReportBuilder& out);
 void report_calibration(const data::CaseReader& reader, ReportBuilder& out);
+void report_cracks(const data::CaseReader& reader, ReportBuilder& out);
+void report_stress_paths(const data::CaseReader& reader, ReportBuilder& out);
 
 std::string format_number(double value, int precision = 4);
 

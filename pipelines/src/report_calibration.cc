@@ -77,9 +77,11 @@ void report_calibration(const data::CaseReader& r, ReportBuilder& out) {
              LinePlot{"Cost per iteration",
                       "simulations used",
                       "log10 cost",
-                      {{"cost", x, y, "", false}},
+                      {{"cost", x, y, "", false, false, {}}},
                       480,
-                      320},
+                      320,
+                      false,
+                      false},
              "Ceres cost (weighted sum of squares / 2) against the simulations used.");
   }
 }

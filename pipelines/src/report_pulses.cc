@@ -105,17 +105,23 @@ void report_pulses(const data::CaseReader& reader, ReportBuilder& out) {
   out.paragraph(std::string("Sign convention: ") + bar::sign_convention_text() +
                 " Solid lines: measured; dashed: simulated. Pulses are shifted to the specimen "
                 "faces.");
-  LinePlot pulses{"Pulses at the specimen faces", "time (us)", "bar strain (1)", {}, 640, 400};
-  LinePlot ss{"Stress-strain (3-wave)", "strain (1)", "stress (MPa)", {}, 480, 400};
-  LinePlot rate{"Strain rate", "time (us)", "strain rate (1/s)", {}, 480, 400};
-  LinePlot eq{"Stress equilibrium (F1 - F2) / F_avg", "time (us)", "ratio (1)", {}, 480, 400};
+  LinePlot pulses{
+      "Pulses at the specimen faces", "time (us)", "bar strain (1)", {}, 640, 400, false, false};
+  LinePlot ss{"Stress-strain (3-wave)", "strain (1)", "stress (MPa)", {}, 480, 400, false, false};
+  LinePlot rate{"Strain rate", "time (us)", "strain rate (1/s)", {}, 480, 400, false, false};
+  LinePlot eq{
+      "Stress equilibrium (F1 - F2) / F_avg", "time (us)", "ratio (1)", {}, 480, 400, false, false};
   auto add = [&](const Curves& c, const std::string& who, bool dashed) {
-    pulses.series.push_back({who + " incident", c.time_us, c.eps_i, "#1f77b4", dashed});
-    pulses.series.push_back({who + " reflected", c.time_us, c.eps_r, "#d62728", dashed});
-    pulses.series.push_back({who + " transmitted", c.time_us, c.eps_t, "#2ca02c", dashed});
-    ss.series.push_back({who, c.strain, c.stress_MPa, dashed ? "#ff7f0e" : "#1f77b4", dashed});
-    rate.series.push_back({who, c.time_us, c.rate, dashed ? "#ff7f0e" : "#1f77b4", dashed});
-    eq.series.push_back({who, c.time_us, c.equilibrium, dashed ? "#ff7f0e" : "#1f77b4", dashed});
+    pulses.series.push_back({who + " incident", c.time_us, c.eps_i, "#1f77b4", dashed, false, {}});
+    pulses.series.push_back({who + " reflected", c.time_us, c.eps_r, "#d62728", dashed, false, {}});
+    pulses.series.push_back(
+        {who + " transmitted", c.time_us, c.eps_t, "#2ca02c", dashed, false, {}});
+    ss.series.push_back(
+        {who, c.strain, c.stress_MPa, dashed ? "#ff7f0e" : "#1f77b4", dashed, false, {}});
+    rate.series.push_back(
+        {who, c.time_us, c.rate, dashed ? "#ff7f0e" : "#1f77b4", dashed, false, {}});
+    eq.series.push_back(
+        {who, c.time_us, c.equilibrium, dashed ? "#ff7f0e" : "#1f77b4", dashed, false, {}});
   };
   if (m) add(*m, "measured", false);
   if (s) add(*s, "simulated", true);

@@ -105,21 +105,76 @@ std::vector<double> nice_ticks(double lo, double hi, int target) {
   return ticks;
 }
 
+std::vector<double> log_ticks(double lo, double hi) {
+  std::vector<double> ticks;
+  if (!(lo > 0.0) || !(hi >= lo)) return ticks;
+  const int k0 = static_cast<int>(std::floor(std::log10(lo) + 1e-9));
+  const int k1 = static_cast<int>(std::ceil(std::log10(hi) - 1e-9));
+  const bool fine = k1 - k0 <= 3;
+  for (int k = k0; k <= k1; ++k) {
+    const double decade = std::pow(10.0, k);
+    for (double m : {1.0, 2.0, 5.0}) {
+      if (!fine && m != 1.0) continue;
+      const double v = m * decade;
+      if (v >= lo * (1 - 1e-9) && v <= hi * (1 + 1e-9)) ticks.push_back(v);
+    }
+  }
+  if (ticks.size() < 3) {  // a narrow range: linear steps, placed on the log axis
+    ticks.clear();
+    for (double v : nice_ticks(lo, hi, 4)) {
+      if (v > 0.0) ticks.push_back(v);
+    }
+  }
+  return ticks;
+}
+
 std::string render_svg(const LinePlot& plot) {
   const double left = 78, right = 16, top = 34, bottom = 52;
   const double w = plot.width_px, h = plot.height_px;
   const double pw = w - left - right, ph = h - top - bottom;
+  // Axis coordinates: the value, or its log10 on a log axis (non-positive values dropped).
+  auto ax = [](double v, bool log) {
+    if (!log) return v;
+    return v > 0.0 ? std::log10(v) : std::numeric_limits<double>::quiet_NaN();
+  };
   Range xr, yr;
   for (const auto& s : plot.series) {
-    for (double v : s.x) xr.add(v);
-    for (double v : s.y) yr.add(v);
+    for (double v : s.x) xr.add(ax(v, plot.log_x));
+    for (double v : s.y) yr.add(ax(v, plot.log_y));
   }
   xr.finish();
   yr.finish();
-  const auto xt = nice_ticks(xr.lo, xr.hi, 6);
-  const auto yt = nice_ticks(yr.lo, yr.hi, 5);
-  const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1.0;
-  const double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
+  if (plot.log_x) {  // whole decades at the ends would waste space; pad by 5 % instead
+    const double pad = 0.05 * (xr.hi - xr.lo);
+    xr.lo -= pad;
+    xr.hi += pad;
+  }
+  if (plot.log_y) {
+    const double pad = 0.05 * (yr.hi - yr.lo);
+    yr.lo -= pad;
+    yr.hi += pad;
+  }
+  struct Tick {
+    double at;  // axis coordinate
+    std::string label;
+  };
+  auto ticks = [](const Range& r, bool log, int target) {
+    std::vector<Tick> out;
+    if (log) {
+      for (double v : log_ticks(std::pow(10.0, r.lo), std::pow(10.0, r.hi))) {
+        std::ostringstream label;
+        label << std::setprecision(3) << v;
+        out.push_back({std::log10(v), label.str()});
+      }
+    } else {
+      const auto t = nice_ticks(r.lo, r.hi, target);
+      const double step = t.size() > 1 ? t[1] - t[0] : 1.0;
+      for (double v : t) out.push_back({v, tick_label(v, step)});
+    }
+    return out;
+  };
+  const auto xt = ticks(xr, plot.log_x, 6);
+  const auto yt = ticks(yr, plot.log_y, 5);
   auto X = [&](double v) { return left + (v - xr.lo) / (xr.hi - xr.lo) * pw; };
   auto Y = [&](double v) { return top + ph - (v - yr.lo) / (yr.hi - yr.lo) * ph; };
 
@@ -130,17 +185,17 @@ std::string render_svg(const LinePlot& plot) {
   svg << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   svg << "<text x=\"" << w / 2 << "\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">"
       << html_escape(plot.title) << "</text>\n";
-  for (double v : xt) {
-    svg << "<line x1=\"" << fmt(X(v)) << "\" y1=\"" << top << "\" x2=\"" << fmt(X(v)) << "\" y2=\""
-        << top + ph << "\" stroke=\"#eee\"/>";
-    svg << "<text x=\"" << fmt(X(v)) << "\" y=\"" << top + ph + 16 << "\" text-anchor=\"middle\">"
-        << tick_label(v, xstep) << "</text>\n";
+  for (const auto& t : xt) {
+    svg << "<line x1=\"" << fmt(X(t.at)) << "\" y1=\"" << top << "\" x2=\"" << fmt(X(t.at))
+        << "\" y2=\"" << top + ph << "\" stroke=\"#eee\"/>";
+    svg << "<text x=\"" << fmt(X(t.at)) << "\" y=\"" << top + ph + 16
+        << "\" text-anchor=\"middle\">" << t.label << "</text>\n";
   }
-  for (double v : yt) {
-    svg << "<line x1=\"" << left << "\" y1=\"" << fmt(Y(v)) << "\" x2=\"" << left + pw << "\" y2=\""
-        << fmt(Y(v)) << "\" stroke=\"#eee\"/>";
-    svg << "<text x=\"" << left - 6 << "\" y=\"" << fmt(Y(v) + 4) << "\" text-anchor=\"end\">"
-        << tick_label(v, ystep) << "</text>\n";
+  for (const auto& t : yt) {
+    svg << "<line x1=\"" << left << "\" y1=\"" << fmt(Y(t.at)) << "\" x2=\"" << left + pw
+        << "\" y2=\"" << fmt(Y(t.at)) << "\" stroke=\"#eee\"/>";
+    svg << "<text x=\"" << left - 6 << "\" y=\"" << fmt(Y(t.at) + 4) << "\" text-anchor=\"end\">"
+        << t.label << "</text>\n";
   }
   svg << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << pw << "\" height=\"" << ph
       << "\" fill=\"none\" stroke=\"#333\"/>\n";
@@ -161,11 +216,21 @@ std::string render_svg(const LinePlot& plot) {
     };
     const std::size_t n = std::min(s.x.size(), s.y.size());
     for (std::size_t i = 0; i < n; ++i) {
-      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
+      const double x = ax(s.x[i], plot.log_x), y = ax(s.y[i], plot.log_y);
+      if (!std::isfinite(x) || !std::isfinite(y)) {
         flush();
         continue;
       }
-      points += fmt(X(s.x[i])) + "," + fmt(Y(s.y[i])) + " ";
+      points += fmt(X(x)) + "," + fmt(Y(y)) + " ";
+      if (s.markers) {
+        svg << "<circle cx=\"" << fmt(X(x)) << "\" cy=\"" << fmt(Y(y)) << "\" r=\"3.5\" fill=\""
+            << c << "\"/>";
+      }
+      if (i < s.point_labels.size() && !s.point_labels[i].empty()) {
+        svg << "<text x=\"" << fmt(X(x) + 6) << "\" y=\"" << fmt(Y(y) - 6)
+            << "\" font-size=\"11\" fill=\"" << c << "\">" << html_escape(s.point_labels[i])
+            << "</text>";
+      }
     }
     flush();
     const double ly = top + 14 + 16 * static_cast<double>(k);

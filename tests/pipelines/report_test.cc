@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <regex>
 
 #include "kolsky/bar/bar_coupling.h"
@@ -17,6 +19,7 @@
 
 namespace kolsky::pipelines {
 namespace {
+using ::testing::ContainsRegex;
 using ::testing::HasSubstr;
 
 // A gauges-only case: the study's setup and pulses analysed from gauge signals of known face
@@ -59,6 +62,77 @@ std::filesystem::path gauges_only_case(const testing::ScratchDir& dir) {
   return path;
 }
 
+// A case with a crack record and stress paths, written here with the case-file writers (not by
+// the solver): /setup of Specimen III; one block whose bottom edge (2 mm, from (9, 5) mm to
+// (11, 5) mm) has both semi-springs broken, the first in tension, the second in shear; a camera
+// frame on disc named by /dic's reference_image; and one path of 11 points whose sigma_1 is
+// sin(pi (i - 1) / 10) t / t_end * 10 MPa (peak at Point 6 on the last frame) and tau_max half
+// of it.
+constexpr int kPathPoints = 11;
+constexpr int kPathFrames = 8;
+constexpr double kPathPeak_Pa = 10e6;
+
+void add_cracks_and_paths(const std::filesystem::path& path, const testing::ScratchDir& dir) {
+  const data::Scenario s = data::read_setup(data::CaseReader(path));
+  // A camera frame: mid-grey with a bright square, at the camera's size.
+  cv::Mat frame(s.camera.height_px, s.camera.width_px, CV_16U, cv::Scalar(300));
+  frame(cv::Rect(100, 100, 50, 50)).setTo(cv::Scalar(900));
+  const auto frame_file = dir / "frame_0000.tif";
+  EXPECT_TRUE(cv::imwrite(frame_file.string(), frame));
+  data::update_case_file(path, "/dic", [&](data::GroupWriter& w) {
+    w.set_attribute("reference_image", frame_file.string());
+  });
+  data::update_case_file(path, "/simulation", [&](data::GroupWriter& sim) {
+    auto mesh = sim.subgroup("mesh");
+    data::RowMatrixXd nodes(3, 2);
+    nodes << 0.009, 0.005, 0.011, 0.005, 0.010, 0.007;
+    mesh.write("nodes", nodes, "m");
+    data::RowMatrixXi triangles(1, 3);
+    triangles << 0, 1, 2;
+    mesh.write("triangles", triangles, "1");
+    auto springs = sim.subgroup("springs");
+    data::RowMatrixXi edge_blocks(1, 2);
+    edge_blocks << 0, -1;
+    springs.write("edge_blocks", edge_blocks, "1");
+    springs.write("edge_length", std::vector<double>{0.002}, "m");
+    auto cracks = sim.subgroup("cracks");
+    cracks.write("spring", std::vector<std::int64_t>{0, 1}, "1");
+    cracks.write("time", std::vector<double>{31e-6, 35e-6}, "s");
+    data::RowMatrixXd position(2, 2);
+    // 5 % of the half edge from each vertex (PAPER.md semi-springs).
+    position << 0.00905, 0.005, 0.01095, 0.005;
+    cracks.write("position", position, "m");
+    cracks.write("mode", std::vector<std::int64_t>{1, 2}, "1");
+    auto paths = sim.subgroup("stress_paths");
+    auto p = paths.subgroup("perpendicular_flaw");
+    data::RowMatrixXd points(kPathPoints, 2);
+    data::RowMatrixXd sigma1(kPathFrames, kPathPoints), tau(kPathFrames, kPathPoints);
+    std::vector<double> times;
+    for (int f = 0; f < kPathFrames; ++f) times.push_back(12.5e-6 * (f + 1));
+    for (int i = 0; i < kPathPoints; ++i) {
+      points(i, 0) = -0.0175;
+      points(i, 1) = -0.0075 + 0.0015 * i;
+      for (int f = 0; f < kPathFrames; ++f) {
+        sigma1(f, i) =
+            kPathPeak_Pa * std::sin(M_PI * i / (kPathPoints - 1)) * (f + 1) / kPathFrames;
+        tau(f, i) = 0.5 * sigma1(f, i);
+      }
+    }
+    p.write("points_m", points, "m");
+    p.write("frame_time_s", times, "s");
+    p.write("max_principal_stress_Pa", sigma1, "Pa");
+    p.write("max_shear_stress_Pa", tau, "Pa");
+  });
+}
+
+std::filesystem::path cracks_and_paths_case(const testing::ScratchDir& dir) {
+  const auto path = dir / "cracks.h5";
+  data::write_setup(
+      path, data::load_scenario(testing::scenario_dir() / "study" / "specimen-III-100MPa.toml"));
+  add_cracks_and_paths(path, dir);
+  return path;
+}
+
 TEST(Report, AGaugesOnlyCaseHasTheGaugeSectionsAndListsWhatIsAbsent) {
   testing::ScratchDir dir("report-gauges");
   const auto path = gauges_only_case(dir);
@@ -74,6 +148,8 @@ TEST(Report, AGaugesOnlyCaseHasTheGaugeSectionsAndListsWhatIsAbsent) {
   EXPECT_THAT(missing, HasSubstr("/dic"));
   EXPECT_THAT(missing, HasSubstr("/simulation"));
   EXPECT_THAT(missing, HasSubstr("/calibration"));
+  EXPECT_THAT(missing, HasSubstr("/simulation/cracks"));
+  EXPECT_THAT(missing, HasSubstr("/simulation/stress_paths"));
   EXPECT_THAT(missing, ::testing::Not(HasSubstr("/experiment/pulses")));
   EXPECT_THAT(html, HasSubstr("Not in this case file"));
   // No network resources: nothing is fetched from elsewhere.
@@ -92,13 +168,72 @@ TEST(Report, AnEmptyCaseStillGivesAPageThatSaysSo) {
   EXPECT_THROW(write_report(dir / "none.h5", dir / "out2", ReportOptions{}), data::CaseFileError);
 }
 
+TEST(Report, CracksAreDrawnOverTheCameraFrameWhereTheCameraSeesThem) {
+  testing::ScratchDir dir("report-cracks");
+  const auto path = cracks_and_paths_case(dir);
+  const ReportSummary s = write_report(path, dir / "out", ReportOptions{});
+  const std::string html = testing::read_text_file(s.html_path);
+  EXPECT_THAT(html, HasSubstr("data-figure=\"cracks\""));
+  std::string missing;
+  for (const auto& m : s.missing) missing += m + "\n";
+  EXPECT_THAT(missing, ::testing::Not(HasSubstr("/simulation/cracks")));
+  EXPECT_THAT(missing, ::testing::Not(HasSubstr("stress_paths")));
+  // Camera: centre (462, 384) px, 0.1 mm/px; x right, y up in the specimen, down in the image.
+  // Semi-edge of spring 0: vertex (9, 5) mm to the edge middle (10, 5) mm -> (552, 334) px to
+  // (562, 334) px; spring 1: vertex (11, 5) mm to the middle -> (572, 334) to (562, 334) px.
+  EXPECT_THAT(html, ContainsRegex("class=\"crack tension\"[^>]*x1=\"552\" y1=\"334\" "
+                                  "x2=\"562\" y2=\"334\""));
+  EXPECT_THAT(html, ContainsRegex("class=\"crack shear\"[^>]*x1=\"572\" y1=\"334\" "
+                                  "x2=\"562\" y2=\"334\""));
+  EXPECT_THAT(html, HasSubstr("1 in tension, 1 in shear"));
+  EXPECT_THAT(html, HasSubstr("camera frame frame_0000.tif"));
+  // The figure file is one SVG with the frame embedded.
+  const std::string file = testing::read_text_file(dir / "out" / "figures" / "cracks.svg");
+  EXPECT_THAT(file, HasSubstr("<image"));
+  EXPECT_THAT(file, HasSubstr("data:image/png;base64,"));
+}
+
+TEST(Report, StressAlongThePathsIsPlottedAtAFewFramesWithItsPeak) {
+  testing::ScratchDir dir("report-paths");
+  const auto path = cracks_and_paths_case(dir);
+  const ReportSummary s = write_report(path, dir / "out", ReportOptions{});
+  const std::string html = testing::read_text_file(s.html_path);
+  EXPECT_THAT(html, HasSubstr("data-figure=\"path_sigma1_perpendicular_flaw\""));
+  EXPECT_THAT(html, HasSubstr("data-figure=\"path_tau_perpendicular_flaw\""));
+  // Four frames spread over the eight: 25, 50, 75 and 100 us.
+  for (const char* t : {"t = 25 us", "t = 50 us", "t = 75 us", "t = 100 us"}) {
+    EXPECT_THAT(html, HasSubstr(t)) << t;
+  }
+  // sigma_1 peaks at Point 6 at 10 MPa on the last frame; tau_max at half of it.
+  EXPECT_THAT(html, HasSubstr("<td>perpendicular_flaw</td><td>sigma_1</td><td>10</td><td>6</td>"
+                              "<td>100</td>"));
+  EXPECT_THAT(html, HasSubstr("<td>perpendicular_flaw</td><td>tau_max</td><td>5</td><td>6</td>"));
+}
+
+TEST(Report, MismatchedStressPathDatasetsAreListedNotFatal) {
+  testing::ScratchDir dir("report-paths-bad");
+  const auto path = dir / "bad.h5";
+  data::update_case_file(path, "/simulation", [&](data::GroupWriter& sim) {
+    auto p = sim.subgroup("stress_paths").subgroup("inclined_flaw");
+    p.write("points_m", data::RowMatrixXd(data::RowMatrixXd::Zero(3, 2)), "m");
+    p.write("frame_time_s", std::vector<double>{1e-5, 2e-5}, "s");
+    p.write("max_principal_stress_Pa", data::RowMatrixXd(data::RowMatrixXd::Zero(2, 4)), "Pa");
+  });
+  const ReportSummary s = write_report(path, dir / "out", ReportOptions{});
+  std::string missing;
+  for (const auto& m : s.missing) missing += m + "\n";
+  EXPECT_THAT(missing, HasSubstr("inclined_flaw/max_shear_stress_Pa"));
+}
+
 // Renders the page in Debian's headless Chromium and reads the page's own render check.
 TEST(Report, RendersInHeadlessChromiumWithEveryFigureLoaded) {
   const std::filesystem::path chromium = "/usr/bin/chromium";
   ASSERT_TRUE(std::filesystem::exists(chromium))
       << "Debian's chromium package is needed (scripts/install-deps.sh installs it)";
   testing::ScratchDir dir("report-chromium");
+  // The gauge sections and, in the same page, the crack overlay and the stress paths.
   const auto path = gauges_only_case(dir);
+  add_cracks_and_paths(path, dir);
   const ReportSummary s = write_report(path, dir / "out", ReportOptions{});
   const std::string command =
       chromium.string() +
@@ -117,6 +252,13 @@ TEST(Report, RendersInHeadlessChromiumWithEveryFigureLoaded) {
   EXPECT_THAT(check, HasSubstr("broken=0"));
   EXPECT_THAT(check, HasSubstr("errors=0"));
   EXPECT_THAT(check, ::testing::ContainsRegex("svg=[1-9]"));
+  // The new figures are in the rendered page: the overlay's frame is an <img> that decoded
+  // (broken=0 above), its crack lines and the stress-path plots are inline SVG.
+  EXPECT_THAT(check, ::testing::ContainsRegex("images=[1-9]"));
+  EXPECT_THAT(dom, HasSubstr("data-figure=\"cracks\""));
+  EXPECT_THAT(dom, HasSubstr("class=\"crack tension\""));
+  EXPECT_THAT(dom, HasSubstr("data-figure=\"path_sigma1_perpendicular_flaw\""));
+  EXPECT_THAT(dom, HasSubstr("data-figure=\"path_tau_perpendicular_flaw\""));
 }
 
 }  // namespace

@@ -12,6 +12,8 @@ struct PlotSeries {
   std::vector<double> y;  // non-finite values break the line
   std::string color;      // CSS colour; empty picks from the palette
   bool dashed = false;
+  bool markers = false;                   // a dot at every point
+  std::vector<std::string> point_labels;  // text beside each point (empty: none)
 };
 
 struct LinePlot {
@@ -21,12 +23,18 @@ struct LinePlot {
   std::vector<PlotSeries> series;
   int width_px = 640;
   int height_px = 400;
+  // Logarithmic axes (base 10): values <= 0 are left out; ticks at 1, 2, 5 x 10^k.
+  bool log_x = false;
+  bool log_y = false;
 };
 
 std::string render_svg(const LinePlot& plot);
 
 // "Nice" tick positions covering [lo, hi], about `target` of them.
 std::vector<double> nice_ticks(double lo, double hi, int target);
+// Ticks of a log axis covering [lo, hi] (both > 0): 1, 2, 5 x 10^k when the range spans at
+// most three decades, else the decades alone; nice linear steps when that gives fewer than 3.
+std::vector<double> log_ticks(double lo, double hi);
 
 // A scalar field on a grid (row-major, rows x cols; non-finite = no data, drawn transparent)
 // as a colour-mapped PNG with `scale` pixels per cell. Symmetric limits around zero when
