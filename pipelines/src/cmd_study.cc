@@ -1,0 +1,367 @@
+// `kolsky study [--scenarios DIR] [--scene NAME]... [--element-size-mm X] [--end-time-us T]
+//  [--threads N] [--case-files] --out DIR`: the study of PAPER.md (docs/study.md). Runs the nine
+// scenes specimen-{I,II,III}-{050,100,150}MPa.toml with fracture on and writes
+//   DIR/summary.csv, DIR/summary.md, DIR/summary.html   one row per scene
+//   DIR/SCENE/cracks.csv                                every broken spring with its region
+//   DIR/SCENE/stress_paths/PATH.csv                     the scene's stress paths per frame
+//   DIR/SCENE.h5                                        the case file (--case-files only)
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "kolsky/data/case_file.h"
+#include "kolsky/data/error.h"
+#include "kolsky/data/scenario.h"
+#include "kolsky/solver/case_output.h"
+#include "kolsky/solver/crack_regions.h"
+#include "kolsky/solver/mesh.h"
+#include "kolsky/solver/model.h"
+#include "kolsky/solver/simulate.h"
+#include "kolsky/solver/stress_paths.h"
+
+namespace kolsky::pipelines {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct StudyArgs {
+  std::string scenarios = std::string(KOLSKY_SOURCE_DIR) + "/data/scenarios/study";
+  std::vector<std::string> scenes;
+  std::string out;
+  double element_size_mm = 1.0;
+  double end_time_us = 400.0;
+  int threads = 1;
+  bool case_files = false;
+};
+
+// The nine scenes of the study, in the order of the summary.
+std::vector<std::string> study_scenes() {
+  std::vector<std::string> names;
+  for (const char* specimen : {"I", "II", "III"}) {
+    for (const char* load : {"050", "100", "150"}) {
+      names.push_back(std::string("specimen-") + specimen + "-" + load + "MPa");
+    }
+  }
+  return names;
+}
+
+// Peak of one path over all frames, and the point of the profile's maximum at one frame.
+struct PathPeak {
+  std::string name;
+  double principal_MPa = 0.0, principal_us = 0.0;
+  int principal_point = 0;  // 1..N
+  double shear_MPa = 0.0, shear_us = 0.0;
+  int shear_point = 0;
+  int principal_point_at_first_crack = 0;  // 0: no crack
+  double ratio_shear_to_principal = 0.0;   // peak tau_max / peak sigma_1
+};
+
+PathPeak path_peak(const solver::StressPathSeries& s, double first_crack_s) {
+  PathPeak p;
+  p.name = s.name;
+  p.principal_MPa = -std::numeric_limits<double>::infinity();
+  p.shear_MPa = -std::numeric_limits<double>::infinity();
+  int crack_frame = -1;
+  for (int f = 0; f < s.num_frames(); ++f) {
+    if (std::isfinite(first_crack_s) && s.frame_time_s[f] <= first_crack_s) crack_frame = f;
+    for (int k = 0; k < s.num_points(); ++k) {
+      if (s.max_principal(f, k) * 1e-6 > p.principal_MPa) {
+        p.principal_MPa = s.max_principal(f, k) * 1e-6;
+        p.principal_point = k + 1;
+        p.principal_us = s.frame_time_s[f] * 1e6;
+      }
+      if (s.max_shear(f, k) * 1e-6 > p.shear_MPa) {
+        p.shear_MPa = s.max_shear(f, k) * 1e-6;
+        p.shear_point = k + 1;
+        p.shear_us = s.frame_time_s[f] * 1e6;
+      }
+    }
+  }
+  if (crack_frame >= 0) {
+    double best = -std::numeric_limits<double>::infinity();
+    for (int k = 0; k < s.num_points(); ++k) {
+      if (s.max_principal(crack_frame, k) > best) {
+        best = s.max_principal(crack_frame, k);
+        p.principal_point_at_first_crack = k + 1;
+      }
+    }
+  }
+  p.ratio_shear_to_principal = p.principal_MPa > 0.0 ? p.shear_MPa / p.principal_MPa : 0.0;
+  return p;
+}
+
+struct SceneRow {
+  std::string scene;
+  std::string status, message;
+  int blocks = 0, springs = 0, steps = 0;
+  double element_size_mm = 0.0, end_time_us = 0.0, peak_MPa = 0.0, wall_s = 0.0;
+  double first_crack_us = std::numeric_limits<double>::quiet_NaN();
+  int broken_tension = 0, broken_shear = 0;
+  solver::CrackRegionCounts regions;
+  std::vector<PathPeak> paths;
+};
+
+std::string num(double v, int precision = 4) {
+  if (!std::isfinite(v)) return "";
+  std::ostringstream s;
+  s << std::setprecision(precision) << v;
+  return s.str();
+}
+
+SceneRow run_scene(const StudyArgs& a, const std::string& scene) {
+  const fs::path file = fs::path(a.scenarios) / (scene + ".toml");
+  if (!fs::exists(file)) {
+    throw data::InputError(file.string(), 0, "--scenarios", "the scene file does not exist");
+  }
+  data::Scenario s = data::load_scenario(file);
+  s = data::override_scenario(
+      s, {{"mesh.max_element_size_mm", a.element_size_mm}, {"output.end_time_us", a.end_time_us}});
+  const solver::CrackRegionGeometry regions = solver::crack_region_geometry(s.specimen);
+  const solver::Mesh mesh = solver::mesh_specimen(s.specimen, s.mesh);
+  const solver::Model model = solver::build_model(mesh, s.material, s.mesh, s.specimen.thickness_m);
+  solver::SimulationOptions opt = solver::scenario_simulation_options(s);
+  opt.num_threads = a.threads;
+  opt.fracture = s.material;
+  const auto start = std::chrono::steady_clock::now();
+  int last_percent = -10;
+  opt.progress = [&](double t, double end) {
+    const int percent = static_cast<int>(100.0 * t / end);
+    if (percent < last_percent + 10) return;
+    last_percent = percent;
+    std::cerr << "study: " << scene << ": t = " << num(t * 1e6, 4) << " us of " << num(end * 1e6)
+              << " us\n";
+  };
+  std::cerr << "study: " << scene << ": " << model.num_blocks << " blocks, " << model.num_springs()
+            << " semi-springs\n";
+  const solver::SimulationResult r = solver::simulate(model, s.bars, s.loading, opt);
+  SceneRow row;
+  row.scene = scene;
+  // A run that stopped is a row with its reason (and what it computed until then), not the end
+  // of the study.
+  row.status = r.ok() ? "finished" : "stopped";
+  if (!r.ok()) {
+    row.message = r.message;
+    std::cerr << "study: " << scene << ": stopped: " << r.message << "\n";
+  }
+  row.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  row.blocks = model.num_blocks;
+  row.springs = model.num_springs();
+  row.steps = r.steps;
+  row.element_size_mm = a.element_size_mm;
+  row.end_time_us = r.end_time_s * 1e6;
+  row.peak_MPa = s.loading.peak_Pa * 1e-6;
+  if (!r.cracks.empty()) row.first_crack_us = r.cracks.front().time_s * 1e6;
+  for (const auto& c : r.cracks) {
+    (c.mode == solver::FractureMode::shear ? row.broken_shear : row.broken_tension) += 1;
+  }
+  row.regions = solver::count_crack_regions(regions, r.cracks);
+  const auto series = solver::scenario_stress_paths(s.stress_paths, s.specimen, model, r.frames);
+  for (const auto& p : series) {
+    row.paths.push_back(path_peak(
+        p, r.cracks.empty() ? std::numeric_limits<double>::quiet_NaN() : r.cracks.front().time_s));
+  }
+
+  const fs::path dir = fs::path(a.out) / scene;
+  fs::create_directories(dir);
+  solver::write_stress_paths_csv(dir / "stress_paths", series);
+  std::ofstream cracks(dir / "cracks.csv");
+  cracks << "time_us,x_mm,y_mm,mode,region\n" << std::setprecision(8);
+  for (const auto& c : r.cracks) {
+    cracks << c.time_s * 1e6 << ',' << c.x_m * 1e3 << ',' << c.y_m * 1e3 << ','
+           << (c.mode == solver::FractureMode::shear ? "shear" : "tension") << ','
+           << solver::crack_region_name(solver::crack_region(regions, {c.x_m, c.y_m})) << '\n';
+  }
+  if (!cracks) throw std::runtime_error("cannot write " + (dir / "cracks.csv").string());
+  if (a.case_files) {
+    const fs::path case_path = fs::path(a.out) / (scene + ".h5");
+    data::write_setup(case_path, s);
+    solver::write_simulation_case(case_path, mesh, model, r);
+    solver::write_simulation_xdmf(case_path, model, r);
+    solver::write_stress_paths_case(case_path, series);
+  }
+  return row;
+}
+
+struct Column {
+  std::string name;
+  std::vector<std::string> values;
+};
+
+std::vector<Column> summary_columns(const std::vector<SceneRow>& rows) {
+  std::vector<Column> cols;
+  auto add = [&](const std::string& name, auto value) {
+    Column c{name, {}};
+    for (const auto& r : rows) c.values.push_back(value(r));
+    cols.push_back(std::move(c));
+  };
+  add("scene", [](const SceneRow& r) { return r.scene; });
+  add("status", [](const SceneRow& r) { return r.status; });
+  add("peak_MPa", [](const SceneRow& r) { return num(r.peak_MPa); });
+  add("element_size_mm", [](const SceneRow& r) { return num(r.element_size_mm); });
+  add("end_time_us", [](const SceneRow& r) { return num(r.end_time_us); });
+  add("blocks", [](const SceneRow& r) { return std::to_string(r.blocks); });
+  add("semi_springs", [](const SceneRow& r) { return std::to_string(r.springs); });
+  add("first_crack_us", [](const SceneRow& r) { return num(r.first_crack_us); });
+  add("broken_tension_fraction",
+      [](const SceneRow& r) { return num(double(r.broken_tension) / r.springs); });
+  add("broken_shear_fraction",
+      [](const SceneRow& r) { return num(double(r.broken_shear) / r.springs); });
+  for (int k = 0; k < solver::kNumCrackRegions; ++k) {
+    add(solver::crack_region_name(k) + "_broken",
+        [k](const SceneRow& r) { return std::to_string(r.regions.total(k)); });
+  }
+  for (int k = 0; k < solver::kNumCrackRegions; ++k) {
+    add(solver::crack_region_name(k) + "_first_us",
+        [k](const SceneRow& r) { return num(r.regions.first_time_s[k] * 1e6); });
+  }
+  std::vector<std::string> path_names;
+  for (const auto& r : rows) {
+    for (const auto& p : r.paths) {
+      if (std::find(path_names.begin(), path_names.end(), p.name) == path_names.end())
+        path_names.push_back(p.name);
+    }
+  }
+  for (const auto& name : path_names) {
+    auto field = [&](const std::string& suffix, auto get) {
+      add(name + "_" + suffix, [=](const SceneRow& r) {
+        for (const auto& p : r.paths) {
+          if (p.name == name) return get(p);
+        }
+        return std::string();
+      });
+    };
+    field("peak_principal_MPa", [](const PathPeak& p) { return num(p.principal_MPa); });
+    field("peak_principal_point",
+          [](const PathPeak& p) { return std::to_string(p.principal_point); });
+    field("peak_principal_us", [](const PathPeak& p) { return num(p.principal_us); });
+    field("peak_shear_MPa", [](const PathPeak& p) { return num(p.shear_MPa); });
+    field("peak_shear_point", [](const PathPeak& p) { return std::to_string(p.shear_point); });
+    field("peak_shear_us", [](const PathPeak& p) { return num(p.shear_us); });
+    field("principal_point_at_first_crack", [](const PathPeak& p) {
+      return p.principal_point_at_first_crack > 0 ? std::to_string(p.principal_point_at_first_crack)
+                                                  : std::string();
+    });
+  }
+  add("wall_s", [](const SceneRow& r) { return num(r.wall_s, 3); });
+  return cols;
+}
+
+void write_summaries(const fs::path& out, const std::vector<SceneRow>& rows) {
+  const auto cols = summary_columns(rows);
+  std::ofstream csv(out / "summary.csv");
+  for (std::size_t c = 0; c < cols.size(); ++c) csv << (c ? "," : "") << cols[c].name;
+  csv << '\n';
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    for (std::size_t c = 0; c < cols.size(); ++c) csv << (c ? "," : "") << cols[c].values[r];
+    csv << '\n';
+  }
+  if (!csv) throw std::runtime_error("cannot write " + (out / "summary.csv").string());
+
+  // Markdown and HTML: one column per scene (the rows are the quantities), as docs/study.md.
+  std::ofstream md(out / "summary.md");
+  md << "| quantity |";
+  for (const auto& r : rows) md << ' ' << r.scene << " |";
+  md << "\n|---|";
+  for (std::size_t r = 0; r < rows.size(); ++r) md << "---|";
+  md << '\n';
+  for (std::size_t c = 1; c < cols.size(); ++c) {
+    md << "| " << cols[c].name << " |";
+    for (const auto& v : cols[c].values) md << ' ' << v << " |";
+    md << '\n';
+  }
+  for (const auto& r : rows) {
+    if (!r.message.empty()) md << "\n" << r.scene << ": " << r.message << "\n";
+  }
+  if (!md) throw std::runtime_error("cannot write " + (out / "summary.md").string());
+
+  std::ofstream html(out / "summary.html");
+  html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Kolsky study</title>"
+          "<style>body{font-family:sans-serif}table{border-collapse:collapse}"
+          "td,th{border:1px solid #999;padding:2px 6px;text-align:right}"
+          "th:first-child,td:first-child{text-align:left}</style></head><body>\n"
+          "<h1>Kolsky study: the nine scenes of PAPER.md</h1>\n"
+          "<p>Regions T1-T5 and quantities: docs/study.md.</p>\n<table>\n<tr><th>quantity</th>";
+  for (const auto& r : rows) html << "<th>" << r.scene << "</th>";
+  html << "</tr>\n";
+  for (std::size_t c = 1; c < cols.size(); ++c) {
+    html << "<tr><td>" << cols[c].name << "</td>";
+    for (const auto& v : cols[c].values) html << "<td>" << v << "</td>";
+    html << "</tr>\n";
+  }
+  html << "</table>\n";
+  for (const auto& r : rows) {
+    if (!r.message.empty()) html << "<p>" << r.scene << ": " << r.message << "</p>\n";
+  }
+  html << "</body></html>\n";
+  if (!html) throw std::runtime_error("cannot write " + (out / "summary.html").string());
+}
+
+void run_study(const StudyArgs& a) {
+  if (!(a.element_size_mm > 0.0))
+    throw data::InputError("", 0, "--element-size-mm", "must be positive");
+  if (!(a.end_time_us > 0.0)) throw data::InputError("", 0, "--end-time-us", "must be positive");
+  if (a.threads < 1) throw data::InputError("", 0, "--threads", "must be at least 1");
+  std::vector<std::string> scenes = study_scenes();
+  if (!a.scenes.empty()) {
+    for (const auto& s : a.scenes) {
+      if (std::find(scenes.begin(), scenes.end(), s) == scenes.end()) {
+        throw data::InputError(
+            "", 0, "--scene",
+            "'" + s + "' is not one of the nine scenes (e.g. specimen-III-100MPa)");
+      }
+    }
+    scenes = a.scenes;
+  }
+  fs::create_directories(a.out);
+  std::vector<SceneRow> rows;
+  for (const auto& scene : scenes) {
+    rows.push_back(run_scene(a, scene));
+    const SceneRow& r = rows.back();
+    std::cout << "study: " << scene << ": first crack "
+              << (std::isfinite(r.first_crack_us) ? num(r.first_crack_us) + " us"
+                                                  : std::string("none"))
+              << ", " << r.broken_tension << " tension + " << r.broken_shear
+              << " shear semi-springs broken, T1-T5 " << r.regions.total(0) << '/'
+              << r.regions.total(1) << '/' << r.regions.total(2) << '/' << r.regions.total(3) << '/'
+              << r.regions.total(4) << ", " << num(r.wall_s, 3) << " s wall" << std::endl;
+    write_summaries(a.out, rows);  // after every scene, so a long study can be watched
+  }
+  std::cout << "study: summary -> " << (fs::path(a.out) / "summary.csv").string() << ", "
+            << (fs::path(a.out) / "summary.md").string() << ", "
+            << (fs::path(a.out) / "summary.html").string() << "\n";
+}
+
+}  // namespace
+
+void add_study_command(CLI::App& app) {
+  auto args = std::make_shared<StudyArgs>();
+  auto* cmd = app.add_subcommand(
+      "study", "Run the study's nine scenes with fracture and summarise them (docs/study.md)");
+  cmd->add_option("--out", args->out, "Output folder (summary.csv/.md/.html, one folder per scene)")
+      ->required();
+  cmd->add_option("--scenarios", args->scenarios,
+                  "Folder with specimen-{I,II,III}-{050,100,150}MPa.toml (default: the shipped "
+                  "data/scenarios/study)");
+  cmd->add_option("--scene", args->scenes,
+                  "Run only this scene (repeatable), e.g. specimen-III-100MPa");
+  cmd->add_option("--element-size-mm", args->element_size_mm, "Element size (mm), default 1");
+  cmd->add_option("--end-time-us", args->end_time_us, "End time (us), default 400");
+  cmd->add_option("--threads", args->threads, "OpenMP threads per simulation (default 1)");
+  cmd->add_flag("--case-files", args->case_files,
+                "Also write one case file per scene (large: every frame of the run)");
+  cmd->callback([args] { run_study(*args); });
+}
+
+}  // namespace kolsky::pipelines
