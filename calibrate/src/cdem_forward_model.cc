@@ -84,12 +84,14 @@ class BlockLocator {
 class CdemShot : public SimulatedShot {
  public:
   CdemShot(const solver::Model& model, const data::Scenario& s, solver::SimulationResult&& r)
-      : locator_(model), waves_(std::move(r.face_waves)) {
+      : locator_(model), waves_(std::move(r.face_waves)), pulse_(s.loading) {
+    if (!r.cracks.empty()) first_fracture_s_ = r.cracks.front().time_s;
     for (auto& f : r.frames) {
       times_.push_back(f.time_s);
       ux_.push_back(std::move(f.ux));
       uy_.push_back(std::move(f.uy));
     }
+    e_i_ = s.bars.incident.youngs_modulus_Pa;
     ea_i_ = s.bars.incident.youngs_modulus_Pa * s.bars.incident.area_m2();
     ea_t_ = s.bars.transmitted.youngs_modulus_Pa * s.bars.transmitted.area_m2();
     area_s_ = s.specimen.cross_section_m2();
@@ -97,18 +99,19 @@ class CdemShot : public SimulatedShot {
   double gauge(GaugeChannel c, double t) const override {
     switch (c) {
       case GaugeChannel::incident:
-        return wave(waves_.incident, t);
+        return incident(t);
       case GaugeChannel::reflected:
         return wave(waves_.reflected, t);
       case GaugeChannel::transmitted:
         return wave(waves_.transmitted, t);
       case GaugeChannel::stress:
-        return (ea_i_ * (wave(waves_.incident, t) + wave(waves_.reflected, t)) +
+        return (ea_i_ * (incident(t) + wave(waves_.reflected, t)) +
                 ea_t_ * wave(waves_.transmitted, t)) /
                (2.0 * area_s_);
     }
     return 0.0;
   }
+  std::optional<double> first_fracture_time_s() const override { return first_fracture_s_; }
   void displacement(double x, double y, double t, double* ux, double* uy) const override {
     *ux = 0.0;
     *uy = 0.0;
@@ -129,6 +132,10 @@ class CdemShot : public SimulatedShot {
   }
 
  private:
+  // The incident wave the solver applied (its strain = pulse stress / E_b), at any time: the
+  // stored face wave covers only the simulated span, and the gauge superposition
+  // (GaugeSeries::incident_overlap_s) asks for it a round trip later.
+  double incident(double t) const { return pulse_.stress_Pa(t) / e_i_; }
   double wave(const std::vector<double>& v, double t) const {
     if (v.empty() || !(waves_.dt_s > 0.0)) return 0.0;
     const double s = (t - waves_.start_s) / waves_.dt_s;
@@ -140,9 +147,11 @@ class CdemShot : public SimulatedShot {
   }
   BlockLocator locator_;
   bar::FaceWaves waves_;
+  data::IncidentPulse pulse_;
+  std::optional<double> first_fracture_s_;
   std::vector<double> times_;
   std::vector<std::vector<double>> ux_, uy_;
-  double ea_i_ = 0.0, ea_t_ = 0.0, area_s_ = 1.0;
+  double e_i_ = 1.0, ea_i_ = 0.0, ea_t_ = 0.0, area_s_ = 1.0;
 };
 
 }  // namespace
@@ -200,6 +209,7 @@ ForwardResult CdemForwardModel::run(const ParameterValues& parameters) const {
     so.time_step_safety = options_.time_step_safety;
     so.num_threads = options_.threads_per_run;
     so.gauge_sample_interval_s = s.output.gauge_sample_interval_s;
+    if (options_.fracture) so.fracture = s.material;  // breaking by the run's strengths
     const int frames = static_cast<int>(std::floor(so.end_time_s / options_.frame_interval_s));
     for (int k = 0; k <= frames; ++k) so.output_times_s.push_back(k * options_.frame_interval_s);
     solver::SimulationResult r = solver::simulate(m, s.bars, s.loading, so);

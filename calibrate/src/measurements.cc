@@ -117,6 +117,15 @@ Measurements read_measurements(const data::CaseReader& reader, const data::Camer
     const bool whole = !(options.window_end_s > options.window_start_s);
     s.window_start_s = whole ? time.front() : options.window_start_s;
     s.window_end_s = whole ? time.back() : options.window_end_s;
+    // eps_i and eps_r come from one gauge record: the reflected window starts d later on the
+    // gauge clock, so where the pulse is longer than the round trip each holds the other's
+    // tail (GaugeSeries::incident_overlap_s).
+    if ((c == GaugeChannel::incident || c == GaugeChannel::reflected) &&
+        reader.has_attribute(pg, "incident_start_s") &&
+        reader.has_attribute(pg, "reflected_start_s")) {
+      s.incident_overlap_s = reader.attribute_double(pg, "reflected_start_s") -
+                             reader.attribute_double(pg, "incident_start_s");
+    }
     // Pre-pulse baseline of the raw gauge record (gauge clock, before the pulse's detected
     // start), else face-clock samples before 0, else the second-difference estimate.
     double sd = 0.0;

@@ -19,6 +19,22 @@ double value_or(const std::vector<Parameter>& p, const std::string& name, double
 
 }  // namespace
 
+double as_measured(const SimulatedShot& shot, const GaugeSeries& series, double t) {
+  const double d = series.incident_overlap_s;
+  const double value = shot.gauge(series.channel, t);
+  if (!(d > 0.0)) return value;
+  switch (series.channel) {
+    case GaugeChannel::incident:
+      return value + shot.gauge(GaugeChannel::reflected, t - d);
+    case GaugeChannel::reflected:
+      return value + shot.gauge(GaugeChannel::incident, t + d);
+    case GaugeChannel::transmitted:
+    case GaugeChannel::stress:  // not corrected (docs/calibration.md)
+      break;
+  }
+  return value;
+}
+
 Placement placement_of(const std::vector<Parameter>& p, const DicSeries& dic) {
   Placement out;
   out.offset_x = value_or(p, "offset_x", 0.0);
@@ -199,7 +215,7 @@ bool Problem::residuals_for(const SimulatedShot& shot, const std::vector<Paramet
     const GaugeSeries& s = data_.gauges[gauge_rows_[b].series];
     const double scale = blocks_[b].weight / s.noise_sd;
     for (int k : gauge_rows_[b].samples) {
-      (*r)(row++) = scale * (shot.gauge(s.channel, s.time_s[k]) - s.value[k]);
+      (*r)(row++) = scale * (as_measured(shot, s, s.time_s[k]) - s.value[k]);
     }
   }
   if (!dic_rows_.frame.empty()) {

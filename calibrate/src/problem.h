@@ -117,6 +117,10 @@ class Problem {
 // Placement of DIC data: the reference image point (x_px, y_px) sits at the specimen-frame
 // point x = offset_x + (x_px - cx) * p, y = offset_y - (y_px - cy) * p, p = pixel size *
 // pixel_scale (image y runs downward). Displacements map with the same p and sign flip.
+// The simulated value of `series` at face time t as `kolsky pulses` measures it: the face wave
+// plus, for incident-bar series, the other wave's tail (GaugeSeries::incident_overlap_s).
+double as_measured(const SimulatedShot& shot, const GaugeSeries& series, double t);
+
 struct Placement {
   double offset_x = 0.0, offset_y = 0.0, pixel_m = 1e-4, time_offset = 0.0;
 };

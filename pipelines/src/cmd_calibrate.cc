@@ -44,6 +44,7 @@ struct CalibrateArgs {
   int max_iterations = 0;
   bool staged = false;
   bool no_dic = false;
+  bool fracture = false;
   double pre_fracture_end_us = 0.0;
   double window_start_us = 0.0;
   double window_end_us = 0.0;
@@ -159,6 +160,7 @@ void run(const CalibrateArgs& a) {
 
   std::cout << "kolsky calibrate: meshing " << scenario.name << "\n";
   cal::CdemOptions copt;
+  copt.fracture = a.fracture;
   const cal::CdemForwardModel probe(scenario, copt);
   // One time step for every run (finite differences then see no change of discretisation):
   // 0.8 of the start's stable limit; runs much stiffer than the start fail and are rejected.
@@ -254,6 +256,9 @@ void add_calibrate_command(CLI::App& app) {
       "--channels", a->channels,
       "Gauge channels: incident,reflected,transmitted,stress (default reflected,transmitted)");
   c->add_flag("--no-dic", a->no_dic, "Compare gauges only");
+  c->add_flag("--fracture", a->fracture,
+              "Simulate with spring breaking (needed for strength parameters; --staged then "
+              "ends stage 1 at the start run's first broken spring)");
   c->add_option("--dic-loss", a->dic_loss, "Robust loss for DIC points: huber, cauchy, none");
   c->add_option("--out", a->out, "Case file to write /calibration into (default: CASE)");
   c->callback([a] { run(*a); });

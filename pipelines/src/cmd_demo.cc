@@ -12,6 +12,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <utility>
 
 #include "commands.h"
 #include "kolsky/data/case_file.h"
@@ -80,11 +81,13 @@ class Stages {
   double total_ = 0.0;
 };
 
-// Maps calibrated parameter names onto scenario keys, for the final simulation.
-std::string scenario_key(const std::string& parameter) {
-  if (parameter == "kn_factor") return "mesh.spring_normal_stiffness_factor";
-  if (parameter == "ks_factor") return "mesh.spring_shear_stiffness_factor";
-  return "";
+// Maps calibrated parameter names onto scenario file keys and their units (SI value times
+// `scale`), for the final simulation.
+std::pair<std::string, double> scenario_key(const std::string& parameter) {
+  if (parameter == "youngs_modulus") return {"material.youngs_modulus_GPa", 1e-9};
+  if (parameter == "kn_factor") return {"mesh.spring_normal_stiffness_factor", 1.0};
+  if (parameter == "ks_factor") return {"mesh.spring_shear_stiffness_factor", 1.0};
+  return {"", 1.0};
 }
 
 void demo(const fs::path& out, bool quick, int threads) {
@@ -146,11 +149,21 @@ void demo(const fs::path& out, bool quick, int threads) {
     dic_args.push_back(a);
   }
   stages.run("3/6 DIC on the frames", dic_args);
+  // The calibrated constant is the specimen's Young's modulus, from start_factor times the
+  // truth. kn_factor, the first choice, is nearly a null direction: with the penalty stiffness
+  // of model.h it changes the intact mesh's compliance by about 2 % per unit, so that a
+  // stiffness difference of a few tenths of a per cent between truth and fit (the modulus fit
+  // lands 0.3 % off) moves it by tens of per cent (docs/demo.md).
+  double true_modulus_Pa = 0.0;
+  {
+    const data::CaseReader reader(case_file);
+    true_modulus_Pa = data::read_setup(reader).material.youngs_modulus_Pa;
+  }
   stages.run(
       "4/6 calibration from a perturbed start",
-      {"calibrate", case_file.string(), "--fit", "kn_factor", "--start",
-       "kn_factor=" + str(plan.start_factor), "--budget", std::to_string(plan.calibration_budget),
-       "--threads", t, "--out", case_file.string()});
+      {"calibrate", case_file.string(), "--fit", "youngs_modulus", "--start",
+       "youngs_modulus_GPa=" + str(plan.start_factor * true_modulus_Pa * 1e-9), "--budget",
+       std::to_string(plan.calibration_budget), "--threads", t, "--out", case_file.string()});
   // The calibrated scenario: the stored setup with the fitted values.
   {
     const data::CaseReader reader(case_file);
@@ -160,8 +173,8 @@ void demo(const fs::path& out, bool quick, int threads) {
     const auto values = reader.read_vector("/calibration/parameters/result");
     const auto free = reader.read_int_vector("/calibration/parameters/free");
     for (std::size_t i = 0; i < names.size(); ++i) {
-      const std::string key = scenario_key(names[i]);
-      if (free[i] != 0 && !key.empty()) overrides.push_back({key, values[i]});
+      const auto [key, scale] = scenario_key(names[i]);
+      if (free[i] != 0 && !key.empty()) overrides.push_back({key, values[i] * scale});
     }
     s = data::override_scenario(s, overrides);
     std::ofstream f(out / "scenario" / "calibrated.toml", std::ios::trunc);

@@ -320,5 +320,62 @@ TEST(Calibrator, StagedFitRunsElasticFirstThenAllAndFlagsAParameterWithoutEffect
   EXPECT_EQ(s.uncertainty.unidentified[0].components.size(), 1u);
 }
 
+// The reflected series as `kolsky pulses` cuts it from the incident-bar gauge when the pulse
+// is longer than the round trip: the gauge record eps_i(g + lag) + eps_r(g - lag) sampled at
+// gauge time g = t + lag, lag = round_trip / 2 (issue 8's demo bug: the tail of the incident
+// pulse sits at the start of the measured reflected pulse).
+GaugeSeries reflected_from_incident_gauge(const SimulatedShot& shot, double round_trip_s,
+                                          std::mt19937& rng) {
+  std::normal_distribution<double> noise(0.0, kGaugeNoise);
+  const double lag = 0.5 * round_trip_s;
+  auto gauge_record = [&](double g) {
+    return shot.gauge(GaugeChannel::incident, g + lag) +
+           shot.gauge(GaugeChannel::reflected, g - lag);
+  };
+  GaugeSeries s;
+  s.name = "reflected";
+  s.channel = GaugeChannel::reflected;
+  for (double t = -20e-6; t <= 160e-6; t += 0.5e-6) {
+    s.time_s.push_back(t);
+    s.value.push_back(gauge_record(t + lag) + noise(rng));
+  }
+  s.window_start_s = -20e-6;
+  s.window_end_s = 160e-6;
+  s.noise_sd = kGaugeNoise;
+  s.incident_overlap_s = round_trip_s;
+  return s;
+}
+
+TEST(Calibrator, IncidentTailInTheReflectedRecordIsModelledAndTheTruthFitsWithinNoise) {
+  constexpr double kRoundTrip = 80e-6;         // shorter than the 100 us pulse: 20 us overlap
+  constexpr double kNoiseLevelsAtTruth = 1.3;  // rms of normalised residuals at the truth
+  std::mt19937 rng(11);
+  const SpringShot truth(SpringSpecimen{}, 44.9e9);
+  Measurements data;
+  data.gauges.push_back(reflected_from_incident_gauge(truth, kRoundTrip, rng));
+  data.gauges.push_back(make_gauge(truth, GaugeChannel::transmitted, rng));
+  SpringModel model;
+  Options opt;
+  opt.num_threads = 2;
+  // At the truth every block fits within its noise.
+  Options once = opt;
+  once.max_simulations = 1;
+  const Summary at_truth = calibrate(model, data, spring_parameters(1.0), once);
+  ASSERT_EQ(at_truth.blocks.size(), 2u);
+  for (const auto& b : at_truth.blocks) EXPECT_LT(b.rms_start, kNoiseLevelsAtTruth) << b.name;
+  // Without the superposition the same data misfit by many noise levels at the truth.
+  Measurements plain = data;
+  plain.gauges[0].incident_overlap_s = 0.0;
+  const Summary naive = calibrate(model, plain, spring_parameters(1.0), once);
+  EXPECT_GT(naive.blocks[0].rms_start, 10.0 * kNoiseLevelsAtTruth);
+  // And the fit from 30 % off recovers the truth.
+  const Summary s = calibrate(model, data, spring_parameters(1.3), opt);
+  ASSERT_EQ(s.termination, Termination::converged) << s.message;
+  const double kn = find_parameter(s.parameters, "kn_factor")->value;
+  EXPECT_NEAR(kn, 1.0, kRecoveryTolerance);
+  ASSERT_TRUE(s.uncertainty.computed) << s.uncertainty.message;
+  EXPECT_LT(std::abs(kn - 1.0), kSigmaCoverage * s.uncertainty.sd[0]);
+}
+
 }  // namespace
 }  // namespace kolsky::calibrate

@@ -20,6 +20,9 @@ struct CdemOptions {
   double time_step_s = 0.0;
   double time_step_safety = 0.9;
   int threads_per_run = 1;  // the calibrator already runs forward models in parallel
+  // Brittle spring breaking (solver SimulationOptions::fracture) by the run's material, so that
+  // strength parameters act; the crack record then gives SimulatedShot::first_fracture_time_s.
+  bool fracture = false;
   solver::ModelOptions model;
 
   bool validate(std::string* error) const;

@@ -21,6 +21,13 @@ struct GaugeSeries {
   double window_start_s = 0.0;
   double window_end_s = 0.0;
   double noise_sd = 0.0;  // same unit as value; > 0
+  // Incident-bar superposition (docs/calibration.md, "Gauge superposition"): a series cut from
+  // the incident-bar gauge record by `kolsky pulses` holds both waves wherever they overlap at
+  // the gauge. With d = incident_overlap_s (the gauge-clock delay between the reflected and the
+  // incident windows, 2 x_g / C_b for automatic windows) the measured series are
+  //   eps_r,meas(t) = eps_r(t) + eps_i(t + d),   eps_i,meas(t) = eps_i(t) + eps_r(t - d),
+  // and the Eq. (11) stress built from them likewise. 0: the series is a pure face wave.
+  double incident_overlap_s = 0.0;
 };
 
 // DIC displacements of reference points in the image (x to the right, y downward, pixels),
