@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <memory>
 
 #include "kolsky/dic/correlate.h"
@@ -16,6 +17,14 @@ namespace {
 using namespace kolsky::dic;
 
 constexpr int kWidth = 924, kHeight = 768;
+
+// CPU time of the whole process (all threads), s: with a loaded machine, CPU time per point is
+// the figure that does not depend on what else runs.
+double process_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 struct Pair {
   cv::Mat reference, deformed;
@@ -60,11 +69,13 @@ void correlate_pair(benchmark::State& state, Interpolation interpolation, int ra
   o.interpolation = interpolation;
   o.num_threads = threads;
   const Correlator c(p.reference, whole_frame_roi(kWidth, kHeight), o);
-  double valid = 0, sum2 = 0, seconds = 0;
+  double valid = 0, sum2 = 0, seconds = 0, cpu_seconds = 0;
   int n = 0, iterations = 0;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
+    const double cpu0 = process_cpu_s();
     const FrameResult r = c.correlate(p.deformed);
+    cpu_seconds += process_cpu_s() - cpu0;
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++iterations;
     valid = static_cast<double>(r.field.valid_count());
@@ -85,8 +96,11 @@ void correlate_pair(benchmark::State& state, Interpolation interpolation, int ra
   state.counters["rms_error_px"] = n ? std::sqrt(sum2 / n) : 0.0;
   state.counters["frame_s"] = benchmark::Counter(
       1.0, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
-  state.counters["seq180_s"] = benchmark::Counter(
-      180.0, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  // Wall time of a 180-frame sequence against one reference (180 x the frame time), and the
+  // CPU time (all threads) per valid point.
+  state.counters["seq180_s"] = iterations ? 180.0 * seconds / iterations : 0.0;
+  state.counters["cpu_us_per_point"] =
+      iterations && valid > 0 ? 1e6 * cpu_seconds / iterations / valid : 0.0;
 }
 
 void BM_Pair_Biquintic_R15_S5(benchmark::State& s) {
