@@ -17,5 +17,7 @@ void add_simulate_command(CLI::App& app);
 void add_synth_command(CLI::App& app);
 void add_report_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
+void add_study_command(CLI::App& app);
+void add_tradeoff_command(CLI::App& app);
 
 }  // namespace kolsky::pipelines

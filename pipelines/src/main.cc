@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   kolsky::pipelines::add_synth_command(app);
   kolsky::pipelines::add_report_command(app);
   kolsky::pipelines::add_demo_command(app);
+  kolsky::pipelines::add_study_command(app);
+  kolsky::pipelines::add_tradeoff_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
