@@ -2,12 +2,17 @@
 //   (a) a 0.4 m x 0.05 m strip, 1 mm elements, struck at one end, 3000 steps;
 //   (b) the study's Specimen III scene (data/scenarios/study/specimen-III-100MPa.toml), elastic,
 //       1 mm elements, 3000 steps;
-// at 1 and 2 threads. Counters: blocks, bytes per block (model + integrator state), the stable
+// at 1 and 2 threads; and (issue 5)
+//   (c) the 100 MPa Specimen III scene, 1 mm, the whole 400 us, fracture and contact on
+//       (BM_SpecimenIIIFracture, one iteration: wall time, CPU time, block-steps/s; compare its
+//       CPU time per block-step with (b)'s).
+// Counters: blocks, bytes per block (model + integrator state), the stable
 // step as a multiple of h / c (h the maximum element size, c = sqrt(E / rho)).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <memory>
+#include <optional>
 
 #include "kolsky/data/scenario.h"
 #include "kolsky/solver/case_output.h"
@@ -46,6 +51,7 @@ struct Scene {
   data::BarSetup bars;
   data::IncidentPulse pulse;
   solver::SimulationOptions options;
+  data::Material material;
   double h = 1e-3;
 };
 
@@ -76,6 +82,7 @@ std::unique_ptr<Scene> specimen_iii() {
   s->h = sc.mesh.max_element_size_m;
   s->model = solver::build_model(solver::mesh_specimen(sc.specimen, sc.mesh), sc.material, sc.mesh,
                                  sc.specimen.thickness_m);
+  s->material = sc.material;
   s->bars = sc.bars;
   s->pulse = sc.loading;
   s->options = solver::scenario_simulation_options(sc);
@@ -117,6 +124,32 @@ void BM_SpecimenIII(benchmark::State& state) {
   run(state, *scene);
 }
 
+// The whole fracture scene: 400 us with breaking and contact (the issue's 60 s bar).
+void BM_SpecimenIIIFracture(benchmark::State& state) {
+  static std::unique_ptr<Scene> scene = specimen_iii();
+  const int threads = static_cast<int>(state.range(0));
+  solver::SimulationOptions opt = scene->options;
+  opt.num_threads = threads;
+  opt.fracture = scene->material;
+  opt.end_time_s = 400e-6;
+  long steps = 0;
+  std::size_t cracks = 0;
+  for (auto _ : state) {
+    const solver::SimulationResult r =
+        solver::simulate(scene->model, scene->bars, scene->pulse, opt);
+    if (!r.ok()) state.SkipWithError(r.message.c_str());
+    steps = r.steps;
+    cracks = r.cracks.size();
+  }
+  const solver::Model& m = scene->model;
+  state.counters["blocks"] = m.num_blocks;
+  state.counters["steps"] = static_cast<double>(steps);
+  state.counters["cracked_springs"] = static_cast<double>(cracks);
+  state.counters["block_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(m.num_blocks) * static_cast<double>(steps),
+                         benchmark::Counter::kIsIterationInvariantRate);
+}
+
 BENCHMARK(BM_Strip)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(0.1);
 BENCHMARK(BM_SpecimenIII)
     ->Arg(1)
@@ -124,6 +157,13 @@ BENCHMARK(BM_SpecimenIII)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(0.1);
+
+BENCHMARK(BM_SpecimenIIIFracture)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 }  // namespace
 

@@ -161,7 +161,7 @@ void write_simulation_case(const std::filesystem::path& case_path, const Mesh& m
     data::GroupWriter frames = sim.subgroup("frames");
     std::vector<double> times, samples;
     data::GroupWriter energy = sim.subgroup("energy");
-    std::vector<double> ek, eb, es, ec, ew, ed, ef;
+    std::vector<double> ek, eb, es, ec, ew, ed, ef, efr;
     for (std::size_t k = 0; k < r.frames.size(); ++k) {
       const Frame& f = r.frames[k];
       times.push_back(f.requested_time_s);
@@ -187,6 +187,7 @@ void write_simulation_case(const std::filesystem::path& case_path, const Mesh& m
       ew.push_back(f.energy.work_bars_J);
       ed.push_back(f.energy.damping_J);
       ef.push_back(f.energy.fracture_J);
+      efr.push_back(f.energy.friction_J);
     }
     frames.write("time", times, "s");
     frames.write("sample_time", samples, "s");
@@ -198,6 +199,7 @@ void write_simulation_case(const std::filesystem::path& case_path, const Mesh& m
     energy.write("work_bars", ew, "J");
     energy.write("damping", ed, "J");
     energy.write("fracture", ef, "J");
+    energy.write("friction", efr, "J");
     write_cracks(sim, r);
 
     data::GroupWriter gauges = sim.subgroup("gauges");

@@ -131,9 +131,72 @@ int FractureState::num_broken() const {
   return static_cast<int>(std::count(intact.begin(), intact.end(), std::uint8_t{0}));
 }
 
+namespace {
+
+// Separations (opening along n, slip along t) of semi-spring k of edge e.
+void spring_separation(const Model& model, const double* ux, const double* uy, int spring,
+                       double* opening, double* slip) {
+  const double s = model.semi_spring_fraction, r = 1.0 - s;
+  const int e = spring / 2, k = spring % 2;
+  const int a = model.edge_block_a[e], b = model.edge_block_b[e];
+  const int ja = model.edge_local_a[e], jb = model.edge_local_b[e];
+  const int a0 = 3 * a + ja, a1 = 3 * a + (ja + 1) % 3;
+  const int b0 = 3 * b + (jb + 1) % 3, b1 = 3 * b + jb;
+  const double w0 = k == 0 ? r : s, w1 = 1.0 - w0;
+  const double dx = w0 * (ux[b0] - ux[a0]) + w1 * (ux[b1] - ux[a1]);
+  const double dy = w0 * (uy[b0] - uy[a0]) + w1 * (uy[b1] - uy[a1]);
+  const double nx = model.edge_nx[e], ny = model.edge_ny[e];
+  *opening = dx * nx + dy * ny;
+  *slip = -dx * ny + dy * nx;
+}
+
+// Damage of one mode: the bilinear law with G, or brittle (1 past the onset) without.
+double mode_damage(double strength_Pa, double stiffness_Pa_m, const std::optional<double>& g,
+                   double max_separation_m) {
+  if (!(strength_Pa > 0.0)) return max_separation_m > 0.0 ? 1.0 : 0.0;
+  const SofteningLaw law{strength_Pa, stiffness_Pa_m, g.value_or(0.0)};
+  if (law.brittle()) return max_separation_m > law.onset_separation_m() ? 1.0 : 0.0;
+  return law.damage(max_separation_m);
+}
+
+// Advances the damage of a cracked, softening spring; returns the energy released.
+double advance_damage(const Model& model, const data::Material& material, const double* ux,
+                      const double* uy, int sp, FractureState* state) {
+  const int e = sp / 2;
+  const double area = 0.5 * model.thickness_m * model.edge_length[e];
+  double dn, ds;
+  spring_separation(model, ux, uy, sp, &dn, &ds);
+  state->max_opening_m[sp] = std::max(state->max_opening_m[sp], dn);
+  state->max_slip_m[sp] = std::max(state->max_slip_m[sp], std::abs(ds));
+  const double d1 = mode_damage(material.tensile_strength_Pa, model.spring_kn[e] / area,
+                                material.fracture_energy_I_J_m2, state->max_opening_m[sp]);
+  const double d2 = mode_damage(state->onset_shear_strength_Pa[sp], model.spring_ks[e] / area,
+                                material.fracture_energy_II_J_m2, state->max_slip_m[sp]);
+  const double w_old = state->weight[sp];
+  const double w_new = std::min(w_old, 1.0 - std::max(d1, d2));
+  if (!(w_new < w_old)) return 0.0;
+  state->weight[sp] = static_cast<float>(w_new);
+  // Released at fixed separation; in compression the normal part goes to the contact pair.
+  const double dn_t = std::max(dn, 0.0);
+  return (w_old - w_new) * 0.5 * (model.spring_kn[e] * dn_t * dn_t + model.spring_ks[e] * ds * ds);
+}
+
+}  // namespace
+
 int update_fracture(const Model& model, const data::Material& material, double time_s,
                     const double* ux, const double* uy, FractureState* state,
                     SpringStresses* scratch, std::vector<CrackEvent>* events, int num_threads) {
+  const bool softens =
+      material.fracture_energy_I_J_m2.has_value() || material.fracture_energy_II_J_m2.has_value();
+  // Damage of springs already softening (before new ones join the list).
+  if (!state->softening.empty()) {
+    std::size_t keep = 0;
+    for (const int sp : state->softening) {
+      state->dissipated_J += advance_damage(model, material, ux, uy, sp, state);
+      if (state->weight[sp] > 0.0f) state->softening[keep++] = sp;
+    }
+    state->softening.resize(keep);
+  }
   block_pressures(model, ux, uy, &scratch->block_pressure_Pa, num_threads);
   const double* bp = scratch->block_pressure_Pa.data();
   const std::uint8_t* intact = state->intact.data();
@@ -171,11 +234,18 @@ int update_fracture(const Model& model, const data::Material& material, double t
     ev.normal_stress_Pa = sn;
     ev.shear_stress_Pa = tau;
     ev.pressure_Pa = p;
-    // F^2 / (2 K) per component, F = sigma A.
-    ev.energy_J = 0.5 * (sn * area) * (sn * area) / model.spring_kn[e] +
-                  0.5 * (tau * area) * (tau * area) / model.spring_ks[e];
     state->intact[sp] = 0;
     state->mode[sp] = mode;
+    if (softens) {
+      state->onset_shear_strength_Pa[sp] = spring_shear_strength_Pa(material, p);
+      ev.energy_J = advance_damage(model, material, ux, uy, sp, state);
+      if (state->weight[sp] > 0.0f) state->softening.push_back(sp);
+    } else {
+      // F^2 / (2 K) per component, F = sigma A.
+      ev.energy_J = 0.5 * (sn * area) * (sn * area) / model.spring_kn[e] +
+                    0.5 * (tau * area) * (tau * area) / model.spring_ks[e];
+      state->weight[sp] = 0.0f;
+    }
     state->dissipated_J += ev.energy_J;
     events->push_back(ev);
     ++broken;

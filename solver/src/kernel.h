@@ -38,10 +38,10 @@ struct KernelView {
 // constant-strain stiffness plus its share of every intact semi-spring on its edges.
 // Gather-style: reads neighbours' displacements, writes only its own three nodes. Boundary
 // edges have zero spring tensors and partners equal to their own nodes, so need no branch.
-// kAllIntact: every spring intact (`intact` unused).
-template <bool kAllIntact>
-inline __attribute__((always_inline)) void block_forces(const KernelView& k,
-                                                        const std::uint8_t* intact,
+// kAllIntact: every spring intact (`intact` unused). Otherwise `intact` holds each
+// semi-spring's weight: 0/1 flags (std::uint8_t) or 1 - damage (float, softening).
+template <bool kAllIntact, typename Weight = std::uint8_t>
+inline __attribute__((always_inline)) void block_forces(const KernelView& k, const Weight* intact,
                                                         const double* __restrict ux,
                                                         const double* __restrict uy, int b,
                                                         double* fx, double* fy) {
@@ -75,7 +75,8 @@ inline __attribute__((always_inline)) void block_forces(const KernelView& k,
     if constexpr (!kAllIntact) {
       const int sp = k.start_spring[be];
       if (sp >= 0) {
-        const double w0 = intact[sp], w1 = intact[sp ^ 1];
+        const double w0 = static_cast<double>(intact[sp]);
+        const double w1 = static_cast<double>(intact[sp ^ 1]);
         d0x *= w0;
         d0y *= w0;
         d1x *= w1;

@@ -55,6 +55,7 @@ Model build_model(const Mesh& mesh, const data::Material& material,
   m.poisson_ratio = nu;
   m.plane = settings.plane;
   m.semi_spring_fraction = s;
+  m.spring_penalty = options.penalty;
   m.shear_modulus_Pa = E / (2.0 * (1.0 + nu));
   if (settings.plane == data::PlaneModel::plane_stress) {
     m.d11 = E / (1.0 - nu * nu);
@@ -216,7 +217,7 @@ void internal_forces(const Model& model, const std::uint8_t* spring_intact, cons
   if (spring_intact == nullptr) {
 #pragma omp parallel for num_threads(num_threads) schedule(static)
     for (int b = 0; b < nb; ++b) {
-      detail::block_forces<true>(k, nullptr, ux, uy, b, fx + 3 * b, fy + 3 * b);
+      detail::block_forces<true, std::uint8_t>(k, nullptr, ux, uy, b, fx + 3 * b, fy + 3 * b);
     }
   } else {
 #pragma omp parallel for num_threads(num_threads) schedule(static)
@@ -260,8 +261,10 @@ double block_strain_energy(const Model& model, const double* ux, const double* u
   return sum;
 }
 
-double spring_energy(const Model& model, const std::uint8_t* spring_intact, const double* ux,
-                     const double* uy) {
+namespace {
+template <typename Weight>
+double weighted_spring_energy(const Model& model, const Weight* spring_intact, const double* ux,
+                              const double* uy) {
   const double s = model.semi_spring_fraction, r = 1.0 - s;
   double sum = 0.0;
   for (int e = 0; e < model.num_edges; ++e) {
@@ -275,13 +278,27 @@ double spring_energy(const Model& model, const std::uint8_t* spring_intact, cons
     const double d[2][2] = {{r * e0x + s * e1x, r * e0y + s * e1y},
                             {s * e0x + r * e1x, s * e0y + r * e1y}};
     for (int k = 0; k < 2; ++k) {
-      if (spring_intact != nullptr && !spring_intact[2 * e + k]) continue;
+      const double w =
+          spring_intact != nullptr ? static_cast<double>(spring_intact[2 * e + k]) : 1.0;
+      if (w == 0.0) continue;
       const double dn = d[k][0] * nx + d[k][1] * ny;
       const double dt = -d[k][0] * ny + d[k][1] * nx;
-      sum += 0.5 * (model.spring_kn[e] * dn * dn + model.spring_ks[e] * dt * dt);
+      sum += w * 0.5 * (model.spring_kn[e] * dn * dn + model.spring_ks[e] * dt * dt);
     }
   }
   return sum;
+}
+
+}  // namespace
+
+double spring_energy(const Model& model, const std::uint8_t* spring_intact, const double* ux,
+                     const double* uy) {
+  return weighted_spring_energy(model, spring_intact, ux, uy);
+}
+
+double spring_energy(const Model& model, const float* spring_weight, const double* ux,
+                     const double* uy) {
+  return weighted_spring_energy(model, spring_weight, ux, uy);
 }
 
 }  // namespace kolsky::solver

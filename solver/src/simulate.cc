@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <unordered_map>
 #include <utility>
 
+#include "contact_system.h"
 #include "kernel.h"
 
 namespace kolsky::solver {
@@ -48,11 +50,12 @@ struct StepArrays {
 
 struct StepConstants {
   double c_old, c_force, dt, alpha;
+  double ax, ay;  // body acceleration
 };
 
 // One central-difference step of every block: forces at u_n, v_{n+1/2}, u_{n+1} (Eqs. 9-10).
 template <bool kAllIntact>
-void step_blocks(const detail::KernelView& kernel, const std::uint8_t* intact, const StepArrays& a,
+void step_blocks(const detail::KernelView& kernel, const float* intact, const StepArrays& a,
                  const StepConstants& c, int nb, int threads, double* vmax_out,
                  double* dissipation_out) {
   double vmax = 0.0, dissipation = 0.0;
@@ -66,8 +69,8 @@ void step_blocks(const detail::KernelView& kernel, const std::uint8_t* intact, c
     for (int i = 0; i < 3; ++i) {
       const int node = 3 * b + i;
       const double ovx = a.vx[node], ovy = a.vy[node];
-      const double nvx = c.c_old * ovx + c.c_force * im * fx[i];
-      const double nvy = c.c_old * ovy + c.c_force * im * fy[i];
+      const double nvx = c.c_old * ovx + c.c_force * im * fx[i] + c.c_force * c.ax;
+      const double nvy = c.c_old * ovy + c.c_force * im * fy[i] + c.c_force * c.ay;
       if (c.alpha > 0.0) {
         const double mx = 0.5 * (nvx + ovx), my = 0.5 * (nvy + ovy);
         dissipation += c.alpha * (mx * mx + my * my) / im * c.dt;
@@ -86,6 +89,26 @@ void step_blocks(const detail::KernelView& kernel, const std::uint8_t* intact, c
 }
 
 }  // namespace
+
+bool ContactOptions::validate(std::string* error) const {
+  if (friction_coefficient && !(*friction_coefficient >= 0.0)) {
+    *error = "ContactOptions::friction_coefficient must not be negative";
+    return false;
+  }
+  if (!(face_penalty_fraction > 0.0 && face_penalty_fraction <= 1.0)) {
+    *error = "ContactOptions::face_penalty_fraction must lie in (0, 1]";
+    return false;
+  }
+  if (!(margin_fraction > 0.0)) {
+    *error = "ContactOptions::margin_fraction must be positive";
+    return false;
+  }
+  if (rebuild_interval_steps < 1) {
+    *error = "ContactOptions::rebuild_interval_steps must be at least 1";
+    return false;
+  }
+  return true;
+}
 
 bool SimulationOptions::validate(std::string* error) const {
   auto fail = [&](const std::string& what) {
@@ -117,6 +140,7 @@ bool SimulationOptions::validate(std::string* error) const {
   }
   if (progress_interval_steps < 1)
     return fail("SimulationOptions::progress_interval_steps must be at least 1");
+  if (!contact.validate(error)) return false;
   return true;
 }
 
@@ -182,8 +206,31 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
   std::vector<double> vx_old, vy_old;
   FractureState fracture(model);
   SpringStresses fracture_scratch;
-  const std::uint8_t* intact = fracture.intact.data();
+  const float* weight = fracture.weight.data();
   const bool all_intact = !options.fracture.has_value();
+  // Contacts of broken springs and of faces (contact_system.h).
+  std::unique_ptr<detail::ContactSystem> contacts;
+  if (options.fracture || options.contact.without_fracture) {
+    detail::ContactSettings cs;
+    cs.friction_coefficient = options.contact.friction_coefficient.value_or(
+        options.fracture ? options.fracture->friction_coefficient : 0.0);
+    cs.broken_pairs = options.contact.broken_pairs;
+    cs.faces = options.contact.faces;
+    cs.face_penalty_fraction = options.contact.face_penalty_fraction;
+    cs.margin_fraction = options.contact.margin_fraction;
+    cs.rebuild_interval = options.contact.rebuild_interval_steps;
+    if (cs.broken_pairs || cs.faces) contacts = std::make_unique<detail::ContactSystem>(model, cs);
+  }
+  std::vector<double> ccx, ccy;  // contact forces per node (zero outside `touched`)
+  std::vector<int> touched;
+  std::vector<double> touched_old_vx, touched_old_vy;
+  if (contacts) {
+    ccx.assign(nn, 0.0);
+    ccy.assign(nn, 0.0);
+  }
+  double friction = 0.0, work_body = 0.0;
+  const bool body = static_cast<bool>(options.body_acceleration_x_m_s2) ||
+                    static_cast<bool>(options.body_acceleration_y_m_s2);
   std::vector<double> inv_mass(nb);
   for (int b = 0; b < nb; ++b) inv_mass[b] = 1.0 / model.node_mass[b];
 
@@ -210,8 +257,24 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
   for (int n = 0;; ++n) {
     const double t = n * dt;
     if (options.fracture) {
+      const std::size_t before = r.cracks.size();
       update_fracture(model, *options.fracture, t, ux.data(), uy.data(), &fracture,
                       &fracture_scratch, &r.cracks, options.num_threads);
+      if (contacts) {
+        for (std::size_t k = before; k < r.cracks.size(); ++k) {
+          CrackEvent& ev = r.cracks[k];
+          // What the new contact pair holds at once is not dissipated.
+          const double held =
+              contacts->add_broken_spring(ev.spring, weight[ev.spring], ux.data(), uy.data());
+          ev.energy_J -= held;
+          fracture.dissipated_J -= held;
+          contacts->add_surface_edge(ev.spring / 2);
+        }
+      }
+    }
+    if (contacts) {
+      friction += contacts->forces(weight, ux.data(), uy.data(), vx.data(), vy.data(), dt, n,
+                                   ccx.data(), ccy.data(), &touched);
     }
     // Platen contacts at u_n (penalty, compression only).
     ContactSums c1, c2;
@@ -267,8 +330,10 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
       block_stresses(model, ux.data(), uy.data(), frame.sxx.data(), frame.syy.data(),
                      frame.sxy.data());
       frame.energy.block_strain_J = block_strain_energy(model, ux.data(), uy.data());
-      frame.energy.spring_J = spring_energy(model, intact, ux.data(), uy.data());
-      frame.energy.contact_J = c1.energy + c2.energy;
+      frame.energy.spring_J = spring_energy(model, weight, ux.data(), uy.data());
+      frame.energy.contact_J = c1.energy + c2.energy + (contacts ? contacts->stored_J() : 0.0);
+      frame.energy.friction_J = friction;
+      frame.energy.work_body_J = work_body;
       frame.energy.work_bars_J = work;
       frame.energy.damping_J = damping;
       frame.energy.fracture_J = fracture.dissipated_J;
@@ -294,12 +359,22 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
     double vmax = 0.0, dissipation = 0.0;
     StepArrays arrays{ux.data(), uy.data(), ux_next.data(), uy_next.data(),
                       vx.data(), vy.data(), inv_mass.data()};
-    const StepConstants constants{c_old, c_force, dt, alpha};
+    const double ax = options.body_acceleration_x_m_s2 ? options.body_acceleration_x_m_s2(t) : 0.0;
+    const double ay = options.body_acceleration_y_m_s2 ? options.body_acceleration_y_m_s2(t) : 0.0;
+    const StepConstants constants{c_old, c_force, dt, alpha, ax, ay};
+    if (alpha > 0.0 && !touched.empty()) {
+      touched_old_vx.resize(touched.size());
+      touched_old_vy.resize(touched.size());
+      for (std::size_t k = 0; k < touched.size(); ++k) {
+        touched_old_vx[k] = vx[touched[k]];
+        touched_old_vy[k] = vy[touched[k]];
+      }
+    }
     if (all_intact) {
-      step_blocks<true>(kernel, intact, arrays, constants, nb, options.num_threads, &vmax,
+      step_blocks<true>(kernel, weight, arrays, constants, nb, options.num_threads, &vmax,
                         &dissipation);
     } else {
-      step_blocks<false>(kernel, intact, arrays, constants, nb, options.num_threads, &vmax,
+      step_blocks<false>(kernel, weight, arrays, constants, nb, options.num_threads, &vmax,
                          &dissipation);
     }
     // Platen contact forces at u_n act on their nodes' v_{n+1/2} and u_{n+1}.
@@ -319,6 +394,36 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
         }
         fcx[i] = 0.0;
       }
+    }
+    // Crack and face contact forces at u_n, likewise.
+    for (std::size_t k = 0; k < touched.size(); ++k) {
+      const int i = touched[k];
+      const double im = inv_mass[i / 3];
+      const double dvx = c_force * im * ccx[i], dvy = c_force * im * ccy[i];
+      if (alpha > 0.0) {
+        const double mx = 0.5 * (vx[i] + touched_old_vx[k]);
+        const double my = 0.5 * (vy[i] + touched_old_vy[k]);
+        dissipation += alpha * model.node_mass[i / 3] * dt *
+                       ((mx + 0.5 * dvx) * (mx + 0.5 * dvx) - mx * mx +
+                        (my + 0.5 * dvy) * (my + 0.5 * dvy) - my * my);
+      }
+      vx[i] += dvx;
+      vy[i] += dvy;
+      ux_next[i] += dt * dvx;
+      uy_next[i] += dt * dvy;
+      const double speed = std::max(std::abs(vx[i]), std::abs(vy[i]));
+      if (!std::isfinite(speed)) vmax = std::numeric_limits<double>::quiet_NaN();
+      if (speed > vmax) vmax = speed;
+      ccx[i] = 0.0;
+      ccy[i] = 0.0;
+    }
+    if (body) {
+      double px = 0.0, py = 0.0;  // momentum at v_{n+1/2}
+      for (int i = 0; i < nn; ++i) {
+        px += model.node_mass[i / 3] * vx[i];
+        py += model.node_mass[i / 3] * vy[i];
+      }
+      work_body += dt * (ax * px + ay * py);
     }
 
     if (!(vmax <= options.max_speed_m_s)) {
@@ -394,6 +499,8 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
   }
 
   r.spring_intact = fracture.intact;
+  r.spring_weight = fracture.weight;
+  if (contacts) r.contact_builds = contacts->builds();
 
   // Face waves: one sample per step from t = -pad dt, the incident wave from the pulse itself
   // (it is known before t = 0 and after the end), the others zero before t = 0.

@@ -81,24 +81,41 @@ struct CrackEvent {
   double x_m = 0.0, y_m = 0.0;  // reference position of the semi-spring
   FractureMode mode = FractureMode::none;
   double normal_stress_Pa = 0.0, shear_stress_Pa = 0.0, pressure_Pa = 0.0;  // at the break
-  double energy_J = 0.0;  // elastic energy the spring held when it broke (dissipated)
+  // Dissipated at the crack's onset: the elastic energy the spring held (brittle; less what a
+  // contact pair keeps, docs/fracture.md), or the first damage increment (softening).
+  double energy_J = 0.0;
 };
 
-// Brittle fracture state of every semi-spring.
+// Fracture state of every semi-spring. A spring cracks (CrackEvent, intact = 0) when it first
+// meets the criterion; brittle, its weight drops to 0 at once; with the material's fracture
+// energies it softens: weight = 1 - d, d = max(d_I(max opening), d_II(max |slip|)) of the two
+// bilinear laws (SofteningLaw; a mode without G is brittle: d = 1 past its onset), the shear
+// strength taken at the pressure of the onset. The energy a damage increment releases,
+// (w_old - w_new) (K_n d_n^2 + K_s d_s^2) / 2, is dissipated; over a full monotonic opening it
+// sums to G A.
 struct FractureState {
-  std::vector<std::uint8_t> intact;  // 1 intact, 0 broken; the flags internal_forces reads
+  std::vector<std::uint8_t> intact;  // 1 until the spring cracks, then 0
+  std::vector<float> weight;         // 1 - damage: the factor the force kernel applies
   std::vector<FractureMode> mode;    // none while intact
-  double dissipated_J = 0.0;         // sum of CrackEvent::energy_J
+  std::vector<int> softening;        // cracked springs with 0 < weight (in order of onset)
+  std::vector<double> max_opening_m, max_slip_m, onset_shear_strength_Pa;  // per spring
+  double dissipated_J = 0.0;  // by breaking and softening, since t = 0
 
   explicit FractureState(const Model& model)
-      : intact(model.num_springs(), 1), mode(model.num_springs(), FractureMode::none) {}
+      : intact(model.num_springs(), 1),
+        weight(model.num_springs(), 1.0f),
+        mode(model.num_springs(), FractureMode::none),
+        max_opening_m(model.num_springs(), 0.0),
+        max_slip_m(model.num_springs(), 0.0),
+        onset_shear_strength_Pa(model.num_springs(), 0.0) {}
   int num_broken() const;
 };
 
-// Checks every intact spring against the criterion for displacement u at time t, breaks
-// those that fail (brittle) and appends one CrackEvent each to `events`. Returns the number
-// broken in this call. `scratch` is work space reused between calls (its per-spring stress
-// arrays are not filled).
+// Checks every intact spring against the criterion for displacement u at time t, cracks
+// those that fail (brittle, or softening when the material gives fracture energies) and
+// appends one CrackEvent each to `events`; then advances the damage of softening springs.
+// Returns the number cracked in this call. `scratch` is work space reused between calls (its
+// per-spring stress arrays are not filled).
 int update_fracture(const Model& model, const data::Material& material, double time_s,
                     const double* ux, const double* uy, FractureState* state,
                     SpringStresses* scratch, std::vector<CrackEvent>* events, int num_threads = 1);

@@ -49,6 +49,7 @@ struct Model {
   double p_wave_modulus_Pa = 0.0;          // M
   double shear_modulus_Pa = 0.0;           // G
   double semi_spring_fraction = 0.05;
+  double spring_penalty = 100.0;  // ModelOptions::penalty it was built with
 
   // Per node (3 * num_blocks).
   std::vector<double> x0, y0;  // reference position (m)
@@ -115,6 +116,9 @@ void block_stresses(const Model& model, const double* ux, const double* uy, doub
 // Strain energy of the blocks and of the intact springs (J) for displacement u.
 double block_strain_energy(const Model& model, const double* ux, const double* uy);
 double spring_energy(const Model& model, const std::uint8_t* spring_intact, const double* ux,
+                     const double* uy);
+// Spring energy with a weight (1 - damage) per semi-spring.
+double spring_energy(const Model& model, const float* spring_weight, const double* ux,
                      const double* uy);
 
 }  // namespace kolsky::solver

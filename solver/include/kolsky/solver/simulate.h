@@ -45,6 +45,31 @@ struct PlatenDrive {
   std::function<double(double)> velocity_m_s;  // for prescribed_velocity
 };
 
+// Contact in the loop (docs/fracture.md "Contact in the loop").
+struct ContactOptions {
+  // Broken (and softening) springs act as contact pairs: penalty in compression only with the
+  // stiffness the spring lost ((1 - w) K_n, (1 - w) K_s: never stiffer than the intact spring,
+  // so the intact mesh's stable step holds), Coulomb friction. With fracture on.
+  bool broken_pairs = true;
+  // Node-to-edge contact of faces never joined (flaw faces, outline) and of broken edges,
+  // with a grid broad phase; off by default: in the fracture scene it does not yet keep the
+  // energy balance (docs/fracture.md). With fracture on, or always when `without_fracture`.
+  bool faces = false;
+  bool without_fracture = false;
+  // Coulomb coefficient; absent: the fracture material's friction_coefficient (0 without).
+  std::optional<double> friction_coefficient;
+  // Node-to-edge stiffness: fraction * P * M * t * L^2 / (4 A), L the edge, A its block's
+  // area (a semi-spring of that edge when the fraction is 1 / 2... see docs/fracture.md).
+  double face_penalty_fraction = 0.5;
+  // Search margin as a fraction of the mean surface edge length; the grid is rebuilt when a
+  // surface node has moved half of it, and (for new broken edges) at most every
+  // rebuild_interval_steps.
+  double margin_fraction = 0.5;
+  int rebuild_interval_steps = 16;
+
+  bool validate(std::string* error) const;
+};
+
 struct SimulationOptions {
   double end_time_s = 0.0;
   double time_step_s = 0.0;               // 0: time_step_safety * the stable limit
@@ -67,6 +92,10 @@ struct SimulationOptions {
   // Brittle spring breaking (fracture.h, docs/fracture.md) by this material's strengths,
   // checked at every step; springs never break when absent.
   std::optional<data::Material> fracture;
+  ContactOptions contact;
+  // Uniform body acceleration (m/s^2) of every node at time t (empty: none); its work enters
+  // Energy::work_body_J.
+  std::function<double(double)> body_acceleration_x_m_s2, body_acceleration_y_m_s2;
   // Initial nodal velocities (empty: at rest), num_nodes() entries each.
   std::vector<double> initial_vx, initial_vy;
   // Called from the calling thread about every progress_interval_steps with (t, end time).
@@ -80,14 +109,18 @@ struct Energy {
   double kinetic_J = 0.0;
   double block_strain_J = 0.0;
   double spring_J = 0.0;
-  double contact_J = 0.0;    // penalty energy of platen contacts
+  double contact_J = 0.0;    // penalty energy of platen, crack and face contacts
   double work_bars_J = 0.0;  // work done on the specimen by the platens, from t = 0
   double damping_J = 0.0;    // dissipated by damping, from t = 0
-  double fracture_J = 0.0;   // dissipated by breaking springs, from t = 0
+  double fracture_J = 0.0;   // dissipated by breaking and softening springs, from t = 0
+  double friction_J = 0.0;   // dissipated by Coulomb friction in contacts, from t = 0
+  double work_body_J = 0.0;  // work of the body acceleration, from t = 0
   // Stored plus dissipated minus supplied: zero for an exact balance.
   double balance_J() const {
-    return kinetic_J + block_strain_J + spring_J + contact_J + damping_J + fracture_J - work_bars_J;
+    return kinetic_J + block_strain_J + spring_J + contact_J + damping_J + fracture_J + friction_J -
+           work_bars_J - work_body_J;
   }
+  double dissipated_J() const { return damping_J + fracture_J + friction_J; }
   double mechanical_J() const { return kinetic_J + block_strain_J + spring_J + contact_J; }
 };
 
@@ -129,6 +162,8 @@ struct SimulationResult {
   PlatenHistory platens;                    // every gauge_sample_interval_s
   std::vector<std::uint8_t> spring_intact;  // per semi-spring at the end
   std::vector<CrackEvent> cracks;           // every broken spring, in time order
+  std::vector<float> spring_weight;         // per semi-spring at the end: 1 - damage
+  int contact_builds = 0;                   // broad-phase grid builds of face contact
 
   bool ok() const { return termination == Termination::finished; }
 };

@@ -1,0 +1,349 @@
+#include "contact_system.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace kolsky::solver::detail {
+namespace {
+
+// Weights of a semi-spring point on the edge of block a: spring 2 e + 0 sits near node
+// edge_local_a (weight 1 - s on it), 2 e + 1 near the other end.
+struct PairNodes {
+  int a0, a1, b0, b1;
+  double w0, w1;
+};
+
+PairNodes pair_nodes(const Model& m, int spring) {
+  const int e = spring / 2, k = spring % 2;
+  const int a = m.edge_block_a[e], b = m.edge_block_b[e];
+  const int ja = m.edge_local_a[e], jb = m.edge_local_b[e];
+  PairNodes p;
+  p.a0 = 3 * a + ja;
+  p.a1 = 3 * a + (ja + 1) % 3;
+  p.b0 = 3 * b + (jb + 1) % 3;  // coincides with a0
+  p.b1 = 3 * b + jb;            // coincides with a1
+  const double s = m.semi_spring_fraction;
+  p.w0 = k == 0 ? 1.0 - s : s;
+  p.w1 = 1.0 - p.w0;
+  return p;
+}
+
+}  // namespace
+
+ContactSystem::ContactSystem(const Model& model, const ContactSettings& settings)
+    : model_(model), settings_(settings), penalty_(model.spring_penalty) {
+  const int nn = model.num_nodes();
+  edge_is_surface_.assign(nn, 0);
+  node_is_surface_.assign(nn, 0);
+  touched_flag_.assign(nn, 0);
+  edge_k_n_.assign(nn, 0.0);
+  edge_k_t_.assign(nn, 0.0);
+  const double M = model.p_wave_modulus_Pa, G = model.shear_modulus_Pa;
+  for (int be = 0; be < nn; ++be) {
+    const int b = be / 3, j = be % 3, j1 = (j + 1) % 3;
+    const double dx = model.x0[3 * b + j1] - model.x0[3 * b + j];
+    const double dy = model.y0[3 * b + j1] - model.y0[3 * b + j];
+    const double area = model.volume[b] / model.thickness_m;
+    const double kn = settings_.face_penalty_fraction * penalty_ * M * model.thickness_m *
+                      (dx * dx + dy * dy) / (4.0 * area);
+    edge_k_n_[be] = kn;
+    edge_k_t_[be] = kn * G / M;
+  }
+  if (settings_.faces) {
+    double sum = 0.0;
+    int count = 0;
+    for (int be = 0; be < nn; ++be) {
+      if (model.neighbour_block[be] >= 0) continue;
+      edge_is_surface_[be] = 1;
+      surface_edges_.push_back(be);
+      const int b = be / 3, j = be % 3, j1 = (j + 1) % 3;
+      sum += std::hypot(model.x0[3 * b + j1] - model.x0[3 * b + j],
+                        model.y0[3 * b + j1] - model.y0[3 * b + j]);
+      ++count;
+      for (const int node : {3 * b + j, 3 * b + j1}) {
+        if (!node_is_surface_[node]) {
+          node_is_surface_[node] = 1;
+          surface_nodes_.push_back(node);
+        }
+      }
+    }
+    if (count == 0) {
+      for (int e = 0; e < model.num_edges; ++e) sum += model.edge_length[e];
+      count = std::max(model.num_edges, 1);
+    }
+    mean_edge_ = sum / count;
+    margin_ = settings_.margin_fraction * mean_edge_;
+    pending_surface_ = true;
+  }
+}
+
+double ContactSystem::add_broken_spring(int spring, float weight, const double* ux,
+                                        const double* uy) {
+  if (!settings_.broken_pairs) return 0.0;
+  pair_springs_.push_back(spring);
+  ContactPairState st;
+  const int e = spring / 2;
+  const PairNodes p = pair_nodes(model_, spring);
+  const double dx = p.w0 * (ux[p.b0] - ux[p.a0]) + p.w1 * (ux[p.b1] - ux[p.a1]);
+  const double dy = p.w0 * (uy[p.b0] - uy[p.a0]) + p.w1 * (uy[p.b1] - uy[p.a1]);
+  const double nx = model_.edge_nx[e], ny = model_.edge_ny[e];
+  const double gn = dx * nx + dy * ny, gt = -dx * ny + dy * nx;
+  const double lost = 1.0 - static_cast<double>(weight);
+  const double kn = lost * model_.spring_kn[e], kt = lost * model_.spring_ks[e];
+  double held = 0.0;
+  if (gn < 0.0 && kt > 0.0) {
+    // The pair takes over the compression at once; the stick spring keeps the slip up to the
+    // Coulomb limit mu K_n |g_n| / K_t.
+    const double limit = settings_.friction_coefficient * kn * (-gn) / kt;
+    st.stick_slip_m = std::clamp(gt, -limit, limit);
+    held = 0.5 * kn * gn * gn + 0.5 * kt * st.stick_slip_m * st.stick_slip_m;
+  }
+  pair_state_.push_back(st);
+  return held;
+}
+
+void ContactSystem::add_surface_edge(int edge) {
+  if (!settings_.faces) return;
+  const int a = model_.edge_block_a[edge], b = model_.edge_block_b[edge];
+  for (const int be : {3 * a + model_.edge_local_a[edge], 3 * b + model_.edge_local_b[edge]}) {
+    if (edge_is_surface_[be]) continue;
+    edge_is_surface_[be] = 1;
+    surface_edges_.push_back(be);
+    const int blk = be / 3, j = be % 3;
+    for (const int node : {3 * blk + j, 3 * blk + (j + 1) % 3}) {
+      if (!node_is_surface_[node]) {
+        node_is_surface_[node] = 1;
+        surface_nodes_.push_back(node);
+      }
+    }
+    pending_surface_ = true;
+  }
+}
+
+void ContactSystem::build(const double* ux, const double* uy, int step) {
+  const Model& m = model_;
+  last_build_ = step;
+  pending_surface_ = false;
+  ++builds_;
+  const int ns = static_cast<int>(surface_nodes_.size());
+  build_x_.resize(ns);
+  build_y_.resize(ns);
+  double xmin = std::numeric_limits<double>::infinity(), ymin = xmin, xmax = -xmin, ymax = -xmin;
+  for (int k = 0; k < ns; ++k) {
+    const int i = surface_nodes_[k];
+    build_x_[k] = ux[i];
+    build_y_[k] = uy[i];
+    const double x = m.x0[i] + ux[i], y = m.y0[i] + uy[i];
+    xmin = std::min(xmin, x);
+    xmax = std::max(xmax, x);
+    ymin = std::min(ymin, y);
+    ymax = std::max(ymax, y);
+  }
+  std::vector<Candidate> old;
+  old.swap(candidates_);
+  if (ns == 0) return;
+  double max_len = 0.0;
+  for (const int be : surface_edges_) {
+    const int b = be / 3, j = be % 3, j1 = (j + 1) % 3;
+    max_len = std::max(max_len, std::hypot(m.x0[3 * b + j1] - m.x0[3 * b + j],
+                                           m.y0[3 * b + j1] - m.y0[3 * b + j]));
+  }
+  // Uniform grid of cells no smaller than the longest surface edge plus the margin, at most
+  // about 4 cells per surface node.
+  double cell = max_len + margin_;
+  const double span_x = xmax - xmin + cell, span_y = ymax - ymin + cell;
+  while ((span_x / cell) * (span_y / cell) > 4.0 * ns + 16.0) cell *= 1.5;
+  const int cx = static_cast<int>(span_x / cell) + 1, cy = static_cast<int>(span_y / cell) + 1;
+  auto cell_of = [&](double x, double y, int* ix, int* iy) {
+    *ix = std::clamp(static_cast<int>((x - xmin) / cell), 0, cx - 1);
+    *iy = std::clamp(static_cast<int>((y - ymin) / cell), 0, cy - 1);
+  };
+  std::vector<int> start(static_cast<std::size_t>(cx) * cy + 1, 0), order(ns);
+  std::vector<int> node_cell(ns);
+  for (int k = 0; k < ns; ++k) {
+    const int i = surface_nodes_[k];
+    int ix, iy;
+    cell_of(m.x0[i] + ux[i], m.y0[i] + uy[i], &ix, &iy);
+    node_cell[k] = iy * cx + ix;
+    ++start[node_cell[k] + 1];
+  }
+  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int k = 0; k < ns; ++k) order[fill[node_cell[k]]++] = surface_nodes_[k];
+  }
+  const std::int64_t nn = m.num_nodes();
+  for (const int be : surface_edges_) {
+    const int b = be / 3, j = be % 3;
+    const int n0 = 3 * b + j, n1 = 3 * b + (j + 1) % 3;
+    const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];
+    const double x1 = m.x0[n1] + ux[n1], y1 = m.y0[n1] + uy[n1];
+    const double ex = x1 - x0, ey = y1 - y0, len2 = ex * ex + ey * ey;
+    int ix0, iy0, ix1, iy1;
+    cell_of(std::min(x0, x1) - margin_, std::min(y0, y1) - margin_, &ix0, &iy0);
+    cell_of(std::max(x0, x1) + margin_, std::max(y0, y1) + margin_, &ix1, &iy1);
+    const int v0 = m.vertex[n0], v1 = m.vertex[n1];
+    for (int iy = iy0; iy <= iy1; ++iy) {
+      for (int ix = ix0; ix <= ix1; ++ix) {
+        const int c = iy * cx + ix;
+        for (int q = start[c]; q < start[c + 1]; ++q) {
+          const int i = order[q];
+          // Not against its own block, nor nodes on the edge's vertices (those pairs are the
+          // springs' or the broken pairs').
+          if (i / 3 == b || m.vertex[i] == v0 || m.vertex[i] == v1) continue;
+          const double px = m.x0[i] + ux[i] - x0, py = m.y0[i] + uy[i] - y0;
+          const double xi = std::clamp((px * ex + py * ey) / len2, 0.0, 1.0);
+          const double dx = px - xi * ex, dy = py - xi * ey;
+          if (dx * dx + dy * dy >= margin_ * margin_) continue;
+          candidates_.push_back({static_cast<std::int64_t>(i) * nn + be, {}});
+        }
+      }
+    }
+  }
+  std::sort(candidates_.begin(), candidates_.end(),
+            [](const Candidate& l, const Candidate& r) { return l.key < r.key; });
+  // Carry the stick state of pairs that stay candidates.
+  std::size_t o = 0;
+  for (Candidate& c : candidates_) {
+    while (o < old.size() && old[o].key < c.key) ++o;
+    if (o < old.size() && old[o].key == c.key) c.state = old[o].state;
+  }
+}
+
+bool ContactSystem::penetrates_through(int node, int block_edge, const double* ux,
+                                       const double* uy) const {
+  // The node must lie inside the edge's block (on or behind all three edges), and this edge
+  // must be the block's surface edge it is least deep behind (ties: the lowest local index):
+  // a node at a corner of two faces is pushed out through one, never into the other.
+  const Model& m = model_;
+  const int b = block_edge / 3;
+  const double x = m.x0[node] + ux[node], y = m.y0[node] + uy[node];
+  double best = -std::numeric_limits<double>::infinity();
+  int best_edge = -1;
+  for (int j = 0; j < 3; ++j) {
+    const int n0 = 3 * b + j, n1 = 3 * b + (j + 1) % 3;
+    const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];
+    const double ex = m.x0[n1] + ux[n1] - x0, ey = m.y0[n1] + uy[n1] - y0;
+    // Outward normal times the edge length: (e_y, -e_x); depth scaled by 1 / L below.
+    const double len = std::sqrt(ex * ex + ey * ey);
+    const double g = ((x - x0) * ey - (y - y0) * ex) / len;
+    if (g > 0.0) return false;  // outside the block
+    if (edge_is_surface_[n0] && g > best) {
+      best = g;
+      best_edge = n0;
+    }
+  }
+  return best_edge == block_edge;
+}
+
+void ContactSystem::add_force(int node, double fx, double fy, double* ax, double* ay,
+                              std::vector<int>* touched) {
+  if (!touched_flag_[node]) {
+    touched_flag_[node] = 1;
+    touched->push_back(node);
+  }
+  ax[node] += fx;
+  ay[node] += fy;
+}
+
+double ContactSystem::forces(const float* weight, const double* ux, const double* uy,
+                             const double* vx, const double* vy, double dt, int step, double* fx,
+                             double* fy, std::vector<int>* touched) {
+  const Model& m = model_;
+  for (const int i : *touched) touched_flag_[i] = 0;
+  touched->clear();
+  double friction = 0.0, stored = 0.0;
+  int active = 0;
+  const double mu = settings_.friction_coefficient;
+
+  // 1. Broken pairs.
+  for (std::size_t q = 0; q < pair_springs_.size(); ++q) {
+    const int spring = pair_springs_[q];
+    const int e = spring / 2;
+    const PairNodes p = pair_nodes(m, spring);
+    const double dx = p.w0 * (ux[p.b0] - ux[p.a0]) + p.w1 * (ux[p.b1] - ux[p.a1]);
+    const double dy = p.w0 * (uy[p.b0] - uy[p.a0]) + p.w1 * (uy[p.b1] - uy[p.a1]);
+    const double nx = m.edge_nx[e], ny = m.edge_ny[e];
+    const double gn = dx * nx + dy * ny;
+    ContactPairState& st = pair_state_[q];
+    if (gn >= 0.0) {
+      st.stick_slip_m = 0.0;
+      continue;
+    }
+    const double rvx = p.w0 * (vx[p.b0] - vx[p.a0]) + p.w1 * (vx[p.b1] - vx[p.a1]);
+    const double rvy = p.w0 * (vy[p.b0] - vy[p.a0]) + p.w1 * (vy[p.b1] - vy[p.a1]);
+    const double ds = dt * (-rvx * ny + rvy * nx);
+    const double lost = 1.0 - static_cast<double>(weight[spring]);
+    const ContactLaw law{lost * m.spring_kn[e], lost * m.spring_ks[e], mu};
+    if (!(law.shear_stiffness_N_m > 0.0)) continue;
+    const ContactForce f = contact_force(law, gn, ds, &st);
+    friction += f.dissipated_J;
+    stored += 0.5 * law.normal_stiffness_N_m * gn * gn +
+              0.5 * law.shear_stiffness_N_m * st.stick_slip_m * st.stick_slip_m;
+    ++active;
+    // Force on b's point: normal along n, tangential along t = (-n_y, n_x).
+    const double Fx = f.normal_N * nx - f.tangential_N * ny;
+    const double Fy = f.normal_N * ny + f.tangential_N * nx;
+    add_force(p.b0, p.w0 * Fx, p.w0 * Fy, fx, fy, touched);
+    add_force(p.b1, p.w1 * Fx, p.w1 * Fy, fx, fy, touched);
+    add_force(p.a0, -p.w0 * Fx, -p.w0 * Fy, fx, fy, touched);
+    add_force(p.a1, -p.w1 * Fx, -p.w1 * Fy, fx, fy, touched);
+  }
+
+  // 2. Faces: node-to-edge.
+  if (settings_.faces) {
+    bool rebuild =
+        last_build_ < 0 || (pending_surface_ && step - last_build_ >= settings_.rebuild_interval);
+    if (!rebuild) {
+      const double limit2 = 0.25 * margin_ * margin_;
+      const int built = static_cast<int>(build_x_.size());
+      for (int k = 0; k < built; ++k) {
+        const int i = surface_nodes_[k];
+        const double ddx = ux[i] - build_x_[k], ddy = uy[i] - build_y_[k];
+        if (ddx * ddx + ddy * ddy > limit2) {
+          rebuild = true;
+          break;
+        }
+      }
+    }
+    if (rebuild) build(ux, uy, step);
+    for (Candidate& c : candidates_) {
+      const int i = static_cast<int>(c.key / m.num_nodes());
+      const int be = static_cast<int>(c.key % m.num_nodes());
+      const int b = be / 3, j = be % 3;
+      const int n0 = 3 * b + j, n1 = 3 * b + (j + 1) % 3;
+      const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];
+      const double ex = m.x0[n1] + ux[n1] - x0, ey = m.y0[n1] + uy[n1] - y0;
+      const double len = std::sqrt(ex * ex + ey * ey);
+      const double tx = ex / len, ty = ey / len;
+      const double nx = ty, ny = -tx;  // outward normal of a counter-clockwise block
+      const double px = m.x0[i] + ux[i] - x0, py = m.y0[i] + uy[i] - y0;
+      const double xi = (px * tx + py * ty) / len;
+      const double gn = px * nx + py * ny;
+      if (gn >= 0.0 || xi < 0.0 || xi >= 1.0 || !penetrates_through(i, be, ux, uy)) {
+        c.state.stick_slip_m = 0.0;
+        continue;
+      }
+      const double rvx = vx[i] - ((1.0 - xi) * vx[n0] + xi * vx[n1]);
+      const double rvy = vy[i] - ((1.0 - xi) * vy[n0] + xi * vy[n1]);
+      const double ds = dt * (rvx * tx + rvy * ty);
+      const ContactLaw law{edge_k_n_[be], edge_k_t_[be], mu};
+      const ContactForce f = contact_force(law, gn, ds, &c.state);
+      friction += f.dissipated_J;
+      stored += 0.5 * law.normal_stiffness_N_m * gn * gn +
+                0.5 * law.shear_stiffness_N_m * c.state.stick_slip_m * c.state.stick_slip_m;
+      ++active;
+      const double Fx = f.normal_N * nx + f.tangential_N * tx;
+      const double Fy = f.normal_N * ny + f.tangential_N * ty;
+      add_force(i, Fx, Fy, fx, fy, touched);
+      add_force(n0, -(1.0 - xi) * Fx, -(1.0 - xi) * Fy, fx, fy, touched);
+      add_force(n1, -xi * Fx, -xi * Fy, fx, fy, touched);
+    }
+  }
+  stored_J_ = stored;
+  active_ = active;
+  return friction;
+}
+
+}  // namespace kolsky::solver::detail
