@@ -28,7 +28,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version exit 0; every other parse error is bad input (conventions.md: 2).
+    const int cli_status = app.exit(e);
+    return cli_status == 0 ? 0 : 2;
   } catch (const kolsky::data::InputError& e) {
     std::cerr << "kolsky: error: " << e.what() << "\n";
     return 2;
