@@ -8,6 +8,7 @@
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
@@ -31,8 +32,10 @@ struct DicArgs {
   std::vector<std::string> frames;
   std::string roi;
   std::string case_file;
-  int subset_radius_px = 24;
-  int spacing_px = 3;
+  // Unset: Ncorr's defaults for the reference's size (dic::ncorr_defaults; 24 and 3 px for a
+  // 924 x 768 Kirana frame).
+  std::optional<int> subset_radius_px;
+  std::optional<int> spacing_px;
   std::string interp = "biquintic";
   int strain_radius = 5;
   int threads = 2;
@@ -170,8 +173,9 @@ void run(const DicArgs& a) {
   if (roi.region_count == 0) throw data::InputError("ROI is empty");
 
   dic::SequenceOptions so;
-  so.correlation.subset_radius_px = a.subset_radius_px;
-  so.correlation.spacing_px = a.spacing_px;
+  const dic::NcorrDefaults ncorr = dic::ncorr_defaults(reference.cols, reference.rows);
+  so.correlation.subset_radius_px = a.subset_radius_px.value_or(ncorr.subset_radius_px);
+  so.correlation.spacing_px = a.spacing_px.value_or(ncorr.spacing_px);
   so.correlation.num_threads = a.threads;
   so.correlation.min_correlation = a.min_correlation;
   so.correlation.interpolation =
@@ -202,14 +206,16 @@ void run(const DicArgs& a) {
             << reference.rows << " px, " << (reference.depth() == CV_16U ? 16 : 8)
             << "-bit container), " << frames.size() << " frames, ROI " << roi.region_count
             << " region(s)\n"
-            << "  settings (Ncorr-like defaults unless given): subset radius " << o.subset_radius_px
-            << " px, spacing " << o.spacing_px << " px, interpolation "
-            << dic::interpolation_name(o.interpolation) << ", ZNCC cutoff " << o.min_correlation
-            << ", convergence " << o.convergence_tolerance_px << " px, max iterations "
-            << o.max_iterations << ", min subset fraction " << o.min_subset_fraction
-            << ", discontinuity truncation " << (o.truncate_discontinuities ? "on" : "off")
-            << ", strain radius " << so.strain.radius_grid_points << " grid steps, threads "
-            << o.num_threads << ", reference update below " << so.update_below_valid_ratio
+            << "  settings (Ncorr's defaults for the frame size unless given): subset radius "
+            << o.subset_radius_px << " px" << (a.subset_radius_px ? "" : " (Ncorr default)")
+            << ", spacing " << o.spacing_px << " px" << (a.spacing_px ? "" : " (Ncorr default)")
+            << ", interpolation " << dic::interpolation_name(o.interpolation) << ", ZNCC cutoff "
+            << o.min_correlation << ", convergence " << o.convergence_tolerance_px
+            << " px, max iterations " << o.max_iterations << ", min subset fraction "
+            << o.min_subset_fraction << ", discontinuity truncation "
+            << (o.truncate_discontinuities ? "on" : "off") << ", strain radius "
+            << so.strain.radius_grid_points << " grid steps, threads " << o.num_threads
+            << ", reference update below " << so.update_below_valid_ratio
             << " of the valid fraction\n";
 
   dic::SequenceAnalysis seq(reference, roi, so);
@@ -375,8 +381,10 @@ void add_dic_command(CLI::App& app) {
   c->add_option("--case", a->case_file,
                 "Case file whose /setup scenario gives the ROI (specimen minus flaws)")
       ->excludes(roi);
-  c->add_option("--subset-radius", a->subset_radius_px, "Subset radius in px (default 24)");
-  c->add_option("--spacing", a->spacing_px, "Grid spacing in px (default 3)");
+  c->add_option("--subset-radius", a->subset_radius_px,
+                "Subset radius in px (default: Ncorr's for the frame size, 24 at 924 x 768)");
+  c->add_option("--spacing", a->spacing_px,
+                "Grid spacing in px (default: Ncorr's for the frame size, 3 at 924 x 768)");
   c->add_option("--interp", a->interp, "biquintic (default) or bicubic")
       ->check(CLI::IsMember({"biquintic", "bicubic"}));
   c->add_option("--strain-radius", a->strain_radius,

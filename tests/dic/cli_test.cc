@@ -108,6 +108,20 @@ TEST_F(Cli, WritesCaseFileCsvAndPictures) {
   EXPECT_EQ(reader.read_int_matrix("/dic/valid").rows(), 2);
 }
 
+// Without --subset-radius the radius follows Ncorr's rule for the frame size
+// (ncorr_defaults: round((w + h) / 70) clamped to [10, 200], so 10 px for 128 x 128, not the
+// 24 px of a 924 x 768 frame), and the printed settings say it is a default.
+TEST_F(Cli, SubsetRadiusDefaultsToNcorrsRuleForTheFrameSize) {
+  const std::string d = dir_.string();
+  ASSERT_EQ(run("--reference " + d + "/ref.tif --frames " + d + "/frame_0001.tif --roi " + d +
+                "/mask.png --spacing 8 --interp bicubic --out " + d + "/case.h5"),
+            0)
+      << slurp(dir_ / "err.txt");
+  const std::string out = slurp(dir_ / "out.txt");
+  EXPECT_THAT(out, HasSubstr("subset radius 10 px (Ncorr default)"));
+  EXPECT_THAT(out, HasSubstr("spacing 8 px,"));
+}
+
 TEST_F(Cli, BadInputNamedWithNonZeroExit) {
   const std::string d = dir_.string();
   EXPECT_NE(
