@@ -8,9 +8,9 @@
 #include <iostream>
 #include <limits>
 #include <memory>
-#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 
