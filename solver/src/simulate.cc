@@ -110,6 +110,22 @@ bool ContactOptions::validate(std::string* error) const {
   return true;
 }
 
+const char* termination_name(Termination termination) {
+  switch (termination) {
+    case Termination::finished:
+      return "finished";
+    case Termination::invalid_options:
+      return "invalid options";
+    case Termination::time_step_refused:
+      return "time step refused";
+    case Termination::diverged:
+      return "diverged";
+    case Termination::interrupted:
+      return "interrupted";
+  }
+  return "unknown";
+}
+
 bool SimulationOptions::validate(std::string* error) const {
   auto fail = [&](const std::string& what) {
     *error = what;
@@ -462,6 +478,13 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
     }
     if (n >= nsteps) {
       r.steps = nsteps;
+      r.end_time_s = t;
+      break;
+    }
+    if (options.interrupt && options.interrupt->load(std::memory_order_relaxed)) {
+      r.termination = Termination::interrupted;
+      r.message = "interrupted at step " + std::to_string(n) + " (t = " + format_s(t) + ")";
+      r.steps = n;
       r.end_time_s = t;
       break;
     }

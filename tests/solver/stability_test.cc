@@ -2,6 +2,7 @@
 // just below and above it, and energy conservation in free vibration.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -138,6 +139,27 @@ TEST(Stability, ANonFiniteStateIsCaughtAtOnce) {
   EXPECT_EQ(r.termination, Termination::diverged);
   EXPECT_EQ(r.steps, 0);
   EXPECT_TRUE(r.frames.empty());
+}
+
+TEST(Stability, AnInterruptStopsTheRunWithTheFramesSoFar) {
+  const Model m = small_model();
+  SimulationOptions opt = free_vibration(m, 1.0);
+  const StableStep s = stable_time_step(m, 0.0, false);
+  opt.time_step_s = 0.5 * s.limit_s;
+  opt.end_time_s = 4000 * opt.time_step_s;
+  for (int k = 0; k <= 40; ++k) opt.output_times_s.push_back(k * 100 * opt.time_step_s);
+  std::atomic<bool> stop{false};
+  opt.interrupt = &stop;
+  opt.progress_interval_steps = 1000;
+  opt.progress = [&](double, double) { stop = true; };  // set after step 1000
+  const SimulationResult r = simulate(m, {}, {}, opt);
+  ASSERT_EQ(r.termination, Termination::interrupted) << r.message;
+  EXPECT_STREQ(termination_name(r.termination), "interrupted");
+  EXPECT_EQ(r.steps, 1000);
+  EXPECT_NEAR(r.end_time_s, 1000 * opt.time_step_s, 1e-3 * opt.time_step_s);
+  ASSERT_EQ(r.frames.size(), 11u);  // steps 0, 100, ..., 1000
+  EXPECT_EQ(r.frames.back().step, 1000);
+  for (const auto& f : r.frames) ASSERT_TRUE(std::isfinite(f.energy.mechanical_J()));
 }
 
 TEST(Stability, InvalidOptionsAreAResultNotACrash) {

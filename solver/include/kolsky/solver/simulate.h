@@ -7,6 +7,7 @@
 // (transmitted). Specimen nodes touch them by penalty, in compression only. With bar loading
 // the platen velocities follow the exact 1D coupling of kolsky::bar (bar_coupling.h), treated
 // implicitly in the contact stiffness. t = 0 when the incident front reaches the incident face.
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -101,6 +102,9 @@ struct SimulationOptions {
   // Called from the calling thread about every progress_interval_steps with (t, end time).
   std::function<void(double, double)> progress;
   int progress_interval_steps = 2000;
+  // Set from elsewhere (a SIGINT handler) to stop; checked every step. The run then ends as
+  // Termination::interrupted with the frames, gauges and cracks of the steps done so far.
+  const std::atomic<bool>* interrupt = nullptr;
 
   bool validate(std::string* error) const;
 };
@@ -141,7 +145,10 @@ enum class Termination {
   invalid_options,    // nothing run
   time_step_refused,  // requested step above the stable limit; nothing run
   diverged,           // stopped: the solution blew up
+  interrupted,        // stopped by SimulationOptions::interrupt; results up to end_time_s
 };
+
+const char* termination_name(Termination termination);
 
 struct PlatenHistory {
   std::vector<double> time_s;
