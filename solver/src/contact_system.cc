@@ -89,7 +89,7 @@ double ContactSystem::add_broken_spring(int spring, float weight, const double* 
   const double dy = p.w0 * (uy[p.b0] - uy[p.a0]) + p.w1 * (uy[p.b1] - uy[p.a1]);
   const double nx = model_.edge_nx[e], ny = model_.edge_ny[e];
   const double gn = dx * nx + dy * ny, gt = -dx * ny + dy * nx;
-  const double lost = 1.0 - static_cast<double>(weight);
+  const double lost = (1.0 - static_cast<double>(weight)) * settings_.pair_stiffness_scale;
   const double kn = lost * model_.spring_kn[e], kt = lost * model_.spring_ks[e];
   double held = 0.0;
   if (gn < 0.0 && kt > 0.0) {
@@ -274,7 +274,8 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
     const double rvx = p.w0 * (vx[p.b0] - vx[p.a0]) + p.w1 * (vx[p.b1] - vx[p.a1]);
     const double rvy = p.w0 * (vy[p.b0] - vy[p.a0]) + p.w1 * (vy[p.b1] - vy[p.a1]);
     const double ds = dt * (-rvx * ny + rvy * nx);
-    const double lost = 1.0 - static_cast<double>(weight[spring]);
+    const double lost =
+        (1.0 - static_cast<double>(weight[spring])) * settings_.pair_stiffness_scale;
     const ContactLaw law{lost * m.spring_kn[e], lost * m.spring_ks[e], mu};
     if (!(law.shear_stiffness_N_m > 0.0)) continue;
     const ContactForce f = contact_force(law, gn, ds, &st);

@@ -30,6 +30,9 @@ struct ContactSettings {
   double face_penalty_fraction = 0.5;
   double margin_fraction = 0.5;  // search margin, fraction of the mean surface edge length
   int rebuild_interval = 16;     // steps between builds forced by new surface edges
+  // Factor on the broken-pair stiffness (1 - w) K: 1 in the springs mode; the shared-nodes
+  // mode (simulate.h, IntactInterfaces) uses its own contact penalty over the model's.
+  double pair_stiffness_scale = 1.0;
 };
 
 class ContactSystem {
