@@ -121,12 +121,19 @@ struct Correlator::Impl {
   std::vector<std::vector<int>> unit_points;  // per unit
   std::vector<std::vector<int>> seed_candidates;
   std::vector<int> unit_order;  // largest unit first (the order threads take them in)
+  // Per unit: the largest unit of its region (its "lead"), seeded first with a whole-image
+  // search; the region's other units search near the lead's seed first.
+  std::vector<int> unit_lead;
 
   void make_units();
-  // `hint`: a converged solution elsewhere in the unit (reseeding), searched around first.
+  // `hint`: a converged solution at grid point `hint_point` (the region's lead seed, or the
+  // unit's first seed when `reseeding`), searched around first: within two subset radii of
+  // the displacement it predicts at the candidate (first-order extrapolation for a lead seed,
+  // its displacement for a reseed), then over the whole image.
   bool seed_unit(const std::vector<int>& candidates, const BSplineImage& deformed,
                  const cv::Mat& deformed32, const Field* previous, const ShapeParameters* hint,
-                 detail::Workspace& ws, Field& field, int* tried, int* seed) const;
+                 int hint_point, bool reseeding, detail::Workspace& ws, Field& field, int* tried,
+                 int* seed) const;
   // Seed candidates among the points of `unit` not yet reached, spread a subset radius apart.
   std::vector<int> reseed_candidates(int unit, const std::vector<unsigned char>& visited) const;
 };
@@ -220,16 +227,31 @@ void Correlator::Impl::make_units() {
   for (std::size_t u = 0; u < unit_points.size(); ++u) unit_order[u] = static_cast<int>(u);
   std::stable_sort(unit_order.begin(), unit_order.end(),
                    [&](int a, int b) { return unit_points[a].size() > unit_points[b].size(); });
+  // The lead of a region is its first unit in unit_order (the largest).
+  unit_lead.assign(unit_points.size(), -1);
+  std::vector<int> lead_of_region;
+  for (int u : unit_order) {
+    const auto r = static_cast<std::size_t>(grid.region[unit_points[u].front()]);
+    if (lead_of_region.size() <= r) lead_of_region.resize(r + 1, -1);
+    if (lead_of_region[r] < 0) lead_of_region[r] = u;
+    unit_lead[u] = lead_of_region[r];
+  }
 }
 
 namespace {
 
 constexpr int kMaxSeedRounds = 8;
 
+// The whole-image search is split into this many stripes of score rows (fixed, so the result
+// does not depend on the thread count), shared among the threads when not already inside a
+// parallel region.
+constexpr int kNccStripes = 4;
+
 // Integer displacement of the reference square around (x, y) by normalised cross-correlation,
-// searched within `radius` of (x + u0, y + v0) (radius 0: whole image).
+// searched within `radius` of (x + u0, y + v0) (radius 0: whole image, in kNccStripes stripes
+// on `threads` threads).
 std::optional<cv::Point> ncc_search(const cv::Mat& ref32, const cv::Mat& def32, int x, int y,
-                                    int half, int u0, int v0, int radius) {
+                                    int half, int u0, int v0, int radius, int threads) {
   const cv::Rect image(0, 0, ref32.cols, ref32.rows);
   const cv::Rect templ = cv::Rect(x - half, y - half, 2 * half + 1, 2 * half + 1) & image;
   cv::Rect search = radius > 0 ? cv::Rect(templ.x + u0 - radius, templ.y + v0 - radius,
@@ -239,11 +261,31 @@ std::optional<cv::Point> ncc_search(const cv::Mat& ref32, const cv::Mat& def32, 
   if (search.width < templ.width || search.height < templ.height || templ.area() < 16) {
     return std::nullopt;
   }
-  cv::Mat score;
-  cv::matchTemplate(def32(search), ref32(templ), score, cv::TM_CCOEFF_NORMED);
-  double best = 0.0;
-  cv::Point loc;
-  cv::minMaxLoc(score, nullptr, &best, nullptr, &loc);
+  // Score rows [r0, r1) of the search need the search rows [r0, r1 + templ.height - 1).
+  const int score_rows = search.height - templ.height + 1;
+  const int stripes = radius > 0 ? 1 : std::min(kNccStripes, score_rows);
+  double stripe_best[kNccStripes];
+  cv::Point stripe_loc[kNccStripes];
+#pragma omp parallel for schedule(static, 1) num_threads(threads) if (stripes > 1)
+  for (int st = 0; st < stripes; ++st) {
+    const int r0 = score_rows * st / stripes, r1 = score_rows * (st + 1) / stripes;
+    const cv::Rect part(search.x, search.y + r0, search.width, r1 - r0 + templ.height - 1);
+    cv::Mat score;
+    cv::matchTemplate(def32(part), ref32(templ), score, cv::TM_CCOEFF_NORMED);
+    double best = 0.0;
+    cv::Point loc;
+    cv::minMaxLoc(score, nullptr, &best, nullptr, &loc);
+    stripe_best[st] = best;
+    stripe_loc[st] = cv::Point(loc.x, loc.y + r0);
+  }
+  double best = stripe_best[0];
+  cv::Point loc = stripe_loc[0];
+  for (int st = 1; st < stripes; ++st) {
+    if (stripe_best[st] > best) {  // ties: the first in row order, as one search would
+      best = stripe_best[st];
+      loc = stripe_loc[st];
+    }
+  }
   if (!(best > 0.5)) return std::nullopt;
   return cv::Point(search.x + loc.x - templ.x, search.y + loc.y - templ.y);
 }
@@ -299,8 +341,8 @@ std::vector<int> Correlator::Impl::reseed_candidates(
 
 bool Correlator::Impl::seed_unit(const std::vector<int>& candidates, const BSplineImage& deformed,
                                  const cv::Mat& def32, const Field* previous,
-                                 const ShapeParameters* hint, detail::Workspace& ws, Field& field,
-                                 int* tried, int* seed) const {
+                                 const ShapeParameters* hint, int hint_point, bool reseeding,
+                                 detail::Workspace& ws, Field& field, int* tried, int* seed) const {
   const int half = options.subset_radius_px;
   for (int k : candidates) {
     const int x = grid.x_px[k], y = grid.y_px[k];
@@ -314,20 +356,33 @@ bool Correlator::Impl::seed_unit(const std::vector<int>& candidates, const BSpli
       u0 = static_cast<int>(std::lround(previous->solution[k]->p.u));
       v0 = static_cast<int>(std::lround(previous->solution[k]->p.v));
     } else if (hint) {
-      // Reseeding a unit: near the unit's converged seed first (two subset radii), then the
-      // whole image.
-      u0 = static_cast<int>(std::lround(hint->u));
-      v0 = static_cast<int>(std::lround(hint->v));
+      // Near the hint first (two subset radii), then the whole image. A reseed (a part of the
+      // unit left unreached, e.g. across a crack) starts from the unit seed's displacement; a
+      // unit seed from the region lead's displacement carried to (x, y) by its gradient.
+      double hu = hint->u, hv = hint->v;
+      if (!reseeding) {
+        const double ddx = x - grid.x_px[hint_point], ddy = y - grid.y_px[hint_point];
+        hu += hint->ux * ddx + hint->uy * ddy;
+        hv += hint->vx * ddx + hint->vy * ddy;
+      }
+      u0 = static_cast<int>(std::lround(hu));
+      v0 = static_cast<int>(std::lround(hv));
       if (radius == 0) radius = 2 * half;
     }
+    // Reseeding (`hint`, no previous solution) with a candidate whose circle is cut by the ROI
+    // or image boundary: near search only. The whole-image search of a truncated template is
+    // the costliest (about 40 ms CPU at 924 x 768) and at an image border its match usually
+    // lies outside the image, which the near window has already shown.
+    const bool near_only = reseeding && hint && !(previous && previous->solution[k]) &&
+                           ref.interior.at<unsigned char>(y, x) == 0;
     PointStatus last = PointStatus::not_converged;
     for (int attempt = 0; attempt < 3; ++attempt) {
       if (attempt == 1 || (attempt == 2 && radius > 0)) {
         // The warped subset left the image at the nearby optimum: the whole image would find
         // the same peak.
-        if (attempt == 2 && last == PointStatus::left_image) break;
-        const auto d =
-            ncc_search(reference32, def32, x, y, half, u0, v0, attempt == 1 ? radius : 0);
+        if (attempt == 2 && (last == PointStatus::left_image || near_only)) break;
+        const auto d = ncc_search(reference32, def32, x, y, half, u0, v0, attempt == 1 ? radius : 0,
+                                  options.num_threads);
         if (!d) continue;
         ShapeParameters p;
         p.u = d->x;
@@ -394,20 +449,47 @@ FrameResult Correlator::correlate(const cv::Mat& deformed, const Field* previous
   const int units = static_cast<int>(m.unit_points.size());
   std::vector<int> tried(units, 0), seeds(units, 0), first_seed(units, -1);
   std::vector<unsigned char> visited(n, 0);
+  // Lead units first (one per region): their seeds come from a whole-image search (its stripes
+  // shared among the threads); the other units of the region then search near the lead's seed.
+  // The seeds do not depend on the thread count.
+  std::vector<int> leads;
+  for (int u = 0; u < units; ++u) {
+    if (m.unit_lead[u] == u) leads.push_back(u);
+  }
+  std::vector<int> lead_seed(units, -1);
+  for (std::size_t l = 0; l < leads.size(); ++l) {
+    const int u = leads[l];
+    detail::Workspace ws;
+    int seed = -1;
+    if (!m.seed_candidates[u].empty() &&
+        m.seed_unit(m.seed_candidates[u], spline, def32, previous, nullptr, -1, false, ws, field,
+                    &tried[u], &seed)) {
+      visited[seed] = 2;
+      lead_seed[u] = seed;
+    }
+  }
 #pragma omp parallel for schedule(dynamic, 1) num_threads(m.options.num_threads)
   for (int t = 0; t < units; ++t) {
     const int u = m.unit_order[t];
     detail::Workspace ws;
+    const bool lead = m.unit_lead[u] == u;
     // Seed, propagate; then reseed what stayed unreached (regions cut by a discontinuity).
     for (int round = 0; round < kMaxSeedRounds; ++round) {
       int seed = -1;
-      const std::vector<int> candidates =
-          round == 0 ? m.seed_candidates[u] : m.reseed_candidates(u, visited);
-      if (candidates.empty() ||
-          !m.seed_unit(candidates, spline, def32, previous,
-                       round == 0 ? nullptr : &field.solution[first_seed[u]]->p, ws, field,
-                       &tried[u], &seed)) {
-        break;
+      if (round == 0 && lead) {
+        seed = lead_seed[u];
+        if (seed < 0) break;
+      } else {
+        const std::vector<int> candidates =
+            round == 0 ? m.seed_candidates[u] : m.reseed_candidates(u, visited);
+        const int lead_point = lead_seed[m.unit_lead[u]];
+        const int hint_point = round == 0 ? lead_point : first_seed[u];
+        if (candidates.empty() ||
+            !m.seed_unit(candidates, spline, def32, previous,
+                         hint_point >= 0 ? &field.solution[hint_point]->p : nullptr, hint_point,
+                         round > 0, ws, field, &tried[u], &seed)) {
+          break;
+        }
       }
       ++seeds[u];
       if (seeds[u] == 1) first_seed[u] = seed;

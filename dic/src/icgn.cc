@@ -6,6 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define KOLSKY_DIC_X86_AVX2 1
+#endif
 
 namespace kolsky::dic::detail {
 
@@ -115,6 +119,116 @@ inline double interpolate(const double* coeffs, int stride, double x, double y) 
   return sum;
 }
 
+#ifdef KOLSKY_DIC_X86_AVX2
+// Bicubic B-spline value with AVX2 (the same spline as interpolate<4>, equal to rounding): the
+// four weights of each axis as one vector, the cubic B-spline pieces in Horner form
+// w(t) = c0 + t (c1 + t (c2 + t c3)), w0 = (1-t)^3/6, w1 = (4 - 6t^2 + 3t^3)/6,
+// w2 = (1 + 3t + 3t^2 - 3t^3)/6, w3 = t^3/6; then four row loads of four coefficients, each
+// scaled by its row weight, and one dot product with the column weights.
+__attribute__((target("avx2,fma"))) inline double interpolate_cubic_avx2(const double* coeffs,
+                                                                         std::ptrdiff_t stride,
+                                                                         double x, double y) {
+  const int ix = static_cast<int>(x);  // x >= 0 here
+  const int iy = static_cast<int>(y);
+  constexpr double k6 = 1.0 / 6.0;
+  const __m256d c3 = _mm256_setr_pd(-k6, 3.0 * k6, -3.0 * k6, k6);
+  const __m256d c2 = _mm256_setr_pd(3.0 * k6, -6.0 * k6, 3.0 * k6, 0.0);
+  const __m256d c1 = _mm256_setr_pd(-3.0 * k6, 0.0, 3.0 * k6, 0.0);
+  const __m256d c0 = _mm256_setr_pd(k6, 4.0 * k6, k6, 0.0);
+  const __m256d tx = _mm256_set1_pd(x - ix), ty = _mm256_set1_pd(y - iy);
+  const __m256d wx = _mm256_fmadd_pd(_mm256_fmadd_pd(_mm256_fmadd_pd(c3, tx, c2), tx, c1), tx, c0);
+  const __m256d wy = _mm256_fmadd_pd(_mm256_fmadd_pd(_mm256_fmadd_pd(c3, ty, c2), ty, c1), ty, c0);
+  constexpr int pad = BSplineImage::padding();
+  const double* c = coeffs + static_cast<std::ptrdiff_t>(iy - 1 + pad) * stride + (ix - 1 + pad);
+  __m256d acc = _mm256_mul_pd(_mm256_permute4x64_pd(wy, 0x00), _mm256_loadu_pd(c));
+  acc = _mm256_fmadd_pd(_mm256_permute4x64_pd(wy, 0x55), _mm256_loadu_pd(c + stride), acc);
+  acc = _mm256_fmadd_pd(_mm256_permute4x64_pd(wy, 0xAA), _mm256_loadu_pd(c + 2 * stride), acc);
+  acc = _mm256_fmadd_pd(_mm256_permute4x64_pd(wy, 0xFF), _mm256_loadu_pd(c + 3 * stride), acc);
+  const __m256d p = _mm256_mul_pd(acc, wx);
+  const __m128d h = _mm_add_pd(_mm256_castpd256_pd128(p), _mm256_extractf128_pd(p, 1));
+  return _mm_cvtsd_f64(_mm_add_sd(h, _mm_unpackhi_pd(h, h)));
+}
+
+// The 18 moment sums of hessian_moments() with AVX2, four pixels per step.
+__attribute__((target("avx2,fma"))) inline void hessian_moments_avx2(
+    const double* __restrict gx, const double* __restrict gy, const double* __restrict dx,
+    const double* __restrict dy, std::size_t n, double* moments) {
+  __m256d acc[18];
+  for (auto& a : acc) a = _mm256_setzero_pd();
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const __m256d x = _mm256_loadu_pd(gx + k), y = _mm256_loadu_pd(gy + k);
+    const __m256d u = _mm256_loadu_pd(dx + k), v = _mm256_loadu_pd(dy + k);
+    const __m256d g[3] = {_mm256_mul_pd(x, x), _mm256_mul_pd(x, y), _mm256_mul_pd(y, y)};
+    const __m256d w[5] = {u, v, _mm256_mul_pd(u, u), _mm256_mul_pd(u, v), _mm256_mul_pd(v, v)};
+    for (int m = 0; m < 3; ++m) {
+      acc[6 * m] = _mm256_add_pd(acc[6 * m], g[m]);
+      for (int i = 0; i < 5; ++i)
+        acc[6 * m + 1 + i] = _mm256_fmadd_pd(g[m], w[i], acc[6 * m + 1 + i]);
+    }
+  }
+  for (int q = 0; q < 18; ++q) {
+    alignas(32) double lanes[4];
+    _mm256_store_pd(lanes, acc[q]);
+    moments[q] = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+  }
+  for (; k < n; ++k) {
+    const double g[3] = {gx[k] * gx[k], gx[k] * gy[k], gy[k] * gy[k]};
+    const double w[6] = {1.0, dx[k], dy[k], dx[k] * dx[k], dx[k] * dy[k], dy[k] * dy[k]};
+    for (int m = 0; m < 3; ++m) {
+      for (int i = 0; i < 6; ++i) moments[6 * m + i] += g[m] * w[i];
+    }
+  }
+}
+#endif
+
+// Gauss-Newton Hessian of the first-order shape function, H = SD^T SD with
+// SD = (gx, gx dx, gx dy, gy, gy dx, gy dy): H[(a,i),(b,j)] = sum g_a g_b w_i w_j, so 18 sums
+// M[ab][q] = sum g_a g_b w_q (ab in {xx, xy, yy}, w = 1, dx, dy, dx^2, dx dy, dy^2) give all 36
+// entries. Four independent partial sums per moment (vectorisable, no reassociation needed).
+inline void hessian_moments(const double* __restrict gx, const double* __restrict gy,
+                            const double* __restrict dx, const double* __restrict dy, std::size_t n,
+                            double* moments) {
+  double acc[18][4] = {};
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    for (int l = 0; l < 4; ++l) {
+      const double x = gx[k + l], y = gy[k + l], u = dx[k + l], v = dy[k + l];
+      const double g[3] = {x * x, x * y, y * y};
+      const double w[6] = {1.0, u, v, u * u, u * v, v * v};
+      for (int m = 0; m < 3; ++m) {
+        for (int i = 0; i < 6; ++i) acc[6 * m + i][l] += g[m] * w[i];
+      }
+    }
+  }
+  for (int q = 0; q < 18; ++q) moments[q] = (acc[q][0] + acc[q][1]) + (acc[q][2] + acc[q][3]);
+  for (; k < n; ++k) {
+    const double g[3] = {gx[k] * gx[k], gx[k] * gy[k], gy[k] * gy[k]};
+    const double w[6] = {1.0, dx[k], dy[k], dx[k] * dx[k], dx[k] * dy[k], dy[k] * dy[k]};
+    for (int m = 0; m < 3; ++m) {
+      for (int i = 0; i < 6; ++i) moments[6 * m + i] += g[m] * w[i];
+    }
+  }
+}
+
+// Assembles H (parameter order u, ux, uy, v, vx, vy) from the 18 moments.
+inline Eigen::Matrix<double, 6, 6> hessian_from_moments(const double* moments) {
+  // w_i w_j as an index into (1, dx, dy, dx^2, dx dy, dy^2), i, j in (1, dx, dy).
+  constexpr int kProduct[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
+  constexpr int kGradient[2][2] = {{0, 1}, {1, 2}};  // (x, x) -> xx, (x, y) -> xy, (y, y) -> yy
+  Eigen::Matrix<double, 6, 6> h;
+  for (int a = 0; a < 2; ++a) {
+    for (int i = 0; i < 3; ++i) {
+      for (int b = 0; b < 2; ++b) {
+        for (int j = 0; j < 3; ++j) {
+          h(3 * a + i, 3 * b + j) = moments[6 * kGradient[a][b] + kProduct[i][j]];
+        }
+      }
+    }
+  }
+  return h;
+}
+
 struct Fit {
   PointStatus status = PointStatus::not_converged;
   ShapeParameters p;
@@ -131,7 +245,7 @@ using ColumnMap = Eigen::Map<const Eigen::VectorXd>;
 // descent images SD (stored column-major, n x 6) and the Gauss-Newton Hessian H = SD^T SD. Each
 // iteration is then one pass that interpolates the warped subset (no allocation: the workspace
 // vectors keep their capacity) followed by vectorised reductions.
-template <int N>
+template <int N, bool kAvx2>
 [[gnu::always_inline]] inline Fit gauss_newton(const ReferenceData& ref,
                                                const BSplineImage& deformed, int xc, int yc,
                                                const ShapeParameters& guess, const Options& o,
@@ -144,7 +258,12 @@ template <int N>
   ws.g.resize(n);
   ws.ddx.resize(n);
   ws.ddy.resize(n);
-  double* sd = ws.sd.data();
+  double* __restrict sd = ws.sd.data();
+  double* __restrict fw = ws.f.data();
+  double* __restrict ddxw = ws.ddx.data();
+  double* __restrict ddyw = ws.ddy.data();
+  const int* __restrict dxs = ws.dx.data();
+  const int* __restrict dys = ws.dy.data();
   const std::size_t fstep = ref.f.step1();
   const double* f0 = ref.f.ptr<double>(0);
   const double* fx0 = ref.fx.ptr<double>(0);
@@ -152,13 +271,13 @@ template <int N>
   double fm = 0.0;
   int dx_min = 0, dx_max = 0, dy_min = 0, dy_max = 0;
   for (std::size_t k = 0; k < n; ++k) {
-    const int dxk = ws.dx[k], dyk = ws.dy[k];
+    const int dxk = dxs[k], dyk = dys[k];
     const std::size_t at = static_cast<std::size_t>(yc + dyk) * fstep + (xc + dxk);
     const double gx = fx0[at], gy = fy0[at];
-    ws.f[k] = f0[at];
-    fm += ws.f[k];
-    ws.ddx[k] = dxk;
-    ws.ddy[k] = dyk;
+    fw[k] = f0[at];
+    fm += fw[k];
+    ddxw[k] = dxk;
+    ddyw[k] = dyk;
     sd[k] = gx;
     sd[n + k] = gx * dxk;
     sd[2 * n + k] = gx * dyk;
@@ -187,9 +306,16 @@ template <int N>
   // SD^T ((f - fm) - r (g - gm)) = A - r (SD^T g - gm S).
   const SdMatrix sdm(sd, ni, 6);
   const ColumnMap fz(ws.f.data(), ni);
-  Mat6 hm = Mat6::Zero();
-  hm.selfadjointView<Eigen::Lower>().rankUpdate(sdm.transpose());
-  const Eigen::LLT<Mat6> llt(hm.selfadjointView<Eigen::Lower>());
+  double moments[18];
+  if constexpr (kAvx2) {
+#ifdef KOLSKY_DIC_X86_AVX2
+    hessian_moments_avx2(sd, sd + 3 * n, ddxw, ddyw, n, moments);
+#endif
+  } else {
+    hessian_moments(sd, sd + 3 * n, ddxw, ddyw, n, moments);
+  }
+  const Mat6 hm = hessian_from_moments(moments);
+  const Eigen::LLT<Mat6> llt(hm);
   if (llt.info() != Eigen::Success) {
     fit.status = PointStatus::no_texture;
     return fit;
@@ -220,8 +346,15 @@ template <int N>
     }
     if (box_inside) {
       for (std::size_t k = 0; k < n; ++k) {
-        g[k] = interpolate<N>(coeffs, stride, x0 + a11 * ddx[k] + a12 * ddy[k],
-                              y0 + a21 * ddx[k] + a22 * ddy[k]);
+        const double x = x0 + a11 * ddx[k] + a12 * ddy[k];
+        const double y = y0 + a21 * ddx[k] + a22 * ddy[k];
+        if constexpr (kAvx2 && N == 4) {
+#ifdef KOLSKY_DIC_X86_AVX2
+          g[k] = interpolate_cubic_avx2(coeffs, stride, x, y);
+#endif
+        } else {
+          g[k] = interpolate<N>(coeffs, stride, x, y);
+        }
       }
     } else {
       for (std::size_t k = 0; k < n; ++k) {
@@ -231,7 +364,13 @@ template <int N>
           fit.status = PointStatus::left_image;
           return fit;
         }
-        g[k] = interpolate<N>(coeffs, stride, x, y);
+        if constexpr (kAvx2 && N == 4) {
+#ifdef KOLSKY_DIC_X86_AVX2
+          g[k] = interpolate_cubic_avx2(coeffs, stride, x, y);
+#endif
+        } else {
+          g[k] = interpolate<N>(coeffs, stride, x, y);
+        }
       }
     }
     const double sg = gv.sum();
@@ -290,10 +429,10 @@ template <int N>
       const ShapeParameters &guess, const Options &o, Workspace &ws
 #if defined(__x86_64__) && defined(__GNUC__)
 __attribute__((target("avx2,fma"))) Fit gauss_newton_cubic_avx2(KOLSKY_DIC_FIT_ARGS) {
-  return gauss_newton<4>(ref, deformed, xc, yc, guess, o, ws);
+  return gauss_newton<4, true>(ref, deformed, xc, yc, guess, o, ws);
 }
 __attribute__((target("avx2,fma"))) Fit gauss_newton_quintic_avx2(KOLSKY_DIC_FIT_ARGS) {
-  return gauss_newton<6>(ref, deformed, xc, yc, guess, o, ws);
+  return gauss_newton<6, true>(ref, deformed, xc, yc, guess, o, ws);
 }
 bool has_avx2_fma() {
 #ifdef KOLSKY_DIC_GENERIC_ONLY  // for comparing the two builds
@@ -306,10 +445,10 @@ bool has_avx2_fma() {
 bool has_avx2_fma() { return false; }
 #endif
 Fit gauss_newton_cubic(KOLSKY_DIC_FIT_ARGS) {
-  return gauss_newton<4>(ref, deformed, xc, yc, guess, o, ws);
+  return gauss_newton<4, false>(ref, deformed, xc, yc, guess, o, ws);
 }
 Fit gauss_newton_quintic(KOLSKY_DIC_FIT_ARGS) {
-  return gauss_newton<6>(ref, deformed, xc, yc, guess, o, ws);
+  return gauss_newton<6, false>(ref, deformed, xc, yc, guess, o, ws);
 }
 
 Fit run_fit(KOLSKY_DIC_FIT_ARGS) {
