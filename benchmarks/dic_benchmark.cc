@@ -68,9 +68,13 @@ void correlate_pair(benchmark::State& state, Interpolation interpolation, int ra
   o.spacing_px = spacing;
   o.interpolation = interpolation;
   o.num_threads = threads;
+  const auto setup0 = std::chrono::steady_clock::now();
   const Correlator c(p.reference, whole_frame_roi(kWidth, kHeight), o);
+  const double setup_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - setup0).count();
   double valid = 0, sum2 = 0, seconds = 0, cpu_seconds = 0;
   int n = 0, iterations = 0;
+  FrameResult last;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
     const double cpu0 = process_cpu_s();
@@ -89,6 +93,20 @@ void correlate_pair(benchmark::State& state, Interpolation interpolation, int ra
       ++n;
     }
     benchmark::DoNotOptimize(r);
+    last = r;
+  }
+  // A frame of a sequence after the first: seeds carried from the previous frame's field (no
+  // NCC search), timed outside the loop (three runs, the fastest).
+  double carried_s = 0.0;
+  if (iterations > 0) {
+    for (int rep = 0; rep < 3; ++rep) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const FrameResult r = c.correlate(p.deformed, &last.field);
+      const double dt =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      carried_s = rep == 0 ? dt : std::min(carried_s, dt);
+      benchmark::DoNotOptimize(r);
+    }
   }
   state.counters["points"] = valid;
   state.counters["points_per_s"] =
@@ -96,9 +114,14 @@ void correlate_pair(benchmark::State& state, Interpolation interpolation, int ra
   state.counters["rms_error_px"] = n ? std::sqrt(sum2 / n) : 0.0;
   state.counters["frame_s"] = benchmark::Counter(
       1.0, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
-  // Wall time of a 180-frame sequence against one reference (180 x the frame time), and the
-  // CPU time (all threads) per valid point.
-  state.counters["seq180_s"] = iterations ? 180.0 * seconds / iterations : 0.0;
+  // Wall time of a 180-frame sequence against one reference (the Kirana's 180 frames): the
+  // reference's setup (B-spline gradients, units), one frame with NCC seeds, and 179 frames with
+  // seeds carried from the previous frame; no image reading, no reference update. And the CPU
+  // time (all threads) per valid point of the first frame.
+  state.counters["setup_s"] = setup_s;
+  state.counters["carried_frame_s"] = carried_s;
+  state.counters["seq180_s"] =
+      iterations ? setup_s + seconds / iterations + 179.0 * carried_s : 0.0;
   state.counters["cpu_us_per_point"] =
       iterations && valid > 0 ? 1e6 * cpu_seconds / iterations / valid : 0.0;
 }

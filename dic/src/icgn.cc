@@ -149,6 +149,66 @@ __attribute__((target("avx2,fma"))) inline double interpolate_cubic_avx2(const d
   return _mm_cvtsd_f64(_mm_add_sd(h, _mm_unpackhi_pd(h, h)));
 }
 
+// Biquintic B-spline value with AVX2 (the same spline as interpolate<6>, equal to rounding):
+// the six weights of each axis as a vector of four and a vector of two, the quintic B-spline
+// pieces (quintic_weights) expanded in powers of t, times 120:
+// w0 = 1 - 5t + 10t^2 - 10t^3 + 5t^4 - t^5, w1 = 26 - 50t + 20t^2 + 20t^3 - 20t^4 + 5t^5,
+// w2 = 66 - 60t^2 + 30t^4 - 10t^5, w3 = 26 + 50t + 20t^2 - 20t^3 - 20t^4 + 10t^5,
+// w4 = 1 + 5t + 10t^2 + 10t^3 + 5t^4 - 5t^5, w5 = t^5 (Horner form); six rows of six
+// coefficients, each scaled by its row weight, then dot products with the column weights.
+// The six quintic weights at t by Horner's rule on the coefficient vectors (lo: w0..w3, hi: w4,
+// w5).
+__attribute__((target("avx2,fma"))) inline void quintic_weights_avx2(const __m256d* lo,
+                                                                     const __m128d* hi, double t,
+                                                                     __m256d* wl, __m128d* wh) {
+  const __m256d t4 = _mm256_set1_pd(t);
+  const __m128d t2 = _mm_set1_pd(t);
+  __m256d a = lo[5];
+  __m128d b = hi[5];
+  for (int d = 4; d >= 0; --d) {
+    a = _mm256_fmadd_pd(a, t4, lo[d]);
+    b = _mm_fmadd_pd(b, t2, hi[d]);
+  }
+  *wl = a;
+  *wh = b;
+}
+
+__attribute__((target("avx2,fma"))) inline double interpolate_quintic_avx2(const double* coeffs,
+                                                                           std::ptrdiff_t stride,
+                                                                           double x, double y) {
+  const int ix = static_cast<int>(x);  // x >= 0 here
+  const int iy = static_cast<int>(y);
+  constexpr double k = 1.0 / 120.0;
+  const __m256d lo[6] = {_mm256_setr_pd(1.0 * k, 26.0 * k, 66.0 * k, 26.0 * k),
+                         _mm256_setr_pd(-5.0 * k, -50.0 * k, 0.0, 50.0 * k),
+                         _mm256_setr_pd(10.0 * k, 20.0 * k, -60.0 * k, 20.0 * k),
+                         _mm256_setr_pd(-10.0 * k, 20.0 * k, 0.0, -20.0 * k),
+                         _mm256_setr_pd(5.0 * k, -20.0 * k, 30.0 * k, -20.0 * k),
+                         _mm256_setr_pd(-1.0 * k, 5.0 * k, -10.0 * k, 10.0 * k)};
+  const __m128d hi[6] = {_mm_setr_pd(1.0 * k, 0.0),  _mm_setr_pd(5.0 * k, 0.0),
+                         _mm_setr_pd(10.0 * k, 0.0), _mm_setr_pd(10.0 * k, 0.0),
+                         _mm_setr_pd(5.0 * k, 0.0),  _mm_setr_pd(-5.0 * k, 1.0 * k)};
+  __m256d wxl, wyl;
+  __m128d wxh, wyh;
+  quintic_weights_avx2(lo, hi, x - ix, &wxl, &wxh);
+  quintic_weights_avx2(lo, hi, y - iy, &wyl, &wyh);
+  alignas(32) double wy[8];
+  _mm256_store_pd(wy, wyl);
+  _mm_store_pd(wy + 4, wyh);
+  constexpr int pad = BSplineImage::padding();
+  const double* c = coeffs + static_cast<std::ptrdiff_t>(iy - 2 + pad) * stride + (ix - 2 + pad);
+  __m256d al = _mm256_setzero_pd();
+  __m128d ah = _mm_setzero_pd();
+  for (int j = 0; j < 6; ++j, c += stride) {
+    al = _mm256_fmadd_pd(_mm256_broadcast_sd(wy + j), _mm256_loadu_pd(c), al);
+    ah = _mm_fmadd_pd(_mm_set1_pd(wy[j]), _mm_loadu_pd(c + 4), ah);
+  }
+  const __m256d p = _mm256_mul_pd(al, wxl);
+  __m128d h = _mm_add_pd(_mm256_castpd256_pd128(p), _mm256_extractf128_pd(p, 1));
+  h = _mm_fmadd_pd(ah, wxh, h);
+  return _mm_cvtsd_f64(_mm_add_sd(h, _mm_unpackhi_pd(h, h)));
+}
+
 // The 18 moment sums of hessian_moments() with AVX2, four pixels per step.
 __attribute__((target("avx2,fma"))) inline void hessian_moments_avx2(
     const double* __restrict gx, const double* __restrict gy, const double* __restrict dx,
@@ -352,6 +412,10 @@ template <int N, bool kAvx2>
 #ifdef KOLSKY_DIC_X86_AVX2
           g[k] = interpolate_cubic_avx2(coeffs, stride, x, y);
 #endif
+        } else if constexpr (kAvx2 && N == 6) {
+#ifdef KOLSKY_DIC_X86_AVX2
+          g[k] = interpolate_quintic_avx2(coeffs, stride, x, y);
+#endif
         } else {
           g[k] = interpolate<N>(coeffs, stride, x, y);
         }
@@ -367,6 +431,10 @@ template <int N, bool kAvx2>
         if constexpr (kAvx2 && N == 4) {
 #ifdef KOLSKY_DIC_X86_AVX2
           g[k] = interpolate_cubic_avx2(coeffs, stride, x, y);
+#endif
+        } else if constexpr (kAvx2 && N == 6) {
+#ifdef KOLSKY_DIC_X86_AVX2
+          g[k] = interpolate_quintic_avx2(coeffs, stride, x, y);
 #endif
         } else {
           g[k] = interpolate<N>(coeffs, stride, x, y);
