@@ -1,14 +1,13 @@
 // `kolsky calibrate CASE.h5 --fit NAME[,NAME...] [--from S.toml] [--start NAME=VALUE,...]
 // [--budget N] [--threads N] --out CASE.h5`: fits CDEM constants to the measured pulses and DIC
 // fields of a case file (docs/calibration.md) and writes /calibration.
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "commands.h"
@@ -17,18 +16,10 @@
 #include "kolsky/calibrate/cdem_forward_model.h"
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
+#include "kolsky/pipelines/progress.h"
 
 namespace kolsky::pipelines {
 namespace {
-
-// Set by SIGINT; the calibrator checks it between runs and keeps the best result so far;
-// runs already started finish first.
-std::atomic<bool> g_interrupt{false};
-// A second Ctrl-C ends the process (the handler is reset to the default).
-extern "C" void on_sigint(int) {
-  g_interrupt.store(true);
-  std::signal(SIGINT, SIG_DFL);
-}
 
 struct CalibrateArgs {
   std::string case_file;
@@ -155,8 +146,10 @@ void run(const CalibrateArgs& a) {
   opt.staged = cfg.staged.value_or(false);
   opt.pre_fracture_end_s = cfg.pre_fracture_end_s.value_or(0.0);
   if (cfg.dic_loss) opt.dic_loss = *cfg.dic_loss;
-  g_interrupt = false;
-  opt.interrupt = &g_interrupt;
+  // Ctrl-C (the shared InterruptGuard, progress.h) while the fit runs: the calibrator checks the
+  // flag between runs and keeps the best result so far; runs already started finish first. A
+  // second Ctrl-C ends the process. The guard lives around calibrate() only.
+  std::optional<InterruptGuard> interrupt;
 
   std::cout << "kolsky calibrate: meshing " << scenario.name << "\n";
   cal::CdemOptions copt;
@@ -171,15 +164,24 @@ void run(const CalibrateArgs& a) {
             << (measured.dic.empty() ? ", no DIC" : ", DIC") << "; budget " << opt.max_simulations
             << " simulations on " << opt.num_threads << " threads (Ctrl-C keeps the best so far)\n";
   std::cout << "  stage  iter         cost   sims   wall_s\n";
-  auto previous = std::signal(SIGINT, on_sigint);
+  interrupt.emplace();
+  opt.interrupt = interrupt->flag();
+  ProgressOptions po;
+  po.stage = "calibrate";
+  po.unit = "simulations of the budget";
+  po.style = ProgressStyle::plain;  // whole lines: the iteration table shares the terminal
+  ProgressReporter progress(po);
   const cal::Summary s =
-      cal::calibrate(model, measured, params, opt, [](const cal::IterationRecord& r) {
+      cal::calibrate(model, measured, params, opt, [&](const cal::IterationRecord& r) {
         std::cout << "  " << std::setw(5) << r.stage << std::setw(6) << r.iteration << std::setw(13)
                   << std::setprecision(6) << r.cost << std::setw(7) << r.simulations << std::setw(9)
                   << std::setprecision(3) << r.wall_time_s
                   << (r.step_accepted ? "" : "  (rejected)") << std::endl;
+        // Simulations used of the budget; the fit may converge before the budget is spent, so
+        // the time left is an upper bound.
+        progress.update(r.simulations, opt.max_simulations);
       });
-  std::signal(SIGINT, previous == SIG_ERR ? SIG_DFL : previous);
+  interrupt.reset();
 
   std::cout << "\n" << cal::termination_name(s.termination) << ": " << s.message << "\n";
   if (s.termination == cal::Termination::invalid_start) {
@@ -208,6 +210,11 @@ void run(const CalibrateArgs& a) {
     std::cout << "not determined by the data: " << d.description << "\n";
   }
   if (!s.uncertainty.computed) std::cout << s.uncertainty.message << "\n";
+  // Say when the sd are wider than the noise alone gives (docs/calibration.md, "Model error").
+  if (s.uncertainty.computed &&
+      (s.uncertainty.reduced_chi_square > 1.0 || s.uncertainty.model_error_detected)) {
+    std::cout << "sd scaled: " << s.uncertainty.message << "\n";
+  }
   std::cout << s.simulations << " simulations (" << s.failed_simulations << " failed), "
             << std::setprecision(3) << s.wall_time_s << " s, cost " << s.initial_cost << " -> "
             << s.final_cost << (s.converged() ? "" : "  [NOT CONVERGED]") << std::right << "\n";

@@ -1,10 +1,19 @@
 // `kolsky demo [--out DIR] [--quick]`: the whole chain on the embedded Specimen III at 100 MPa.
 // Each stage is the real subcommand, run as a child `kolsky` process exactly as a user would
 // type it (the commands are printed), so the demo doubles as documentation of the chain.
+//
+// Ctrl-C: the demo forwards one SIGINT to the stage running (a child in its own process group,
+// so that the terminal's Ctrl-C reaches it once, through the demo), waits for it to write what
+// it finished, starts no further stage, and exits with status 130. A second Ctrl-C ends the
+// demo at once, and with it the stage (the child dies with its parent: PR_SET_PDEATHSIG).
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
-#include <sys/wait.h>
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
@@ -18,16 +27,11 @@
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
 #include "kolsky/pipelines/embedded_scenarios.h"
+#include "kolsky/pipelines/progress.h"
 
 namespace kolsky::pipelines {
 namespace {
 namespace fs = std::filesystem;
-
-std::string shell_quoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
 
 std::string self_path() {
   char buffer[4096];
@@ -51,33 +55,105 @@ struct DemoPlan {
 const DemoPlan kFull{4.0, 300.0, 10, 15, 8, 12, 1.3};
 const DemoPlan kQuick{5.0, 200.0, 20, 12, 16, 10, 1.3};
 
+// Runs `exe args...` with stdout and stderr appended to `log`, in its own process group, and
+// waits for it; the first time `interrupt` is seen set, SIGINT is sent to the child once.
+// Returns the waitpid status.
+int run_child(const std::string& exe, const std::vector<std::string>& args, const fs::path& log,
+              const std::atomic<bool>* interrupt) {
+  std::vector<std::string> argv_s = {exe};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const std::string log_name = log.string();
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("cannot start a demo stage (fork failed)");
+  if (pid == 0) {
+    // Child: async-signal-safe calls only until exec.
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(127);
+    ::setpgid(0, 0);
+    ::signal(SIGINT, SIG_DFL);
+    const int fd = ::open(log_name.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd < 0) ::_exit(127);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    ::close(fd);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  bool forwarded = false;
+  int status = 0;
+  while (true) {
+    const pid_t r = ::waitpid(pid, &status, WNOHANG);
+    if (r == pid) break;
+    if (r < 0 && errno != EINTR) throw std::runtime_error("waiting for a demo stage failed");
+    if (!forwarded && interrupt->load()) {
+      ::kill(pid, SIGINT);
+      forwarded = true;
+    }
+    ::usleep(50000);  // polls the child and the flag 20 times a second
+  }
+  return status;
+}
+
+constexpr int kDemoStages = 6;  // the "n/6" stages of demo() below
+
 class Stages {
  public:
-  Stages(std::string exe, fs::path log) : exe_(std::move(exe)), log_(std::move(log)) {}
+  Stages(std::string exe, fs::path log, const std::atomic<bool>* interrupt)
+      : exe_(std::move(exe)), log_(std::move(log)), interrupt_(interrupt), progress_([] {
+          // Whole lines (the stage lines share the terminal): one after each stage.
+          ProgressOptions po;
+          po.stage = "[demo]";
+          po.unit = "stages";
+          po.style = ProgressStyle::plain;
+          po.stream = &std::cout;
+          return po;
+        }()) {}
   void run(const std::string& name, const std::vector<std::string>& args) {
-    std::string command = shell_quoted(exe_);
-    for (const auto& a : args) command += " " + shell_quoted(a);
+    stop_if_interrupted("before stage '" + name + "'");
     std::cout << "[demo] " << name << ": kolsky";
     for (const auto& a : args) std::cout << " " << a;
     std::cout << std::endl;
     const auto t0 = std::chrono::steady_clock::now();
-    const int status =
-        std::system((command + " >> " + shell_quoted(log_.string()) + " 2>&1").c_str());
+    const int status = run_child(exe_, args, log_, interrupt_);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     total_ += seconds;
-    if (status != 0) {
-      throw std::runtime_error("demo stage '" + name + "' failed (exit status " +
-                               std::to_string(WEXITSTATUS(status)) + "); see " + log_.string());
+    if (interrupt_->load()) {
+      // The stage had SIGINT: it wrote what it finished (exit 130) unless it ended otherwise.
+      const std::string how = WIFEXITED(status)
+                                  ? "exit status " + std::to_string(WEXITSTATUS(status))
+                                  : "signal " + std::to_string(WTERMSIG(status));
+      exit_interrupted("demo stopped in stage '" + name + "' (" + how + ") after " +
+                       std::to_string(static_cast<int>(total_)) + " s; stage logs in " +
+                       log_.string());
+    }
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      throw std::runtime_error("demo stage '" + name + "' failed (" +
+                               (WIFEXITED(status)
+                                    ? "exit status " + std::to_string(WEXITSTATUS(status))
+                                    : "signal " + std::to_string(WTERMSIG(status))) +
+                               "); see " + log_.string());
     }
     std::cout << "[demo] " << name << " done in " << std::fixed << std::setprecision(1) << seconds
               << " s" << std::endl;
+    progress_.update(++done_, kDemoStages);
   }
   double total_s() const { return total_; }
+  void stop_if_interrupted(const std::string& where) const {
+    if (interrupt_->load())
+      exit_interrupted("demo stopped " + where + "; logs in " + log_.string());
+  }
 
  private:
   std::string exe_;
   fs::path log_;
+  const std::atomic<bool>* interrupt_;
+  ProgressReporter progress_;
+  int done_ = 0;
   double total_ = 0.0;
 };
 
@@ -114,7 +190,8 @@ void demo(const fs::path& out, bool quick, int threads) {
   std::cout << "[demo] Specimen III (beta = 60 deg) at 100 MPa, " << plan.element_size_mm
             << " mm blocks, " << plan.end_time_us << " us" << (quick ? " (quick)" : "")
             << "; output in " << out.string() << ", stage logs in " << log.string() << std::endl;
-  Stages stages(self_path(), log);
+  const InterruptGuard interrupt;
+  Stages stages(self_path(), log, interrupt.flag());
   const std::string t = std::to_string(threads);
   stages.run(
       "1/6 truth simulation and synthetic experiment",

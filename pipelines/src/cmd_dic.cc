@@ -1,5 +1,7 @@
 // `kolsky dic`: the Ncorr method over a frame sequence; writes /dic of a case file (with an
 // XDMF sidecar), optional per-frame CSV files and PNG contour pictures (docs/dic.md).
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -21,6 +23,7 @@
 #include "kolsky/dic/images.h"
 #include "kolsky/dic/roi.h"
 #include "kolsky/dic/sequence.h"
+#include "kolsky/pipelines/progress.h"
 
 namespace kolsky::pipelines {
 namespace {
@@ -229,7 +232,19 @@ void run(const DicArgs& a) {
   std::vector<std::int64_t> reference_frame(frames.size());
   const std::set<int> png(a.png_frames.begin(), a.png_frames.end());
   if (!a.csv_dir.empty()) fs::create_directories(a.csv_dir);
+  // Ctrl-C is checked between frames: the frames done so far are written to /dic, marked
+  // termination = "interrupted", and the command exits with status 130.
+  const InterruptGuard interrupt;
+  ProgressOptions po;
+  po.stage = "dic";
+  po.unit = "frames";
+  ProgressReporter progress(po);
+  // The per-frame lines go to stdout, except when stdout and stderr are both the terminal (the
+  // progress line then carries the latest frame's figures).
+  const bool frame_lines = !(progress.terminal() && ::isatty(STDOUT_FILENO) == 1);
+  std::size_t done = 0;
   for (std::size_t f = 0; f < frames.size(); ++f) {
+    if (interrupt.interrupted()) break;
     const cv::Mat frame = dic::read_frame(frames[f], &warnings);
     print_warnings(&warnings);
     if (frame.size() != reference.size()) {
@@ -257,13 +272,20 @@ void run(const DicArgs& a) {
       axy(r, k) = ea ? ea->xy : kNaN;
     }
     reference_frame[f] = out.reference_frame;
-    std::cout << "  frame " << f + 1 << "/" << frames.size() << " " << frames[f].name() << ": "
-              << std::fixed << std::setprecision(1)
-              << 100.0 * out.valid_count() / std::max<std::size_t>(1, grid.size())
-              << " % tracked, reference frame " << out.reference_frame
-              << (out.reference_updated ? " (updated)" : "") << ", " << std::setprecision(2)
-              << out.summary.seconds << " s; " << out.summary.message << "\n"
-              << std::defaultfloat;
+    done = f + 1;
+    std::ostringstream tracked;
+    tracked << std::fixed << std::setprecision(1)
+            << 100.0 * out.valid_count() / std::max<std::size_t>(1, grid.size())
+            << " % tracked, reference frame " << out.reference_frame
+            << (out.reference_updated ? " (updated)" : "");
+    if (frame_lines) {
+      std::cout << "  frame " << f + 1 << "/" << frames.size() << " " << frames[f].name() << ": "
+                << tracked.str() << ", " << std::fixed << std::setprecision(2)
+                << out.summary.seconds << " s; " << out.summary.message << "\n"
+                << std::defaultfloat << std::flush;
+    }
+    progress.update(static_cast<double>(done), static_cast<double>(frames.size()),
+                    "frame " + std::to_string(f + 1) + ": " + tracked.str());
     const int number = static_cast<int>(f) + 1;
     if (!a.csv_dir.empty()) {
       write_csv(fs::path(a.csv_dir) / ("frame_" + frame_name(number) + ".csv"), grid, out);
@@ -275,6 +297,18 @@ void run(const DicArgs& a) {
       std::cout << "  picture: " << p.string() << "\n";
     }
   }
+
+  const bool interrupted = done < frames.size();
+  progress.finish(interrupted ? "interrupted after " + std::to_string(done) + " of " +
+                                    std::to_string(frames.size()) + " frames"
+                              : "finished");
+  if (done == 0) exit_interrupted("no frame was analysed; " + a.out + " is unchanged");
+  const auto nd = static_cast<Eigen::Index>(done);
+  for (data::RowMatrixXd* m : {&u, &v, &exx, &eyy, &exy, &cc, &axx, &ayy, &axy}) {
+    m->conservativeResize(nd, n);
+  }
+  valid.conservativeResize(nd, n);
+  reference_frame.resize(done);
 
   // /dic: grid, per-frame matrices (frames x points; NaN where valid = 0) and per-frame groups
   // for the XDMF sidecar.
@@ -289,13 +323,12 @@ void run(const DicArgs& a) {
     xy(static_cast<Eigen::Index>(k), 0) = xs[k];
     xy(static_cast<Eigen::Index>(k), 1) = ys[k];
   }
-  std::vector<double> frame_time(frames.size());
-  for (std::size_t f = 0; f < frames.size(); ++f) {
+  std::vector<double> frame_time(done);
+  for (std::size_t f = 0; f < done; ++f) {
     frame_time[f] = times.empty() ? static_cast<double>(f + 1) : times[f + 1];
   }
-  std::vector<std::int64_t> camera_frame(frames.size());
-  for (std::size_t f = 0; f < frames.size(); ++f)
-    camera_frame[f] = static_cast<std::int64_t>(f) + 1;
+  std::vector<std::int64_t> camera_frame(done);
+  for (std::size_t f = 0; f < done; ++f) camera_frame[f] = static_cast<std::int64_t>(f) + 1;
   data::update_case_file(a.out, "/dic", [&](data::GroupWriter& g) {
     g.set_attribute("method", std::string("Ncorr (IC-GN, first-order, ZNSSD, RG-DIC)"));
     g.set_attribute("reference_image", a.reference);
@@ -307,6 +340,8 @@ void run(const DicArgs& a) {
                     static_cast<std::int64_t>(so.strain.radius_grid_points));
     g.set_attribute("frame_times_known", static_cast<std::int64_t>(times.empty() ? 0 : 1));
     if (scenario) g.set_attribute("pixel_size_m", scenario->camera.pixel_size_m);
+    g.set_attribute("termination", std::string(interrupted ? "interrupted" : "finished"));
+    g.set_attribute("frames_requested", static_cast<std::int64_t>(frames.size()));
     g.write("x_px", xs, "px");
     g.write("y_px", ys, "px");
     g.write("grid_xy_px", xy, "px");
@@ -326,7 +361,7 @@ void run(const DicArgs& a) {
     g.write("cc", cc, "1");
     g.write("valid", valid, "1");
     data::GroupWriter fg = g.subgroup("frames");
-    for (Eigen::Index f = 0; f < nf; ++f) {
+    for (Eigen::Index f = 0; f < nd; ++f) {
       data::GroupWriter one = fg.subgroup(frame_name(static_cast<int>(f) + 1));
       data::RowMatrixXd d(n, 2), e(n, 3);
       d.col(0) = u.row(f).transpose();
@@ -348,7 +383,7 @@ void run(const DicArgs& a) {
   series.geometry_path = "/dic/grid_xy_px";
   series.node_count = static_cast<int>(n);
   series.times_s = frame_time;
-  for (Eigen::Index f = 0; f < nf; ++f) {
+  for (Eigen::Index f = 0; f < nd; ++f) {
     const std::string base = "/dic/frames/" + frame_name(static_cast<int>(f) + 1);
     series.attributes.push_back(
         {{"displacement_px", base + "/displacement_px", data::XdmfCenter::node, static_cast<int>(n),
@@ -363,6 +398,10 @@ void run(const DicArgs& a) {
   std::cout << "  wrote /dic of " << a.out << " and " << xdmf.string()
             << (a.csv_dir.empty() ? "" : ", CSV in " + a.csv_dir) << "; reference updates "
             << seq.reference_updates() << "\n";
+  if (interrupted) {
+    exit_interrupted(a.out + " /dic holds the " + std::to_string(done) + " of " +
+                     std::to_string(frames.size()) + " frames analysed before Ctrl-C");
+  }
 }
 
 }  // namespace

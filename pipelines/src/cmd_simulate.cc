@@ -2,7 +2,6 @@
 //  [--element-size-mm X] [--end-time-us T] [--stress-paths-csv DIR]`: the CDEM simulation of the
 //  scenario's SHPB test.
 #include <chrono>
-#include <cstdio>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -14,6 +13,7 @@
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
 #include "kolsky/data/scenario.h"
+#include "kolsky/pipelines/progress.h"
 #include "kolsky/solver/case_output.h"
 #include "kolsky/solver/mesh.h"
 #include "kolsky/solver/model.h"
@@ -72,17 +72,23 @@ void run_simulate(const SimulateArgs& a) {
   opt.time_step_s = a.time_step_ns * 1e-9;
   opt.mass_damping_1_s = a.damping_per_us * 1e6;
   if (a.fracture) opt.fracture = s.material;  // brittle breaking by the scenario's strengths
+  // Ctrl-C: the run stops at the next step and what it computed so far is written (below);
+  // a second Ctrl-C ends the process at once.
+  const InterruptGuard interrupt;
+  opt.interrupt = interrupt.flag();
   const auto start = std::chrono::steady_clock::now();
-  opt.progress = [&](double t, double end) {
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    char line[160];
-    std::snprintf(line, sizeof line, "simulate: t = %.1f us of %.1f us (%.0f %%), %.1f s wall\n",
-                  t * 1e6, end * 1e6, 100.0 * t / end, wall);
-    std::cerr << line;
-  };
+  ProgressOptions po;
+  po.stage = "simulate";
+  po.unit = "us";
+  po.unit_scale = 1e6;  // simulated time, s -> us
+  ProgressReporter progress(po);
+  opt.progress_interval_steps = 200;  // the reporter limits what is printed
+  opt.progress = [&](double t, double end) { progress.update(t, end); };
   const solver::SimulationResult r = solver::simulate(model, s.bars, s.loading, opt);
-  if (!r.ok()) throw std::runtime_error("simulation of " + a.scenario + " failed: " + r.message);
+  const bool interrupted = r.termination == solver::Termination::interrupted;
+  if (!r.ok() && !interrupted)
+    throw std::runtime_error("simulation of " + a.scenario + " failed: " + r.message);
+  progress.finish(interrupted ? "interrupted: " + r.message : "finished");
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   data::write_setup(a.out, s);
@@ -102,6 +108,12 @@ void run_simulate(const SimulateArgs& a) {
             << " M block-steps/s) -> " << a.out << ", "
             << solver::simulation_xdmf_path(a.out).string() << "\n";
   if (!a.gauges_csv.empty()) std::cout << "gauges -> " << a.gauges_csv << "\n";
+  if (interrupted) {
+    // /simulation says so: termination attribute (not "finished"), message, end_time_s = the
+    // time reached; the frames are those up to it.
+    exit_interrupted("simulation stopped at t = " + std::to_string(r.end_time_s * 1e6) + " us; " +
+                     a.out + " holds the " + std::to_string(r.frames.size()) + " frames up to it");
+  }
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 //   DIR/SCENE/stress_paths/PATH.csv                     the scene's stress paths per frame
 //   DIR/SCENE.h5                                        the case file (--case-files only)
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,6 +25,7 @@
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
 #include "kolsky/data/scenario.h"
+#include "kolsky/pipelines/progress.h"
 #include "kolsky/solver/case_output.h"
 #include "kolsky/solver/crack_regions.h"
 #include "kolsky/solver/mesh.h"
@@ -120,7 +122,8 @@ std::string num(double v, int precision = 4) {
   return s.str();
 }
 
-SceneRow run_scene(const StudyArgs& a, const std::string& scene) {
+SceneRow run_scene(const StudyArgs& a, const std::string& scene,
+                   const std::atomic<bool>* interrupt) {
   const fs::path file = fs::path(a.scenarios) / (scene + ".toml");
   if (!fs::exists(file)) {
     throw data::InputError(file.string(), 0, "--scenarios", "the scene file does not exist");
@@ -134,15 +137,14 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene) {
   solver::SimulationOptions opt = solver::scenario_simulation_options(s);
   opt.num_threads = a.threads;
   opt.fracture = s.material;
+  opt.interrupt = interrupt;  // Ctrl-C stops the run; its row is kept, marked interrupted
   const auto start = std::chrono::steady_clock::now();
-  int last_percent = -10;
-  opt.progress = [&](double t, double end) {
-    const int percent = static_cast<int>(100.0 * t / end);
-    if (percent < last_percent + 10) return;
-    last_percent = percent;
-    std::cerr << "study: " << scene << ": t = " << num(t * 1e6, 4) << " us of " << num(end * 1e6)
-              << " us\n";
-  };
+  ProgressOptions po;
+  po.stage = "study: " + scene;
+  po.unit = "us";
+  po.unit_scale = 1e6;
+  ProgressReporter progress(po);
+  opt.progress = [&](double t, double end) { progress.update(t, end); };
   std::cerr << "study: " << scene << ": " << model.num_blocks << " blocks, " << model.num_springs()
             << " semi-springs\n";
   const solver::SimulationResult r = solver::simulate(model, s.bars, s.loading, opt);
@@ -150,11 +152,10 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene) {
   row.scene = scene;
   // A run that stopped is a row with its reason (and what it computed until then), not the end
   // of the study.
-  row.status = r.ok() ? "finished" : "stopped";
-  if (!r.ok()) {
-    row.message = r.message;
-    std::cerr << "study: " << scene << ": stopped: " << r.message << "\n";
-  }
+  const bool interrupted = r.termination == solver::Termination::interrupted;
+  row.status = r.ok() ? "finished" : interrupted ? "interrupted" : "stopped";
+  progress.finish(r.ok() ? "finished" : row.status + ": " + r.message);
+  if (!r.ok()) row.message = r.message;
   row.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   row.blocks = model.num_blocks;
   row.springs = model.num_springs();
@@ -325,9 +326,14 @@ void run_study(const StudyArgs& a) {
     scenes = a.scenes;
   }
   fs::create_directories(a.out);
+  // Ctrl-C: the running scene stops (its row is kept, status "interrupted"), the summary is
+  // written with the rows so far, the remaining scenes are not started, and the exit status is
+  // 130.
+  const InterruptGuard interrupt;
   std::vector<SceneRow> rows;
   for (const auto& scene : scenes) {
-    rows.push_back(run_scene(a, scene));
+    if (interrupt.interrupted()) break;
+    rows.push_back(run_scene(a, scene, interrupt.flag()));
     const SceneRow& r = rows.back();
     std::cout << "study: " << scene << ": first crack "
               << (std::isfinite(r.first_crack_us) ? num(r.first_crack_us) + " us"
@@ -341,6 +347,10 @@ void run_study(const StudyArgs& a) {
   std::cout << "study: summary -> " << (fs::path(a.out) / "summary.csv").string() << ", "
             << (fs::path(a.out) / "summary.md").string() << ", "
             << (fs::path(a.out) / "summary.html").string() << "\n";
+  if (interrupt.interrupted()) {
+    exit_interrupted("study stopped after " + std::to_string(rows.size()) + " of " +
+                     std::to_string(scenes.size()) + " scenes; the summary holds their rows");
+  }
 }
 
 }  // namespace

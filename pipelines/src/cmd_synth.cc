@@ -4,6 +4,7 @@
 
 #include "commands.h"
 #include "kolsky/data/scenario.h"
+#include "kolsky/pipelines/progress.h"
 #include "kolsky/pipelines/synthetic_experiment.h"
 
 namespace kolsky::pipelines {
@@ -49,7 +50,31 @@ void add_synth_command(CLI::App& app) {
     a->options.truth_case_path = a->truth;
     a->options.gauge_noise_strain = a->gauge_noise_microstrain * 1e-6;
     a->options.progress = [](const std::string& line) { std::cerr << "synth: " << line << "\n"; };
+    // One reporter per phase: simulated time, then frames rendered.
+    std::unique_ptr<ProgressReporter> reporter;
+    std::string phase;
+    a->options.phase_progress = [&](const std::string& p, double done, double total) {
+      if (p != phase) {
+        if (reporter) reporter->finish(phase + " finished");
+        phase = p;
+        ProgressOptions po;
+        po.stage = "synth: " + p;
+        po.unit = p == "simulation" ? "us" : "frames";
+        po.unit_scale = p == "simulation" ? 1e6 : 1.0;
+        reporter = std::make_unique<ProgressReporter>(po);
+      }
+      reporter->update(done, total);
+    };
+    // Ctrl-C: the simulation stops at the next step, or the rendering before the next frame;
+    // the case file is then not written (a partial synthetic experiment is not one), and the
+    // exit status is 130.
+    const InterruptGuard interrupt;
+    a->options.interrupt = interrupt.flag();
     const SynthSummary summary = make_synthetic_experiment(s, a->options);
+    if (reporter)
+      reporter->finish(summary.interrupted ? phase + " interrupted" : phase + " finished");
+    reporter.reset();
+    if (summary.interrupted) exit_interrupted("synth: " + summary.message);
     std::cout << "synth: " << summary.message << "\n"
               << "synth: frames in " << a->frames << ", gauges in " << summary.gauges_csv.string()
               << ", case file " << a->out << "\n";

@@ -8,6 +8,7 @@
 #include "kolsky/data/error.h"
 #include "kolsky/data/scenario.h"
 #include "kolsky/pipelines/embedded_scenarios.h"
+#include "kolsky/pipelines/progress.h"
 #include "kolsky/pipelines/tradeoff.h"
 
 namespace kolsky::pipelines {
@@ -38,10 +39,36 @@ void run(const TradeoffArgs& a) {
   const data::Scenario s = data::load_scenario(scenario_path);
   TradeoffOptions o = a.quick ? TradeoffOptions::quick() : TradeoffOptions{};
   o.num_threads = a.threads;
-  o.progress = [](const std::string& line) { std::cerr << "tradeoff: " << line << std::endl; };
+  // One reporter per solver run (simulated time); the DIC cases are short and print a line each.
+  std::unique_ptr<ProgressReporter> reporter;
+  std::string current;
+  o.progress = [&](const std::string& line) {
+    reporter.reset();  // ends an open terminal line first
+    current.clear();
+    std::cerr << "tradeoff: " << line << std::endl;
+  };
+  o.run_progress = [&](const std::string& run, double done, double total) {
+    if (run != current) {
+      current = run;
+      ProgressOptions po;
+      po.stage = "tradeoff: " + run;
+      po.unit = "us";
+      po.unit_scale = 1e6;
+      reporter = std::make_unique<ProgressReporter>(po);
+    }
+    reporter->update(done, total);
+  };
+  // Ctrl-C: the solver run in hand stops, no page or CSV is written (an incomplete study has
+  // no reference to compare against), exit status 130.
+  const InterruptGuard interrupt;
+  o.interrupt = interrupt.flag();
   std::cout << "tradeoff: " << s.name << " (" << scenario_path.string() << ")"
             << (a.quick ? ", quick plan" : "") << ", " << a.threads << " thread(s)" << std::endl;
   const TradeoffResult r = run_tradeoff(s, o);
+  reporter.reset();
+  if (r.termination == TradeoffTermination::interrupted) {
+    exit_interrupted("tradeoff: " + r.message + "; nothing was written to " + out.string());
+  }
   const TradeoffFiles files = write_tradeoff(r, out);
   std::cout << "tradeoff: " << tradeoff_termination_name(r.termination) << ": " << r.message << "\n"
             << "tradeoff: " << files.solver_csv.string() << ", " << files.dic_csv.string() << ", "

@@ -64,15 +64,21 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
     run.output_times_s.push_back(t);
   }
   run.num_threads = o.num_threads;
-  run.progress = [&](double t, double end) {
-    std::ostringstream line;
-    line << "simulating: t = " << std::fixed << std::setprecision(1) << t * 1e6 << " of "
-         << end * 1e6 << " us";
-    say(line.str());
-  };
+  run.interrupt = o.interrupt;
+  if (o.phase_progress) {
+    run.progress_interval_steps = 200;
+    run.progress = [&](double t, double end) { o.phase_progress("simulation", t, end); };
+  }
   say("simulating " + std::to_string(model.num_blocks) + " blocks");
   const solver::SimulationResult result =
       solver::simulate(model, scenario.bars, scenario.loading, run);
+  SynthSummary summary;
+  if (result.termination == solver::Termination::interrupted) {
+    summary.interrupted = true;
+    summary.message =
+        "the truth simulation was interrupted (" + result.message + "); nothing was written";
+    return summary;
+  }
   if (!result.ok()) throw std::runtime_error("the truth simulation failed: " + result.message);
   if (!o.truth_case_path.empty()) {
     data::write_setup(o.truth_case_path, scenario);
@@ -101,7 +107,6 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
   image_options.noise_std = cam.noise_fraction;
   image_options.bit_depth = cam.bit_depth;
   image_options.num_threads = o.num_threads;
-  SynthSummary summary;
   summary.blocks = model.num_blocks;
   summary.simulated_time_s = result.end_time_s;
   summary.time_step_s = result.time_step_s;
@@ -109,6 +114,16 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
   std::ofstream times(o.frames_dir / "frame_times.txt");
   times << "time_s\n" << std::setprecision(12);
   for (std::size_t f = 0; f < result.frames.size(); ++f) {
+    if (o.interrupt && o.interrupt->load()) {
+      summary.interrupted = true;
+      summary.message =
+          "interrupted after " + std::to_string(f) + " of " + std::to_string(result.frames.size()) +
+          " frames; " + o.case_path.string() + " was not written" +
+          (o.truth_case_path.empty() ? std::string()
+                                     : ", the truth " + o.truth_case_path.string() + " was");
+      summary.frames_written = static_cast<int>(f);
+      return summary;
+    }
     const auto& frame = result.frames[f];
     BlockCorners corners;
     corners.reference_px.resize(static_cast<std::size_t>(model.num_blocks));
@@ -130,8 +145,10 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
     }
     summary.frame_files.push_back(path);
     times << cam.frame_time_s(frame_index[f]) << "\n";
-    say("frame " + std::to_string(f + 1) + " of " + std::to_string(result.frames.size()) + ": " +
-        path.filename().string());
+    if (o.phase_progress) {
+      o.phase_progress("frames", static_cast<double>(f + 1),
+                       static_cast<double>(result.frames.size()));
+    }
   }
   summary.frames_written = static_cast<int>(result.frames.size());
 

@@ -84,7 +84,8 @@ double sum_squared_difference(const std::vector<double>& a, const std::vector<do
   return s;
 }
 
-ElementSizeRun run_element_size(const data::Scenario& base, double h_m, const TradeoffOptions& o) {
+ElementSizeRun run_element_size(const data::Scenario& base, double h_m, const TradeoffOptions& o,
+                                const std::string& label) {
   ElementSizeRun run;
   run.element_size_m = h_m;
   const data::Scenario s = data::override_scenario(
@@ -99,6 +100,11 @@ ElementSizeRun run_element_size(const data::Scenario& base, double h_m, const Tr
   opt.output_times_s.clear();  // no frames: only the bar records and the crack list are used
   opt.fracture = s.material;
   opt.num_threads = o.num_threads;
+  opt.interrupt = o.interrupt;
+  if (o.run_progress) {
+    opt.progress_interval_steps = 200;
+    opt.progress = [&](double t, double end) { o.run_progress(label, t, end); };
+  }
   const Clock clock;
   const solver::SimulationResult r = solver::simulate(model, s.bars, s.loading, opt);
   run.wall_s = clock.wall_s();
@@ -201,6 +207,8 @@ const char* tradeoff_termination_name(TradeoffTermination t) {
       return "partial";
     case TradeoffTermination::failed:
       return "failed";
+    case TradeoffTermination::interrupted:
+      return "interrupted";
   }
   return "unknown";
 }
@@ -265,10 +273,25 @@ TradeoffResult run_tradeoff(const data::Scenario& scenario, const TradeoffOption
   const std::size_t ref = static_cast<std::size_t>(
       std::min_element(o.element_sizes_m.begin(), o.element_sizes_m.end()) -
       o.element_sizes_m.begin());
+  auto interrupted = [&] { return o.interrupt && o.interrupt->load(); };
+  auto stop = [&](const std::string& where) {
+    out.termination = TradeoffTermination::interrupted;
+    out.message = "interrupted " + where + " (" + std::to_string(out.solver.size()) +
+                  " solver runs, " + std::to_string(out.dic.size()) + " DIC cases done)";
+    out.load_after = load_average();
+    return out;
+  };
   for (std::size_t k = 0; k < o.element_sizes_m.size(); ++k) {
+    if (interrupted()) return stop("before the element size " + mm(o.element_sizes_m[k]));
+    const std::string label = "solver " + mm(o.element_sizes_m[k]) + " (" + std::to_string(k + 1) +
+                              " of " + std::to_string(o.element_sizes_m.size()) + ")";
     say("solver: element size " + mm(o.element_sizes_m[k]) + " (" + std::to_string(k + 1) + " of " +
         std::to_string(o.element_sizes_m.size()) + ")");
-    out.solver.push_back(run_element_size(scenario, o.element_sizes_m[k], o));
+    out.solver.push_back(run_element_size(scenario, o.element_sizes_m[k], o, label));
+    if (interrupted() && !out.solver.back().ok) {
+      out.solver.pop_back();  // stopped part way: not a measurement
+      return stop("during the element size " + mm(o.element_sizes_m[k]));
+    }
     const auto& r = out.solver.back();
     std::ostringstream line;
     line << "solver: " << mm(r.element_size_m) << ": " << r.blocks << " blocks, " << r.steps
@@ -303,6 +326,7 @@ TradeoffResult run_tradeoff(const data::Scenario& scenario, const TradeoffOption
   const SpecklePair pair = speckle_pair(o);
   for (const auto interpolation : o.interpolations) {
     for (int radius : o.subset_radii_px) {
+      if (interrupted()) return stop("between DIC cases");
       out.dic.push_back(run_dic(pair, interpolation, radius, o));
       const auto& d = out.dic.back();
       std::ostringstream line;

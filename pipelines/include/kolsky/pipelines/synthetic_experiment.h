@@ -3,6 +3,7 @@
 // frames of the simulated specimen (synthetic_frames.h) as 16-bit TIFF files, and the two bar
 // gauge records with noise, as CSV and in the case file. This is how later stages are tested
 // without a laboratory, and how a lab checks that a planned test resolves what it should.
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -25,7 +26,14 @@ struct SynthOptions {
   double speckle_sigma_px = 1.4;      // Gaussian spot size of the painted speckle
   std::uint64_t seed = 2026;
   int num_threads = 1;
-  std::function<void(const std::string&)> progress;  // one line per step, may be empty
+  std::function<void(const std::string&)> progress;  // one line per phase, may be empty
+  // Progress within a phase, may be empty: ("simulation", simulated time, end time, in s) about
+  // every 200 solver steps, then ("frames", frames rendered, frames to render) after each frame.
+  std::function<void(const std::string& phase, double done, double total)> phase_progress;
+  // Ctrl-C (pipelines/progress.h): checked at every solver step and between frames. When set,
+  // the summary comes back with interrupted = true and nothing is written to the case file; the
+  // truth case file is written only by a simulation that finished, frames already rendered stay.
+  const std::atomic<bool>* interrupt = nullptr;
 
   bool validate(std::string* error) const;
 };
@@ -38,6 +46,7 @@ struct SynthSummary {
   std::vector<std::filesystem::path> frame_files;
   std::filesystem::path gauges_csv;
   std::string message;
+  bool interrupted = false;  // stopped by SynthOptions::interrupt; case_path not written
 };
 
 // Throws data::InputError for bad options and std::runtime_error when the simulation fails.

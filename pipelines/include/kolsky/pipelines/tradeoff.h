@@ -18,6 +18,7 @@
 //     sinusoid, so that large subsets meet shape-function bias and small ones meet noise);
 //     RMS error of (u, v) against the exact field over valid points whose subsets are whole,
 //     against valid points per second of Correlator::correlate (wall and CPU).
+#include <atomic>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -48,6 +49,12 @@ struct TradeoffOptions {
   double dic_wavelength_px = 128.0;
   int num_threads = 1;
   std::function<void(const std::string&)> progress;  // one line per step, may be empty
+  // Progress within the solver run in hand, may be empty: (run label, simulated time, end time,
+  // in s) about every 200 solver steps.
+  std::function<void(const std::string& run, double done, double total)> run_progress;
+  // Ctrl-C (pipelines/progress.h): passed into every solver run and checked between runs; when
+  // set, the result comes back as TradeoffTermination::interrupted with the rows done so far.
+  const std::atomic<bool>* interrupt = nullptr;
 
   // The plan of `kolsky tradeoff --quick`: coarse sizes and short runs, well under a minute.
   static TradeoffOptions quick();
@@ -92,9 +99,10 @@ struct DicRun {
 };
 
 enum class TradeoffTermination {
-  success,  // every case ran
-  partial,  // some runs failed; they are rows with ok == false
-  failed,   // nothing to compare (the reference failed)
+  success,      // every case ran
+  partial,      // some runs failed; they are rows with ok == false
+  failed,       // nothing to compare (the reference failed)
+  interrupted,  // stopped by TradeoffOptions::interrupt; the rows so far, errors not computed
 };
 const char* tradeoff_termination_name(TradeoffTermination t);
 
