@@ -183,15 +183,21 @@ void ContactSystem::build(const double* ux, const double* uy, int step) {
     int ix0, iy0, ix1, iy1;
     cell_of(std::min(x0, x1) - margin_, std::min(y0, y1) - margin_, &ix0, &iy0);
     cell_of(std::max(x0, x1) + margin_, std::max(y0, y1) + margin_, &ix1, &iy1);
-    const int v0 = m.vertex[n0], v1 = m.vertex[n1];
+    // The block's three mesh vertices: a copy of any of them (another block's node at that
+    // vertex) is never a face contact of this block. Copies of the edge's own vertices belong
+    // to the springs or the broken pairs; a copy of the opposite vertex v2 sits on the block's
+    // boundary by construction (g = 0 behind the two edges through v2), so the test below
+    // found it "inside" and pushed it out through this edge from the depth of the block's
+    // whole altitude: the blow-up of the Specimen III scene (docs/fracture.md, issue 5).
+    const int v0 = m.vertex[n0], v1 = m.vertex[n1], v2 = m.vertex[3 * b + (j + 2) % 3];
     for (int iy = iy0; iy <= iy1; ++iy) {
       for (int ix = ix0; ix <= ix1; ++ix) {
         const int c = iy * cx + ix;
         for (int q = start[c]; q < start[c + 1]; ++q) {
           const int i = order[q];
-          // Not against its own block, nor nodes on the edge's vertices (those pairs are the
-          // springs' or the broken pairs').
-          if (i / 3 == b || m.vertex[i] == v0 || m.vertex[i] == v1) continue;
+          // Not against its own block, nor copies of its vertices (see above).
+          const int vi = m.vertex[i];
+          if (i / 3 == b || vi == v0 || vi == v1 || vi == v2) continue;
           const double px = m.x0[i] + ux[i] - x0, py = m.y0[i] + uy[i] - y0;
           const double xi = std::clamp((px * ex + py * ey) / len2, 0.0, 1.0);
           const double dx = px - xi * ex, dy = py - xi * ey;

@@ -197,5 +197,53 @@ TEST(ContactLoop, SlidingBlockStopsWhereCoulombSays) {
   EXPECT_NEAR(e1.balance_J(), e0.balance_J(), kEnergyTolerance * e0.kinetic_J);
 }
 
+// A copy of a block's own opposite vertex is not a face contact (issue 5: the Specimen III
+// blow-up). A free strip, one row of triangles 0.3 h high (less than the search margin of 0.5
+// mean surface edges), the top vertices shifted by h / 2 so that each apex lies above the
+// middle of the opposite free edge: the node copies of the neighbouring blocks at each apex
+// are candidates of that edge, and sit on the triangle's boundary. Nothing loads the body: it must
+// stay at rest. The old filter (only the edge's own vertices excluded) pushed those copies out
+// through the bottom edge from a depth of 0.3 h at the first step.
+TEST(ContactLoop, CopiesOfABlocksOwnVerticesAreNotFaceContacts) {
+  const double h = 1e-3, thickness = 0.01, squash = 0.3;
+  const int nx = 10, ny = 1;  // one row: every node is on a surface edge (a contact candidate)
+  Mesh mesh;
+  for (int j = 0; j <= ny; ++j) {
+    const double y = j == 0 ? 0.0 : squash * h + (j - 1) * h;
+    const double shift = j == 0 ? 0.0 : -0.5 * h;  // apexes above the middle of the bottom edges
+    for (int i = 0; i <= nx; ++i) mesh.vertices.push_back({i * h + shift, y});
+  }
+  auto v = [&](int i, int j) { return j * (nx + 1) + i; };
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      mesh.triangles.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1)});
+      mesh.triangles.push_back({v(i, j), v(i + 1, j + 1), v(i, j + 1)});
+    }
+  }
+  mesh.x_min = -0.5 * h;
+  mesh.x_max = nx * h;
+  const Model model = build_model(mesh, testing::granite(), testing::mesh_settings(h), thickness);
+  SimulationOptions opt;
+  opt.end_time_s = 2e-6;
+  opt.incident.mode = PlatenMode::none;
+  opt.transmitted.mode = PlatenMode::none;
+  opt.contact.without_fracture = true;
+  opt.contact.faces = true;
+  opt.output_times_s = {0.0, 1e-6, opt.end_time_s};
+  const SimulationResult r = simulate(model, {}, {}, opt);
+  ASSERT_TRUE(r.ok()) << r.message;
+  double speed = 0.0, energy = 0.0;
+  for (const Frame& f : r.frames) {
+    for (int n = 0; n < model.num_nodes(); ++n) {
+      speed = std::max(speed, std::hypot(f.vx[n], f.vy[n]));
+    }
+    energy = std::max(energy, f.energy.kinetic_J + f.energy.contact_J);
+  }
+  std::printf("body at rest with face contact: largest nodal speed %.3g m/s, energy %.3g J\n",
+              speed, energy);
+  EXPECT_EQ(speed, 0.0);
+  EXPECT_EQ(energy, 0.0);
+}
+
 }  // namespace
 }  // namespace kolsky::solver

@@ -29,7 +29,10 @@ TEST(FractureScene, SpecimenIIIWithBreakingAndContactBalancesItsEnergy) {
   const Model model =
       build_model(mesh_specimen(sc.specimen, ms), sc.material, ms, sc.specimen.thickness_m);
   SimulationOptions opt = scenario_simulation_options(sc);
-  opt.fracture = sc.material;
+  opt.fracture = sc.material;  // with the scenario's fracture energies: linear softening
+  // Broken pairs and face contact. With faces on, this scene blew up at 37.8 us before the
+  // face-contact candidates excluded copies of a block's opposite vertex (energy off by 3e7 J).
+  opt.contact.faces = true;
   opt.end_time_s = 80e-6;
   opt.output_times_s.clear();
   for (int k = 0; k <= 60; ++k) opt.output_times_s.push_back(opt.end_time_s * k / 60);
