@@ -532,6 +532,32 @@ Fit run_fit(KOLSKY_DIC_FIT_ARGS) {
 }
 #undef KOLSKY_DIC_FIT_ARGS
 
+#ifdef KOLSKY_DIC_X86_AVX2
+__attribute__((target("avx2,fma"))) double kernel_value_avx2(const BSplineImage& image, double x,
+                                                             double y) {
+  return image.interpolation() == Interpolation::bicubic
+             ? interpolate_cubic_avx2(image.coefficients(), image.stride(), x, y)
+             : interpolate_quintic_avx2(image.coefficients(), image.stride(), x, y);
+}
+#endif
+
+}  // namespace
+
+double kernel_value(const BSplineImage& image, double x, double y, bool* used_simd) {
+  if (used_simd) *used_simd = false;
+#ifdef KOLSKY_DIC_X86_AVX2
+  if (has_avx2_fma()) {
+    if (used_simd) *used_simd = true;
+    return kernel_value_avx2(image, x, y);
+  }
+#endif
+  return image.interpolation() == Interpolation::bicubic
+             ? interpolate<4>(image.coefficients(), image.stride(), x, y)
+             : interpolate<6>(image.coefficients(), image.stride(), x, y);
+}
+
+namespace {
+
 // Keeps the subset pixels outside a coherent patch of large normalised residuals (5 x 5 local
 // mean of N r^2 above max(4 median, 0.25); N r^2 ~ 2 for uncorrelated pixels), connected to
 // the centre and farther than the interpolation stencil from the cut. Returns false when the

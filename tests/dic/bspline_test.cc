@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 namespace kolsky::dic {
@@ -127,6 +128,39 @@ TEST(BSpline, WeightsArePartitionsOfUnity) {
     EXPECT_NEAR(sw, 1.0, 1e-14);
     EXPECT_NEAR(sd, 0.0, 1e-14);
     EXPECT_NEAR(first, t, 1e-14);
+  }
+}
+
+// The IC-GN kernels (AVX2+FMA when the processor has it: Horner-form weights, row loads) against
+// the reference evaluation value(): the same spline, so equal to rounding, at random positions,
+// integer positions and positions just below the next integer, over an image of random values
+// in [0, 1023] (10 bits).
+TEST(BSpline, KernelInterpolationMatchesValue) {
+  constexpr double kKernelTolerance = 1e-9;  // grey levels, for values up to 1023
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> level(0.0, 1023.0);
+  cv::Mat image(100, 120, CV_64F);
+  for (int r = 0; r < image.rows; ++r)
+    for (int c = 0; c < image.cols; ++c) image.at<double>(r, c) = level(rng);
+  for (Interpolation interpolation : {Interpolation::bicubic, Interpolation::biquintic}) {
+    const BSplineImage s(image, interpolation);
+    std::uniform_real_distribution<double> ux(0.0, image.cols - 1.0), uy(0.0, image.rows - 1.0);
+    double worst = 0.0;
+    bool simd = false;
+    auto check = [&](double x, double y) {
+      worst = std::max(worst, std::abs(detail::kernel_value(s, x, y, &simd) - s.value(x, y)));
+    };
+    for (int k = 0; k < 5000; ++k) check(ux(rng), uy(rng));
+    for (int k = 0; k < 200; ++k) {
+      const double x = std::floor(ux(rng)), y = std::floor(uy(rng));
+      check(x, y);
+      check(std::min(x + 0.999999, image.cols - 1.0), std::min(y + 0.999999, image.rows - 1.0));
+    }
+    check(0.0, 0.0);
+    check(image.cols - 1.0, image.rows - 1.0);
+    EXPECT_LT(worst, kKernelTolerance) << interpolation_name(interpolation);
+    std::printf("%s kernel (%s) against value(): max difference %.2e grey levels\n",
+                interpolation_name(interpolation), simd ? "AVX2+FMA" : "generic", worst);
   }
 }
 

@@ -102,6 +102,10 @@ inline void quintic_derivative_weights(double t, double* w) {
   w[4] = -mid(1.0 + a);
   w[5] = 5.0 * t * t * t * t / 120.0;
 }
+// The IC-GN kernel's interpolation (dic/src/icgn.cc): AVX2+FMA code when the processor has it
+// (`*used_simd` = true), else the generic loop; equal to value() to rounding. Requires
+// inside(x, y). Exposed so that tests check the kernels against value().
+double kernel_value(const BSplineImage& image, double x, double y, bool* used_simd = nullptr);
 // In-place coefficient prefilter of one line (mirror boundaries) for the given poles.
 void prefilter_line(double* line, int n, int stride, const double* poles, int pole_count);
 }  // namespace detail
