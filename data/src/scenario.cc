@@ -224,7 +224,7 @@ IncidentPulse read_loading(TomlReader t) {
   return p;
 }
 
-MeshSettings read_mesh(TomlReader t) {
+MeshSettings read_mesh(TomlReader t, IntactInterfaces* intact_interfaces) {
   MeshSettings m;
   m.max_element_size_m = t.number("max_element_size_mm", kMm, Bound::positive);
   m.flaw_refinement_size_m = t.number("flaw_refinement_size_mm", kMm, Bound::non_negative, 0.0);
@@ -241,6 +241,10 @@ MeshSettings read_mesh(TomlReader t) {
   m.spring_shear_stiffness_factor =
       t.number("spring_shear_stiffness_factor", kOne, Bound::positive, 1.0);
   m.semi_spring_fraction = t.number_in("semi_spring_fraction", kOne, 0.0, 0.5, true, 0.05);
+  *intact_interfaces =
+      t.choice("intact_interfaces", {"springs", "shared_nodes"}, "springs") == "springs"
+          ? IntactInterfaces::springs
+          : IntactInterfaces::shared_nodes;
   t.finish();
   return m;
 }
@@ -403,7 +407,7 @@ Scenario parse_scenario(const std::string& toml_text, const std::string& source_
   s.specimen = read_specimen(root.table("specimen"));
   s.material = read_material(root.table("material"));
   s.loading = read_loading(root.table("loading"));
-  s.mesh = read_mesh(root.table("mesh"));
+  s.mesh = read_mesh(root.table("mesh"), &s.intact_interfaces);
   s.camera = read_camera(root.table("camera"));
   s.output = read_output(root.table("output"));
   for (auto& t : root.table_array("stress_path")) {

@@ -9,6 +9,8 @@ namespace kolsky::solver::detail {
 struct KernelView {
   const float* __restrict grad_x;
   const float* __restrict grad_y;
+  const double* __restrict grad_x64;  // double gradients (shared-nodes kernel: exact FE)
+  const double* __restrict grad_y64;
   const double* __restrict volume;
   const int* __restrict partner_start;
   const int* __restrict partner_end;
@@ -21,6 +23,8 @@ struct KernelView {
   explicit KernelView(const Model& m)
       : grad_x(m.kernel_grad_x.data()),
         grad_y(m.kernel_grad_y.data()),
+        grad_x64(m.grad_x.data()),
+        grad_y64(m.grad_y.data()),
         volume(m.volume.data()),
         partner_start(m.partner_start.data()),
         partner_end(m.partner_end.data()),
@@ -97,6 +101,39 @@ inline __attribute__((always_inline)) void block_forces(const KernelView& k, con
   fy[1] = gy1 - (gy[1] * sy + gx[1] * sq);
   fx[2] = gx2 - (gx[2] * sx + gy[2] * sq);
   fy[2] = gy2 - (gy[2] * sy + gx[2] * sq);
+}
+
+// The block's own constant-strain forces only (no springs): the shared-nodes mode, where every
+// intact semi-spring has an exactly zero gap and every broken one a zero weight. When `stress`
+// is given, the block's stresses (Pa: xx, yy, xy) are written to stress[0..2].
+inline __attribute__((always_inline)) void block_forces_cst(const KernelView& k,
+                                                            const double* __restrict ux,
+                                                            const double* __restrict uy, int b,
+                                                            double* fx, double* fy,
+                                                            double* stress = nullptr) {
+  const int n0 = 3 * b;
+  const double gx[3] = {k.grad_x64[n0], k.grad_x64[n0 + 1], k.grad_x64[n0 + 2]};
+  const double gy[3] = {k.grad_y64[n0], k.grad_y64[n0 + 1], k.grad_y64[n0 + 2]};
+  const double ax[3] = {ux[n0], ux[n0 + 1], ux[n0 + 2]};
+  const double ay[3] = {uy[n0], uy[n0 + 1], uy[n0 + 2]};
+  const double exx = gx[0] * ax[0] + gx[1] * ax[1] + gx[2] * ax[2];
+  const double eyy = gy[0] * ay[0] + gy[1] * ay[1] + gy[2] * ay[2];
+  const double gxy =
+      gy[0] * ax[0] + gy[1] * ax[1] + gy[2] * ax[2] + gx[0] * ay[0] + gx[1] * ay[1] + gx[2] * ay[2];
+  const double tx = k.d11 * exx + k.d12 * eyy;
+  const double ty = k.d12 * exx + k.d11 * eyy;
+  const double tq = k.d33 * gxy;
+  if (stress != nullptr) {
+    stress[0] = tx;
+    stress[1] = ty;
+    stress[2] = tq;
+  }
+  const double v = k.volume[b];
+  const double sx = v * tx, sy = v * ty, sq = v * tq;
+  for (int i = 0; i < 3; ++i) {
+    fx[i] = -(gx[i] * sx + gy[i] * sq);
+    fy[i] = -(gy[i] * sy + gx[i] * sq);
+  }
 }
 
 }  // namespace kolsky::solver::detail

@@ -10,6 +10,7 @@
 
 #include "contact_system.h"
 #include "kernel.h"
+#include "shared_nodes.h"
 
 namespace kolsky::solver {
 namespace {
@@ -88,7 +89,82 @@ void step_blocks(const detail::KernelView& kernel, const float* intact, const St
   *dissipation_out = dissipation;
 }
 
+// Shared-nodes mode, part 1: the blocks' own CST forces at u_n on their node copies (and the
+// block stresses when `stress` is given). Block-local: no neighbour is read.
+void shared_block_forces(const detail::KernelView& kernel, const double* ux, const double* uy,
+                         int nb, int threads, double* fx, double* fy, double* stress) {
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (int b = 0; b < nb; ++b) {
+    detail::block_forces_cst(kernel, ux, uy, b, fx + 3 * b, fy + 3 * b,
+                             stress != nullptr ? stress + 3 * b : nullptr);
+  }
+}
+
+// Shared-nodes mode, part 2: per group F = sum of its copies' forces, M = sum of their masses,
+// one central-difference velocity update, written to every copy (gather: each group is read
+// and written by one thread, so the result does not depend on the thread count).
+void step_groups(const detail::NodeGroups& groups, const double* __restrict fx,
+                 const double* __restrict fy, const StepArrays& a, const StepConstants& c,
+                 int threads, double* vmax_out, double* dissipation_out) {
+  double vmax = 0.0, dissipation = 0.0;
+  int nonfinite = 0;
+  const int nv = groups.num_vertices();
+  const int* __restrict vstart = groups.vertex_start.data();
+  const int* __restrict order = groups.order.data();
+  const std::uint8_t* __restrict begins = groups.group_begins.data();
+  const double* __restrict inv_mass = groups.group_inv_mass.data();
+  const double* __restrict mass = groups.group_mass.data();
+#pragma omp parallel for num_threads(threads) schedule(static) \
+    reduction(max : vmax) reduction(+ : dissipation, nonfinite)
+  for (int v = 0; v < nv; ++v) {
+    const int end = vstart[v + 1];
+    for (int p = vstart[v]; p < end;) {
+      int q = p + 1;
+      while (q < end && !begins[q]) ++q;
+      double sx = 0.0, sy = 0.0;
+      for (int k = p; k < q; ++k) {
+        sx += fx[order[k]];
+        sy += fy[order[k]];
+      }
+      const int n0 = order[p];
+      const double im = inv_mass[p];
+      const double ovx = a.vx[n0], ovy = a.vy[n0];
+      const double nvx = c.c_old * ovx + c.c_force * im * sx + c.c_force * c.ax;
+      const double nvy = c.c_old * ovy + c.c_force * im * sy + c.c_force * c.ay;
+      if (c.alpha > 0.0) {
+        const double mx = 0.5 * (nvx + ovx), my = 0.5 * (nvy + ovy);
+        dissipation += c.alpha * (mx * mx + my * my) * mass[p] * c.dt;
+      }
+      for (int k = p; k < q; ++k) {
+        const int n = order[k];
+        a.vx[n] = nvx;
+        a.vy[n] = nvy;
+        a.ux_next[n] = a.ux[n] + c.dt * nvx;
+        a.uy_next[n] = a.uy[n] + c.dt * nvy;
+      }
+      const double speed = std::max(std::abs(nvx), std::abs(nvy));
+      vmax = std::max(vmax, speed);
+      nonfinite += std::isfinite(speed) ? 0 : 1;
+      p = q;
+    }
+  }
+  *vmax_out = nonfinite > 0 ? std::numeric_limits<double>::quiet_NaN() : vmax;
+  *dissipation_out = dissipation;
+}
+
 }  // namespace
+
+bool SharedNodesOptions::validate(std::string* error) const {
+  if (!(contact_penalty > 0.0)) {
+    *error = "SharedNodesOptions::contact_penalty must be positive";
+    return false;
+  }
+  if (!(platen_penalty > 0.0)) {
+    *error = "SharedNodesOptions::platen_penalty must be positive";
+    return false;
+  }
+  return true;
+}
 
 bool ContactOptions::validate(std::string* error) const {
   if (friction_coefficient && !(*friction_coefficient >= 0.0)) {
@@ -157,6 +233,14 @@ bool SimulationOptions::validate(std::string* error) const {
   if (progress_interval_steps < 1)
     return fail("SimulationOptions::progress_interval_steps must be at least 1");
   if (!contact.validate(error)) return false;
+  if (intact_interfaces == data::IntactInterfaces::shared_nodes) {
+    if (!shared_nodes.validate(error)) return false;
+    if (fracture && (fracture->fracture_energy_I_J_m2 || fracture->fracture_energy_II_J_m2)) {
+      return fail(
+          "softening (fracture energies) is not implemented with intact_interfaces = "
+          "shared_nodes: breaking is brittle in that mode (docs/solver.md)");
+    }
+  }
   return true;
 }
 
@@ -185,11 +269,8 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
     return r;
   }
 
-  const bool any_contact =
-      options.incident.mode != PlatenMode::none || options.transmitted.mode != PlatenMode::none;
-  r.stable = options.stable_step ? *options.stable_step
-                                 : stable_time_step(model, options.mass_damping_1_s, any_contact,
-                                                    options.num_threads);
+  const bool shared = options.intact_interfaces == data::IntactInterfaces::shared_nodes;
+  r.stable = options.stable_step ? *options.stable_step : stable_time_step(model, options);
   double dt = options.time_step_safety * r.stable.limit_s;
   if (options.time_step_s > 0.0) {
     if (options.time_step_s > r.stable.limit_s && !options.allow_unstable_time_step) {
@@ -235,6 +316,11 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
     cs.face_penalty_fraction = options.contact.face_penalty_fraction;
     cs.margin_fraction = options.contact.margin_fraction;
     cs.rebuild_interval = options.contact.rebuild_interval_steps;
+    if (shared) {
+      // Contacts of the shared-nodes mode at their own penalty (SharedNodesOptions).
+      cs.pair_stiffness_scale = options.shared_nodes.contact_penalty / model.spring_penalty;
+      cs.face_penalty_fraction *= cs.pair_stiffness_scale;
+    }
     if (cs.broken_pairs || cs.faces) contacts = std::make_unique<detail::ContactSystem>(model, cs);
   }
   std::vector<double> ccx, ccy;  // contact forces per node (zero outside `touched`)
@@ -249,6 +335,20 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
                     static_cast<bool>(options.body_acceleration_y_m_s2);
   std::vector<double> inv_mass(nb);
   for (int b = 0; b < nb; ++b) inv_mass[b] = 1.0 / model.node_mass[b];
+  // Shared-nodes mode: groups of node copies, node forces, block stresses (for breaking).
+  std::unique_ptr<detail::NodeGroups> groups;
+  std::vector<double> node_fx, node_fy, block_stress;
+  std::vector<std::uint8_t> break_scratch;
+  if (shared) {
+    groups = std::make_unique<detail::NodeGroups>(model, fracture.intact.data());
+    detail::unify_group_velocities(*groups, model, vx.data(), vy.data());
+    node_fx.assign(nn, 0.0);
+    node_fy.assign(nn, 0.0);
+    if (options.fracture) block_stress.assign(3 * static_cast<std::size_t>(nb), 0.0);
+  }
+  // Platen penalty: the model's in the springs mode, SharedNodesOptions' in the shared one.
+  const double platen_scale =
+      shared ? options.shared_nodes.platen_penalty / model.spring_penalty : 1.0;
 
   const double alpha = options.mass_damping_1_s;
   const double c_old = (1.0 - 0.5 * alpha * dt) / (1.0 + 0.5 * alpha * dt);
@@ -272,7 +372,31 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
 
   for (int n = 0;; ++n) {
     const double t = n * dt;
-    if (options.fracture) {
+    if (shared) {
+      // Block forces (and stresses) at u_n first: they do not depend on the grouping, and the
+      // breaking check below needs the stresses.
+      shared_block_forces(kernel, ux.data(), uy.data(), nb, options.num_threads, node_fx.data(),
+                          node_fy.data(), options.fracture ? block_stress.data() : nullptr);
+    }
+    if (options.fracture && shared) {
+      const std::size_t before = r.cracks.size();
+      const std::vector<int> broken =
+          detail::break_shared_edges(model, *options.fracture, t, block_stress.data(), &fracture,
+                                     &break_scratch, &r.cracks, options.num_threads);
+      for (const int e : broken) {
+        const int a0 = 3 * model.edge_block_a[e] + model.edge_local_a[e];
+        const int a1 = 3 * model.edge_block_a[e] + (model.edge_local_a[e] + 1) % 3;
+        groups->regroup_vertex(model.vertex[a0], fracture.intact.data());
+        groups->regroup_vertex(model.vertex[a1], fracture.intact.data());
+      }
+      if (contacts) {
+        for (std::size_t k = before; k < r.cracks.size(); ++k) {
+          // The copies coincide at the split: the new pair holds no energy.
+          contacts->add_broken_spring(r.cracks[k].spring, 0.0f, ux.data(), uy.data());
+          contacts->add_surface_edge(r.cracks[k].spring / 2);
+        }
+      }
+    } else if (options.fracture) {
       const std::size_t before = r.cracks.size();
       update_fracture(model, *options.fracture, t, ux.data(), uy.data(), &fracture,
                       &fracture_scratch, &r.cracks, options.num_threads);
@@ -299,7 +423,7 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
         const int i = model.incident_contact_nodes[c];
         const double g = x1 - (model.x0[i] + ux[i]);
         if (g <= 0.0) continue;
-        const double k = model.incident_contact_k[c];
+        const double k = platen_scale * model.incident_contact_k[c];
         fcx[i] = k * g;
         c1.force += k * g;
         c1.stiffness += k;
@@ -312,7 +436,7 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
         const int i = model.transmitted_contact_nodes[c];
         const double g = (model.x0[i] + ux[i]) - x2;
         if (g <= 0.0) continue;
-        const double k = model.transmitted_contact_k[c];
+        const double k = platen_scale * model.transmitted_contact_k[c];
         fcx[i] = -k * g;
         c2.force += k * g;
         c2.stiffness += k;
@@ -386,7 +510,24 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
         touched_old_vy[k] = vy[touched[k]];
       }
     }
-    if (all_intact) {
+    if (shared) {
+      // Platen and contact forces at u_n join the block forces of their copies; then one
+      // update per group.
+      for (const auto* nodes : {&model.incident_contact_nodes, &model.transmitted_contact_nodes}) {
+        for (const int i : *nodes) {
+          node_fx[i] += fcx[i];
+          fcx[i] = 0.0;
+        }
+      }
+      for (const int i : touched) {
+        node_fx[i] += ccx[i];
+        node_fy[i] += ccy[i];
+        ccx[i] = 0.0;
+        ccy[i] = 0.0;
+      }
+      step_groups(*groups, node_fx.data(), node_fy.data(), arrays, constants, options.num_threads,
+                  &vmax, &dissipation);
+    } else if (all_intact) {
       step_blocks<true>(kernel, weight, arrays, constants, nb, options.num_threads, &vmax,
                         &dissipation);
     } else {
@@ -455,9 +596,19 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
     }
     if (frame_now) {
       double kinetic = 0.0;
-      for (int i = 0; i < nn; ++i) {
-        const double mx = 0.5 * (vx[i] + vx_old[i]), my = 0.5 * (vy[i] + vy_old[i]);
-        kinetic += 0.5 * model.node_mass[i / 3] * (mx * mx + my * my);
+      if (shared) {
+        // The product form 1/2 m v_{n-1/2} . v_{n+1/2}: with the strain energy at u_n it is the
+        // energy central differences conserve exactly (linear, undamped). The mean-velocity
+        // form below differs from it by about (omega dt)^2 / 4 of a mode's energy, which at the
+        // shared-nodes step (0.4 h / c) is percent-sized for the mesh's low modes.
+        for (int i = 0; i < nn; ++i) {
+          kinetic += 0.5 * model.node_mass[i / 3] * (vx[i] * vx_old[i] + vy[i] * vy_old[i]);
+        }
+      } else {
+        for (int i = 0; i < nn; ++i) {
+          const double mx = 0.5 * (vx[i] + vx_old[i]), my = 0.5 * (vy[i] + vy_old[i]);
+          kinetic += 0.5 * model.node_mass[i / 3] * (mx * mx + my * my);
+        }
       }
       frame.energy.kinetic_J = kinetic;
       frame.vx.resize(nn);

@@ -8,6 +8,7 @@
 
 #include "kernel.h"
 #include "kolsky/solver/simulate.h"
+#include "shared_nodes.h"
 
 namespace kolsky::solver {
 namespace {
@@ -86,22 +87,11 @@ double gershgorin_omega2(const Model& m, bool contacts) {
   return w2;
 }
 
-}  // namespace
-
-StableStep stable_time_step(const Model& model, double mass_damping_1_s, bool include_contacts,
-                            int num_threads) {
-  StableStep out;
-  const double c_p = std::sqrt(model.p_wave_modulus_Pa / model.density_kg_m3);
-  out.block_estimate_s =
-      *std::min_element(model.min_altitude.begin(), model.min_altitude.end()) / c_p;
-  const double w2_g = gershgorin_omega2(model, include_contacts);
-  out.gershgorin_bound_s = damped_limit(std::sqrt(w2_g), mass_damping_1_s);
-
-  const int nn = model.num_nodes();
-  const int dim = 2 * nn;
-  std::vector<double> inv_sqrt_m(nn);
-  for (int n = 0; n < nn; ++n) inv_sqrt_m[n] = 1.0 / std::sqrt(model.node_mass[n / 3]);
-  std::vector<double> ux(nn), uy(nn), fx(nn), fy(nn);
+// Largest eigenvalue of the symmetric operator `apply` (y = A x) of dimension dim by Lanczos
+// iterations: deterministic start vector, stopped when the top Ritz value changes by < 1e-9
+// between checks (every 10 iterations), at most 400 iterations.
+template <typename Apply>
+double lanczos_largest(int dim, const Apply& apply, int* iterations) {
   std::vector<double> q(dim), q_prev(dim, 0.0), w(dim);
   // Deterministic start vector with components in every mode.
   std::uint64_t state = 0x9E3779B97F4A7C15ull;
@@ -118,8 +108,7 @@ StableStep stable_time_step(const Model& model, double mass_damping_1_s, bool in
   std::vector<double> alpha, beta;
   double lambda = 0.0, beta_prev = 0.0;
   for (int it = 0; it < max_iterations; ++it) {
-    apply_operator(model, inv_sqrt_m, q.data(), w.data(), ux, uy, fx, fy, include_contacts,
-                   num_threads);
+    apply(q.data(), w.data());
     double a = 0.0;
     for (int i = 0; i < dim; ++i) a += w[i] * q[i];
     double bnorm = 0.0;
@@ -129,7 +118,7 @@ StableStep stable_time_step(const Model& model, double mass_damping_1_s, bool in
     }
     bnorm = std::sqrt(bnorm);
     alpha.push_back(a);
-    out.lanczos_iterations = it + 1;
+    *iterations = it + 1;
     const bool breakdown = !(bnorm > 1e-12 * std::abs(a));
     if ((it + 1) % 10 == 0 || breakdown || it + 1 == max_iterations) {
       Eigen::VectorXd d = Eigen::Map<Eigen::VectorXd>(alpha.data(), alpha.size());
@@ -148,10 +137,147 @@ StableStep stable_time_step(const Model& model, double mass_damping_1_s, bool in
     }
     beta_prev = bnorm;
   }
+  return lambda;
+}
+
+}  // namespace
+
+StableStep stable_time_step(const Model& model, double mass_damping_1_s, bool include_contacts,
+                            int num_threads) {
+  StableStep out;
+  const double c_p = std::sqrt(model.p_wave_modulus_Pa / model.density_kg_m3);
+  out.block_estimate_s =
+      *std::min_element(model.min_altitude.begin(), model.min_altitude.end()) / c_p;
+  const double w2_g = gershgorin_omega2(model, include_contacts);
+  out.gershgorin_bound_s = damped_limit(std::sqrt(w2_g), mass_damping_1_s);
+
+  const int nn = model.num_nodes();
+  std::vector<double> inv_sqrt_m(nn);
+  for (int n = 0; n < nn; ++n) inv_sqrt_m[n] = 1.0 / std::sqrt(model.node_mass[n / 3]);
+  std::vector<double> ux(nn), uy(nn), fx(nn), fy(nn);
+  const double lambda = lanczos_largest(
+      2 * nn,
+      [&](const double* x, double* y) {
+        apply_operator(model, inv_sqrt_m, x, y, ux, uy, fx, fy, include_contacts, num_threads);
+      },
+      &out.lanczos_iterations);
   // Lanczos approaches omega_max^2 from below; the Gershgorin bound lies above it.
   out.omega_max_rad_s = std::sqrt(std::max(lambda, 0.0));
   out.limit_s = damped_limit(out.omega_max_rad_s, mass_damping_1_s);
   return out;
+}
+
+namespace {
+
+// Shared-nodes mode: the operator M_g^-1/2 P^T (K + K_platen) P M_g^-1/2 on the group
+// displacements (x components of all groups, then y). K is the blocks' CST stiffness alone:
+// intact semi-springs have a zero gap under P, broken ones are absent from the intact mesh.
+StableStep shared_nodes_stable_step(const Model& model, const SimulationOptions& options) {
+  StableStep out;
+  const bool contacts =
+      options.incident.mode != PlatenMode::none || options.transmitted.mode != PlatenMode::none;
+  const double platen_scale = options.shared_nodes.platen_penalty / model.spring_penalty;
+  const double alpha = options.mass_damping_1_s;
+  const int threads = options.num_threads;
+  const double c_p = std::sqrt(model.p_wave_modulus_Pa / model.density_kg_m3);
+  out.block_estimate_s =
+      *std::min_element(model.min_altitude.begin(), model.min_altitude.end()) / c_p;
+
+  const detail::NodeGroups groups(model, nullptr);
+  const int nn = model.num_nodes();
+  std::vector<int> first;  // first position of every group
+  for (int p = 0; p < nn; ++p) {
+    if (groups.group_begins[p]) first.push_back(p);
+  }
+  const int ng = static_cast<int>(first.size());
+  first.push_back(nn);
+  std::vector<double> platen_k(nn, 0.0);
+  if (contacts) {
+    for (std::size_t c = 0; c < model.incident_contact_nodes.size(); ++c) {
+      platen_k[model.incident_contact_nodes[c]] += platen_scale * model.incident_contact_k[c];
+    }
+    for (std::size_t c = 0; c < model.transmitted_contact_nodes.size(); ++c) {
+      platen_k[model.transmitted_contact_nodes[c]] += platen_scale * model.transmitted_contact_k[c];
+    }
+  }
+
+  // Gershgorin: the reduced row sum of a group is at most the sum of its copies' row sums.
+  {
+    std::vector<double> rx(nn, 0.0), ry(nn, 0.0);
+    for (int b = 0; b < model.num_blocks; ++b) {
+      const double* gx = &model.grad_x[3 * b];
+      const double* gy = &model.grad_y[3 * b];
+      const double v = model.volume[b];
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+          const double kxx = v * (model.d11 * gx[i] * gx[j] + model.d33 * gy[i] * gy[j]);
+          const double kxy = v * (model.d12 * gx[i] * gy[j] + model.d33 * gy[i] * gx[j]);
+          const double kyx = v * (model.d12 * gy[i] * gx[j] + model.d33 * gx[i] * gy[j]);
+          const double kyy = v * (model.d11 * gy[i] * gy[j] + model.d33 * gx[i] * gx[j]);
+          rx[3 * b + i] += std::abs(kxx) + std::abs(kxy);
+          ry[3 * b + i] += std::abs(kyx) + std::abs(kyy);
+        }
+      }
+    }
+    double w2 = 0.0;
+    for (int g = 0; g < ng; ++g) {
+      double sx = 0.0, sy = 0.0;
+      for (int p = first[g]; p < first[g + 1]; ++p) {
+        const int n = groups.order[p];
+        sx += rx[n] + platen_k[n];
+        sy += ry[n];
+      }
+      w2 = std::max(w2, std::max(sx, sy) * groups.group_inv_mass[first[g]]);
+    }
+    out.gershgorin_bound_s = damped_limit(std::sqrt(w2), alpha);
+  }
+
+  std::vector<double> inv_sqrt_m(ng);
+  for (int g = 0; g < ng; ++g) inv_sqrt_m[g] = std::sqrt(groups.group_inv_mass[first[g]]);
+  std::vector<double> ux(nn), uy(nn), fx(nn), fy(nn);
+  const detail::KernelView kernel(model);
+  const double lambda = lanczos_largest(
+      2 * ng,
+      [&](const double* x, double* y) {
+#pragma omp parallel for num_threads(threads) schedule(static)
+        for (int g = 0; g < ng; ++g) {
+          const double gx = x[g] * inv_sqrt_m[g], gy = x[ng + g] * inv_sqrt_m[g];
+          for (int p = first[g]; p < first[g + 1]; ++p) {
+            ux[groups.order[p]] = gx;
+            uy[groups.order[p]] = gy;
+          }
+        }
+#pragma omp parallel for num_threads(threads) schedule(static)
+        for (int b = 0; b < model.num_blocks; ++b) {
+          detail::block_forces_cst(kernel, ux.data(), uy.data(), b, &fx[3 * b], &fy[3 * b]);
+        }
+#pragma omp parallel for num_threads(threads) schedule(static)
+        for (int g = 0; g < ng; ++g) {
+          double sx = 0.0, sy = 0.0;
+          for (int p = first[g]; p < first[g + 1]; ++p) {
+            const int n = groups.order[p];
+            sx += -fx[n] + platen_k[n] * ux[n];
+            sy += -fy[n];
+          }
+          y[g] = sx * inv_sqrt_m[g];
+          y[ng + g] = sy * inv_sqrt_m[g];
+        }
+      },
+      &out.lanczos_iterations);
+  out.omega_max_rad_s = std::sqrt(std::max(lambda, 0.0));
+  out.limit_s = damped_limit(out.omega_max_rad_s, alpha);
+  return out;
+}
+
+}  // namespace
+
+StableStep stable_time_step(const Model& model, const SimulationOptions& options) {
+  if (options.intact_interfaces == data::IntactInterfaces::shared_nodes) {
+    return shared_nodes_stable_step(model, options);
+  }
+  const bool contacts =
+      options.incident.mode != PlatenMode::none || options.transmitted.mode != PlatenMode::none;
+  return stable_time_step(model, options.mass_damping_1_s, contacts, options.num_threads);
 }
 
 }  // namespace kolsky::solver

@@ -24,6 +24,11 @@ struct ResolvedValue {
   std::string source;    // file:line
 };
 
+// How the solver treats interfaces between blocks while they are intact (docs/solver.md):
+// penalty semi-springs (the CDEM default), or the node copies of each vertex moving as one node
+// until an interface breaks (extrinsic treatment). Scenario key [mesh] intact_interfaces.
+enum class IntactInterfaces { springs, shared_nodes };
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -32,6 +37,7 @@ struct Scenario {
   Material material;
   IncidentPulse loading;
   MeshSettings mesh;
+  IntactInterfaces intact_interfaces = IntactInterfaces::springs;  // [mesh] intact_interfaces
   Camera camera;
   OutputSettings output;
   std::vector<StressPathSpec> stress_paths;  // [[stress_path]], in file order

@@ -17,6 +17,7 @@
 #include "kolsky/bar/bar_coupling.h"
 #include "kolsky/data/bars.h"
 #include "kolsky/data/loading.h"
+#include "kolsky/data/scenario.h"
 #include "kolsky/solver/fracture.h"
 #include "kolsky/solver/model.h"
 
@@ -71,7 +72,33 @@ struct ContactOptions {
   bool validate(std::string* error) const;
 };
 
+// The shared-nodes treatment of intact interfaces (docs/solver.md "Shared nodes"): while an
+// interface is intact the node copies at each of its vertices move as one node (the group of
+// copies joined by intact semi-springs: one mass, one velocity), which is exactly the
+// shared-node finite-element model of the same mesh; a copy splits off when an interface
+// breaks. The penalties below replace ModelOptions::penalty for the contacts of this mode, so
+// that they do not bring the stable step back down to the springs' (P = 100) limit.
+struct SharedNodesOptions {
+  // Broken-pair and face contact: P_c in k_n = P_c M / h per interface area (the springs'
+  // formula with P_c for P). A closed pair between two single copies adds about 6 P_c c^2 / h^2
+  // to omega^2 (against about 11 c^2 / h^2 of the blocks at the shared-nodes limit), so P_c
+  // must stay well below 1 for the limit of the intact mesh to hold (at P_c = 1 a fracture run
+  // was unstable). Under compressive traction sigma a pair closes by sigma h / (P_c M): 0.85 %
+  // of h per 100 MPa at P_c = 1/4 in granite (plane stress).
+  double contact_penalty = 0.25;
+  // Platen contact: the springs-mode formula with this for P. It adds the compliance of a
+  // layer about 0.3 h / platen_penalty thick at each end (h the end block's altitude,
+  // measured: the SHPB modulus 7.6 % low at 4, 2.2 % low at 16), and lowers the limit
+  // (0.45 h / c at 4, 0.25 h / c at 16 on a 1 mm strip).
+  double platen_penalty = 8.0;
+
+  bool validate(std::string* error) const;
+};
+
 struct SimulationOptions {
+  // Intact interfaces as penalty semi-springs (default) or shared nodes (see above).
+  data::IntactInterfaces intact_interfaces = data::IntactInterfaces::springs;
+  SharedNodesOptions shared_nodes;
   double end_time_s = 0.0;
   double time_step_s = 0.0;               // 0: time_step_safety * the stable limit
   double time_step_safety = 0.9;          // default fraction of the stable limit
@@ -174,6 +201,13 @@ struct SimulationResult {
 
   bool ok() const { return termination == Termination::finished; }
 };
+
+// The stable step simulate() uses for these options: stable_time_step() in the springs mode;
+// in the shared-nodes mode omega_max from Lanczos iterations on the group-reduced operator
+// M_g^-1/2 P^T K P M_g^-1/2 (P copies a group's displacement to its node copies, M_g the group
+// masses) of the intact mesh, with the platen penalties of SharedNodesOptions closed when a
+// platen is present. block_estimate_s and gershgorin_bound_s refer to the same operator.
+StableStep stable_time_step(const Model& model, const SimulationOptions& options);
 
 // Runs the model. `bars` and `pulse` are used by platens in PlatenMode::bar.
 SimulationResult simulate(const Model& model, const data::BarSetup& bars,

@@ -1,0 +1,179 @@
+#include "shared_nodes.h"
+
+#include <algorithm>
+#include <numeric>
+#include <utility>
+
+namespace kolsky::solver::detail {
+
+NodeGroups::NodeGroups(const Model& model, const std::uint8_t* intact) : model_(model) {
+  const int nn = model.num_nodes();
+  int nv = 0;
+  for (int n = 0; n < nn; ++n) nv = std::max(nv, model.vertex[n] + 1);
+  vertex_start.assign(nv + 1, 0);
+  for (int n = 0; n < nn; ++n) ++vertex_start[model.vertex[n] + 1];
+  for (int v = 0; v < nv; ++v) vertex_start[v + 1] += vertex_start[v];
+  order.resize(nn);
+  {
+    std::vector<int> fill(vertex_start.begin(), vertex_start.end() - 1);
+    for (int n = 0; n < nn; ++n) order[fill[model.vertex[n]]++] = n;  // ascending per vertex
+  }
+  group_begins.assign(nn, 0);
+  group_mass.assign(nn, 0.0);
+  group_inv_mass.assign(nn, 0.0);
+  for (int v = 0; v < nv; ++v) regroup_vertex(v, intact);
+}
+
+void NodeGroups::regroup_vertex(int v, const std::uint8_t* intact) {
+  const Model& m = model_;
+  const int begin = vertex_start[v], end = vertex_start[v + 1];
+  const int count = end - begin;
+  if (count == 0) return;
+  int before = 0;
+  for (int p = begin; p < end; ++p) before += group_begins[p];
+  // Union-find over the copies at v (a handful), joined by the intact semi-springs at v.
+  std::vector<int> nodes(order.begin() + begin, order.begin() + end);
+  std::sort(nodes.begin(), nodes.end());
+  std::vector<int> parent(count);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto local = [&](int node) {
+    return static_cast<int>(std::lower_bound(nodes.begin(), nodes.end(), node) - nodes.begin());
+  };
+  auto find = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  auto join = [&](int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  };
+  for (int i = 0; i < count; ++i) {
+    const int n = nodes[i], b = n / 3, j = n % 3;
+    // Block edge j starts at node j: its start semi-spring sits at this vertex.
+    const int out = 3 * b + j;
+    if (m.edge_id[out] >= 0 && (intact == nullptr || intact[m.start_spring[out]])) {
+      join(i, local(m.partner_start[out]));
+    }
+    // Block edge (j + 2) % 3 ends at node j: its other semi-spring sits here.
+    const int in = 3 * b + (j + 2) % 3;
+    if (m.edge_id[in] >= 0 && (intact == nullptr || intact[m.start_spring[in] ^ 1])) {
+      join(i, local(m.partner_end[in]));
+    }
+  }
+  // Order by component (labelled by its smallest node), then node: groups become contiguous.
+  std::vector<std::pair<int, int>> keyed(count);
+  for (int i = 0; i < count; ++i) keyed[i] = {nodes[find(i)], nodes[i]};
+  std::sort(keyed.begin(), keyed.end());
+  int after = 0;
+  for (int i = 0; i < count; ++i) {
+    const int p = begin + i;
+    order[p] = keyed[i].second;
+    group_begins[p] = (i == 0 || keyed[i].first != keyed[i - 1].first) ? 1 : 0;
+    group_mass[p] = group_inv_mass[p] = 0.0;
+    after += group_begins[p];
+  }
+  for (int p = begin; p < end;) {
+    int q = p + 1;
+    while (q < end && !group_begins[q]) ++q;
+    double mass = 0.0;
+    for (int k = p; k < q; ++k) mass += m.node_mass[order[k] / 3];
+    group_mass[p] = mass;
+    group_inv_mass[p] = 1.0 / mass;
+    p = q;
+  }
+  num_groups_ += after - before;
+}
+
+void unify_group_velocities(const NodeGroups& groups, const Model& model, double* vx, double* vy) {
+  const int nv = groups.num_vertices();
+  for (int v = 0; v < nv; ++v) {
+    const int end = groups.vertex_start[v + 1];
+    for (int p = groups.vertex_start[v]; p < end;) {
+      int q = p + 1;
+      while (q < end && !groups.group_begins[q]) ++q;
+      double px = 0.0, py = 0.0;
+      for (int k = p; k < q; ++k) {
+        const int n = groups.order[k];
+        px += model.node_mass[n / 3] * vx[n];
+        py += model.node_mass[n / 3] * vy[n];
+      }
+      const double gx = px * groups.group_inv_mass[p], gy = py * groups.group_inv_mass[p];
+      for (int k = p; k < q; ++k) {
+        vx[groups.order[k]] = gx;
+        vy[groups.order[k]] = gy;
+      }
+      p = q;
+    }
+  }
+}
+
+namespace {
+
+struct EdgeTraction {
+  double normal_Pa, shear_Pa, pressure_Pa;
+};
+
+EdgeTraction edge_traction(const Model& m, const double* stress, int e) {
+  const int a = m.edge_block_a[e], b = m.edge_block_b[e];
+  const double* sa = stress + 3 * a;
+  const double* sb = stress + 3 * b;
+  const double xx = 0.5 * (sa[0] + sb[0]), yy = 0.5 * (sa[1] + sb[1]);
+  const double xy = 0.5 * (sa[2] + sb[2]);
+  const double nx = m.edge_nx[e], ny = m.edge_ny[e];
+  const double tx = xx * nx + xy * ny, ty = xy * nx + yy * ny;  // T = sigma n
+  EdgeTraction t;
+  t.normal_Pa = tx * nx + ty * ny;
+  t.shear_Pa = -tx * ny + ty * nx;
+  t.pressure_Pa = 0.5 * (block_pressure_Pa(sa[0], sa[1], m.plane, m.poisson_ratio) +
+                         block_pressure_Pa(sb[0], sb[1], m.plane, m.poisson_ratio));
+  return t;
+}
+
+}  // namespace
+
+std::vector<int> break_shared_edges(const Model& model, const data::Material& material,
+                                    double time_s, const double* block_stress, FractureState* state,
+                                    std::vector<std::uint8_t>* scratch,
+                                    std::vector<CrackEvent>* events, int num_threads) {
+  const int ne = model.num_edges;
+  std::vector<std::uint8_t>& mode = *scratch;
+  mode.resize(ne);
+  const std::uint8_t* intact = state->intact.data();
+  int failing = 0;
+#pragma omp parallel for num_threads(num_threads) schedule(static) reduction(+ : failing)
+  for (int e = 0; e < ne; ++e) {
+    mode[e] = 0;
+    if (!intact[2 * e]) continue;  // both semi-springs of an edge break together here
+    const EdgeTraction t = edge_traction(model, block_stress, e);
+    mode[e] =
+        static_cast<std::uint8_t>(breaking_mode(material, t.normal_Pa, t.shear_Pa, t.pressure_Pa));
+    failing += mode[e] != 0 ? 1 : 0;
+  }
+  std::vector<int> broken;
+  if (failing == 0) return broken;
+  for (int e = 0; e < ne; ++e) {
+    if (mode[e] == 0) continue;
+    const EdgeTraction t = edge_traction(model, block_stress, e);
+    for (int k = 0; k < 2; ++k) {
+      const int sp = 2 * e + k;
+      CrackEvent ev;
+      ev.spring = sp;
+      ev.time_s = time_s;
+      spring_position(model, sp, &ev.x_m, &ev.y_m);
+      ev.mode = static_cast<FractureMode>(mode[e]);
+      ev.normal_stress_Pa = t.normal_Pa;
+      ev.shear_stress_Pa = t.shear_Pa;
+      ev.pressure_Pa = t.pressure_Pa;
+      ev.energy_J = 0.0;
+      state->intact[sp] = 0;
+      state->weight[sp] = 0.0f;
+      state->mode[sp] = ev.mode;
+      events->push_back(ev);
+    }
+    broken.push_back(e);
+  }
+  return broken;
+}
+
+}  // namespace kolsky::solver::detail

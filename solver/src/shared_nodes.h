@@ -1,0 +1,62 @@
+#pragma once
+// The shared-nodes treatment of intact interfaces (simulate.h SharedNodesOptions,
+// docs/solver.md "Shared nodes"). Every block keeps its own three node copies, but the copies
+// at one mesh vertex that are joined by intact semi-springs form a group (a connected component:
+// the semi-spring 2 e + k of edge e joins the copies of its two blocks at the edge's vertex k)
+// and move as one node: one mass (the sum of the copies'), one velocity, updated from the sum
+// of the copies' forces. Copies of a group therefore keep bit-identical displacements, the gap
+// of every intact semi-spring stays exactly zero, and the model is the conventional shared-node
+// finite-element model of the mesh. When an interface breaks, the groups at its two vertices are
+// recomputed; the copies keep the group's velocity, so momentum is conserved.
+#include <cstdint>
+#include <vector>
+
+#include "kolsky/data/material.h"
+#include "kolsky/solver/fracture.h"
+#include "kolsky/solver/model.h"
+
+namespace kolsky::solver::detail {
+
+class NodeGroups {
+ public:
+  // Groups of the model with the given semi-spring flags (nullptr: all intact).
+  NodeGroups(const Model& model, const std::uint8_t* intact);
+
+  // Recomputes the groups at mesh vertex v from the flags (after a break).
+  void regroup_vertex(int v, const std::uint8_t* intact);
+
+  int num_vertices() const { return static_cast<int>(vertex_start.size()) - 1; }
+  int num_groups() const { return num_groups_; }
+
+  // CSR: the copies at vertex v are order[vertex_start[v] .. vertex_start[v + 1]), each group
+  // a contiguous run that starts where group_begins is 1; mass and inverse mass are stored at
+  // the run's first position (kg, 1/kg).
+  std::vector<int> vertex_start, order;
+  std::vector<std::uint8_t> group_begins;
+  std::vector<double> group_mass, group_inv_mass;
+
+ private:
+  const Model& model_;
+  int num_groups_ = 0;
+};
+
+// Makes the velocities of each group's copies equal (their mass-weighted mean; momentum
+// conserved): initial velocities given per node may differ between copies of a group.
+void unify_group_velocities(const NodeGroups& groups, const Model& model, double* vx, double* vy);
+
+// The brittle breaking check of intact interfaces in the shared-nodes mode (docs/solver.md):
+// the traction on edge e is T = sigma_avg n with sigma_avg the mean of the two blocks' CST
+// stresses and n the normal out of block a; sigma_n = T.n, tau = T.t (t = (-n_y, n_x)) and the
+// pressure the mean of the two block pressures (fracture.h block_pressure_Pa, Eq. 6), judged by
+// breaking_mode() (Eqs. 3-5, fracture.h). A failing edge breaks as a whole: both semi-springs'
+// flags and weights drop to 0 and one CrackEvent per semi-spring is appended (position of the
+// semi-spring, the edge's stresses; energy_J = 0: nothing is released at the split, the copies
+// keep their displacement and velocity). Returns the broken edges, in edge order.
+// `block_stress` holds the block stresses at u_n (Pa; xx, yy, xy at 3 b + 0..2), `scratch` is
+// work space.
+std::vector<int> break_shared_edges(const Model& model, const data::Material& material,
+                                    double time_s, const double* block_stress, FractureState* state,
+                                    std::vector<std::uint8_t>* scratch,
+                                    std::vector<CrackEvent>* events, int num_threads);
+
+}  // namespace kolsky::solver::detail

@@ -1,0 +1,44 @@
+// Scenario key [mesh] intact_interfaces (docs/scenario-format.md): springs by default,
+// shared_nodes when asked, anything else refused naming file, line and key.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "kolsky/data/error.h"
+#include "kolsky/data/scenario.h"
+#include "test_support.h"
+
+namespace kolsky::data {
+namespace {
+using ::testing::HasSubstr;
+
+std::string with_mesh_line(const std::string& line) {
+  return "base = \"specimen-III-100MPa.toml\"\n\n[mesh]\nmax_element_size_mm = 1.0\n" + line + "\n";
+}
+
+Scenario parse(const std::string& text) {
+  return parse_scenario(text, "key.toml", testing::scenario_dir() / "study");
+}
+
+TEST(IntactInterfacesKey, DefaultsToSpringsAndReadsSharedNodes) {
+  EXPECT_EQ(parse(with_mesh_line("")).intact_interfaces, IntactInterfaces::springs);
+  EXPECT_EQ(parse(with_mesh_line("intact_interfaces = \"springs\"")).intact_interfaces,
+            IntactInterfaces::springs);
+  EXPECT_EQ(parse(with_mesh_line("intact_interfaces = \"shared_nodes\"")).intact_interfaces,
+            IntactInterfaces::shared_nodes);
+}
+
+TEST(IntactInterfacesKey, AnUnknownChoiceNamesFileLineAndKey) {
+  try {
+    parse(with_mesh_line("intact_interfaces = \"shared\""));
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "key.toml");
+    EXPECT_EQ(e.line(), 5) << e.what();
+    EXPECT_EQ(e.key(), "mesh.intact_interfaces") << e.what();
+    EXPECT_THAT(e.what(), HasSubstr("not one of"));
+    EXPECT_THAT(e.what(), HasSubstr("shared_nodes"));
+  }
+}
+
+}  // namespace
+}  // namespace kolsky::data
