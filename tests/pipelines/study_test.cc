@@ -64,7 +64,7 @@ TEST(Study, OneCoarseSceneGivesAStructuredAndSaneSummary) {
   EXPECT_GE(fs, 0.0);
   EXPECT_LE(ft + fs, 1.0);
   // At 150 MPa the specimen cracks within 60 us (PAPER.md). That tensile cracking dominates is
-  // the disabled test below.
+  // the test below.
   ASSERT_FALSE(r.at("first_crack_us").empty());
   const double first = std::stod(r.at("first_crack_us"));
   EXPECT_GT(first, 0.0);
@@ -100,10 +100,9 @@ TEST(Study, OneCoarseSceneGivesAStructuredAndSaneSummary) {
   }
 }
 
-// Disabled because it fails today (docs/study.md): at 3 mm and 60 us the scene breaks 42 % of
-// its springs in tension and 58 % in shear, where the study finds tensile cracking dominant.
-// Enable it when the study's fracture agrees (--gtest_also_run_disabled_tests runs it).
-TEST(Study, DISABLED_TensileCrackingDominatesAsInThePaper) {
+// Failed (disabled) while face contact blew the scene up (42 % tension, 58 % shear breaks);
+// tension dominates since the face-contact fix (docs/study.md, docs/fracture.md).
+TEST(Study, TensileCrackingDominatesAsInThePaper) {
   kolsky::testing::ScratchDir dir("study-tension");
   const auto result = kolsky::testing::run_kolsky(
       "study --scene specimen-III-150MPa --element-size-mm 3 --end-time-us 60 --out " +

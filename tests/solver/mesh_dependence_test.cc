@@ -87,10 +87,9 @@ TEST(MeshDependence, ThreeMeshesFirstCrackWithinTheStatedSpread) {
   EXPECT_LE((hi - lo) / mean, kFirstCrackSpread);
 }
 
-// Disabled because it fails today (docs/study.md "Mesh dependence"): the 2.2 mm mesh holds 4.1 %
-// of its broken springs in T5, under kRegionShare, while the coarser meshes hold more. Run with
-// --gtest_also_run_disabled_tests; enable it when the study's crack regions agree.
-TEST(MeshDependence, DISABLED_ThreeMeshesCrackInTheSameRegions) {
+// Failed (disabled) while brittle breaking cracked everything (2.2 mm: 4.1 % in T5); passes since
+// the study scenarios carry fracture energies (docs/study.md "Mesh dependence").
+TEST(MeshDependence, ThreeMeshesCrackInTheSameRegions) {
   const std::vector<MeshRun> runs = run_three_meshes();
   for (std::size_t i = 1; i < runs.size(); ++i) {
     EXPECT_EQ(runs[i].cracked, runs[0].cracked) << runs[i].size_mm << " mm against 3.0 mm";

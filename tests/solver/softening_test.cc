@@ -122,8 +122,9 @@ double rayleigh_speed(const Model& m) {
   return 0.5 * (lo + hi) * std::sqrt(m.shear_modulus_Pa / m.density_kg_m3);
 }
 
-// DISABLED: fails: the brittle lattice's crack front advances at ~6 km/s > c_R = 2.14 km/s in
-// this set-up (many springs ahead of the tip fail nearly at once). See docs/fracture.md.
+// DISABLED: fails: the brittle lattice's crack front advances faster than c_R = 2.14 km/s in
+// this set-up (many springs ahead of the tip fail nearly at once; 4288 m/s measured at 23:05
+// UTC on 2026-12-13, 5965 m/s before). See docs/fracture.md.
 TEST(Softening, DISABLED_NoCrackTipRunsFasterThanTheRayleighWave) {
   // A plate 30 mm wide (x) and 80 mm long (y) with a 6 mm central slot along x, stretched
   // along y by the uniaxial-stress velocity field (-nu r x, r y): the slot tips crack first
