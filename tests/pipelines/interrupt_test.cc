@@ -213,5 +213,44 @@ TEST(InterruptDic, CtrlCBetweenFramesWritesTheFramesDoneMarkedAndExits130) {
   EXPECT_TRUE(no_temporary_files(dir.path()));
 }
 
+TEST(InterruptStudy, CtrlCKeepsTheRunningSceneAsAnInterruptedRowAndStartsNoOther) {
+  testing::ScratchDir dir("interrupt-study");
+  const ChildRun run = run_and_interrupt(
+      {"study", "--scene", "specimen-III-100MPa", "--scene", "specimen-I-100MPa",
+       "--element-size-mm", "3", "--end-time-us", std::to_string(kSimulatedEndUs), "--out",
+       (dir / "out").string()},
+      dir / "stdout.txt", std::regex(R"(^study: specimen-III-100MPa: [0-9.]+ % )"));
+  ASSERT_FALSE(run.timed_out) << run.stderr_text;
+  ASSERT_TRUE(run.signalled) << "no progress line seen:\n" << run.stderr_text;
+  ASSERT_TRUE(WIFEXITED(run.status)) << run.stderr_text;
+  EXPECT_EQ(WEXITSTATUS(run.status), kInterruptedStatus) << run.stderr_text;
+  const std::string csv = testing::read_text_file(dir / "out" / "summary.csv");
+  std::vector<std::string> rows;
+  for (std::size_t start = 0, eol; (eol = csv.find('\n', start)) != std::string::npos;
+       start = eol + 1) {
+    rows.push_back(csv.substr(start, eol - start));
+  }
+  ASSERT_EQ(rows.size(), 2u) << csv;  // the header and the interrupted scene only
+  EXPECT_EQ(rows[1].rfind("specimen-III-100MPa,interrupted,", 0), 0u) << rows[1];
+}
+
+TEST(InterruptSynth, CtrlCDuringTheTruthRunWritesNoCaseFile) {
+  testing::ScratchDir dir("interrupt-synth");
+  const ChildRun run = run_and_interrupt(
+      {"synth", (testing::scenario_dir() / "study" / "specimen-III-100MPa.toml").string(), "--out",
+       (dir / "case.h5").string(), "--frames", (dir / "frames").string(), "--truth",
+       (dir / "truth.h5").string(), "--element-size-mm", "3", "--end-time-us",
+       std::to_string(kSimulatedEndUs)},
+      dir / "stdout.txt", std::regex(R"(^synth: simulation: [0-9.]+ % )"));
+  ASSERT_FALSE(run.timed_out) << run.stderr_text;
+  ASSERT_TRUE(run.signalled) << "no progress line seen:\n" << run.stderr_text;
+  ASSERT_TRUE(WIFEXITED(run.status)) << run.stderr_text;
+  EXPECT_EQ(WEXITSTATUS(run.status), kInterruptedStatus) << run.stderr_text;
+  // A synthetic experiment of a run that did not finish is not one: nothing is written.
+  EXPECT_FALSE(fs::exists(dir / "case.h5"));
+  EXPECT_FALSE(fs::exists(dir / "truth.h5"));
+  EXPECT_TRUE(no_temporary_files(dir.path()));
+}
+
 }  // namespace
 }  // namespace kolsky
