@@ -1,7 +1,10 @@
 // Calibration cost (issue 7): the elastic twin experiment on a coarse CDEM scene (a 10 mm x
 // 20 mm rectangle at 1.5 mm, about 230 blocks, 110 us), fitting the specimen modulus from a
 // start 30 % off with gauges and DIC. Reports simulations used and wall time, for 1 and 2
-// concurrent forward runs. Figures go to docs/performance.md.
+// concurrent forward runs. And the strength twin experiment
+// (tests/calibrate/cdem_strength_test.cc): a 30 mm granite disc at 3 mm (206 blocks) broken by a 20
+// MPa pulse, 66 us, fitting the tensile strength from 25 % below with gauges and DIC. Figures go to
+// docs/performance.md.
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -136,6 +139,116 @@ void BM_ForwardRun(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ForwardRun)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The strength twin (same scene and data as tests/calibrate/cdem_strength_test.cc, seed 17).
+constexpr double kTrueStrength = 12.8e6;
+constexpr double kStrengthWindow = 66e-6;
+
+data::Scenario disc_scene() {
+  data::Scenario s = scene();
+  s.specimen.outline.shape = data::OutlineShape::disc;
+  s.specimen.outline.diameter_m = 0.03;
+  s.specimen.thickness_m = 0.015;
+  s.material.tensile_strength_Pa = kTrueStrength;
+  s.material.strength = data::LinearPressureStrength{1e9, 0.0};
+  s.mesh.max_element_size_m = 3e-3;
+  s.output.end_time_s = kStrengthWindow;
+  s.output.gauge_sample_interval_s = 1e-7;
+  return s;
+}
+
+const Twin& strength_twin() {
+  static const Twin t = [] {
+    Twin w;
+    const data::Scenario s = disc_scene();
+    CdemOptions copt;
+    copt.fracture = true;
+    const CdemForwardModel probe(s, copt);
+    copt.time_step_s = 0.9 * probe.stable_time_step_s({});
+    w.model = std::make_unique<CdemForwardModel>(s, probe.mesh(), copt);
+    const ForwardResult truth = w.model->run({{"tensile_strength", kTrueStrength}});
+    std::mt19937 rng(17);
+    std::normal_distribution<double> gn(0.0, 1e-6), dn(0.0, 0.02);
+    for (GaugeChannel c : {GaugeChannel::reflected, GaugeChannel::transmitted}) {
+      GaugeSeries g;
+      g.name = channel_name(c);
+      g.channel = c;
+      for (double time = -30e-6; time <= kStrengthWindow; time += 0.5e-6) {
+        g.time_s.push_back(time);
+        g.value.push_back(truth.shot->gauge(c, time) + gn(rng));
+      }
+      g.window_end_s = kStrengthWindow;
+      g.noise_sd = baseline_noise_sd(g.time_s, g.value, 0.0);
+      w.data.gauges.push_back(g);
+    }
+    DicSeries d;
+    d.centre_px = s.camera.specimen_centre_px;
+    d.pixel_size_m = s.camera.pixel_size_m;
+    for (double x = -12e-3; x <= 12.1e-3; x += 3e-3) {
+      for (double y = -12e-3; y <= 12.1e-3; y += 3e-3) {
+        if (x * x + y * y > 12e-3 * 12e-3) continue;
+        d.x_px.push_back(d.centre_px.x + x / d.pixel_size_m);
+        d.y_px.push_back(d.centre_px.y - y / d.pixel_size_m);
+      }
+    }
+    const int frames = static_cast<int>(kStrengthWindow / 2e-6) + 1,
+              n = static_cast<int>(d.x_px.size());
+    d.u_px.resize(frames, n);
+    d.v_px.resize(frames, n);
+    d.valid.setOnes(frames, n);
+    for (int f = 0; f < frames; ++f) {
+      d.frame_time_s.push_back(s.camera.frame_time_s(f));
+      for (int q = 0; q < n; ++q) {
+        double ux = 0, uy = 0;
+        truth.shot->displacement((d.x_px[q] - d.centre_px.x) * d.pixel_size_m,
+                                 -(d.y_px[q] - d.centre_px.y) * d.pixel_size_m, d.frame_time_s[f],
+                                 &ux, &uy);
+        d.u_px(f, q) = ux / d.pixel_size_m + dn(rng);
+        d.v_px(f, q) = -uy / d.pixel_size_m + dn(rng);
+      }
+    }
+    d.noise_sd_px = dic_noise_sd_px(d);
+    w.data.dic.push_back(d);
+    w.start = default_parameters(s);
+    for (auto& q : w.start) q.free = q.name == "tensile_strength";
+    find_parameter(w.start, "tensile_strength")->value = 0.75 * kTrueStrength;
+    find_parameter(w.start, "tensile_strength")->lower = 1e6;
+    find_parameter(w.start, "tensile_strength")->upper = 1e8;
+    return w;
+  }();
+  return t;
+}
+
+void BM_StrengthTwin(benchmark::State& state) {
+  const Twin& t = strength_twin();
+  Options opt;
+  opt.num_threads = static_cast<int>(state.range(0));
+  opt.max_simulations = 40;
+  Summary s;
+  for (auto _ : state) {
+    s = kolsky::calibrate::calibrate(*t.model, t.data, t.start, opt);
+    benchmark::DoNotOptimize(s.final_cost);
+  }
+  const double ft = find_parameter(s.parameters, "tensile_strength")->value;
+  state.counters["blocks"] = static_cast<double>(t.model->mesh().triangles.size());
+  state.counters["simulations"] = s.simulations;
+  state.counters["iterations"] = static_cast<double>(s.iterations.size());
+  state.counters["wall_s"] = s.wall_time_s;
+  state.counters["s_per_sim"] = s.wall_time_s / s.simulations;
+  state.counters["ft_error_pct"] = 100.0 * (ft / kTrueStrength - 1.0);
+  state.counters["converged"] = s.converged() ? 1 : 0;
+}
+BENCHMARK(BM_StrengthTwin)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+
+// One forward run of the strength twin's scene, with breaking.
+void BM_ForwardRunWithFracture(benchmark::State& state) {
+  const Twin& t = strength_twin();
+  for (auto _ : state) {
+    auto r = t.model->run({{"tensile_strength", kTrueStrength}});
+    benchmark::DoNotOptimize(r.shot);
+  }
+}
+BENCHMARK(BM_ForwardRunWithFracture)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -240,6 +240,13 @@ void write_calibration(data::GroupWriter& g, const Summary& s, const Options& op
   ug.set_attribute("computed", static_cast<std::int64_t>(s.uncertainty.computed ? 1 : 0));
   ug.set_attribute("message", s.uncertainty.message);
   ug.set_attribute("residual_scale", s.uncertainty.residual_scale);
+  ug.set_attribute("reduced_chi_square", s.uncertainty.reduced_chi_square);
+  ug.set_attribute("model_error_detected",
+                   static_cast<std::int64_t>(s.uncertainty.model_error_detected ? 1 : 0));
+  ug.set_attribute("model_error_scale", s.uncertainty.model_error_scale);
+  ug.set_attribute("consistency_chi_square", s.uncertainty.consistency_chi_square);
+  ug.set_attribute("consistency_dof", static_cast<std::int64_t>(s.uncertainty.consistency_dof));
+  ug.set_attribute("consistency_threshold", s.uncertainty.consistency_threshold);
   ug.write_strings("free_names", s.free_names);
   data::RowMatrixXd cov = data::RowMatrixXd::Constant(nf, nf, NAN), cor = cov;
   if (s.uncertainty.computed) {

@@ -308,6 +308,10 @@ bool Options::validate(std::string* error) const {
   if (!(component_threshold > 0.0 && component_threshold < 1.0)) {
     return fail("Options::component_threshold must lie in (0, 1)");
   }
+  if (consistency_segments < 1) return fail("Options::consistency_segments must be at least 1");
+  if (!(consistency_p_value > 0.0 && consistency_p_value < 1.0)) {
+    return fail("Options::consistency_p_value must lie in (0, 1)");
+  }
   return true;
 }
 

@@ -17,15 +17,18 @@ struct Defaults {
   double fd_step;
 };
 
-// Default bounds and steps (docs/calibration.md). Simulation parameters: 2 % relative steps
-// (log scale) or 0.02 absolute (linear, typical 1), large enough to span many spring-breaking
-// events. Comparison parameters are smooth: small steps.
+// Default bounds and steps (docs/calibration.md, "Step sizes"). Simulation parameters: 2 %
+// relative steps (log scale) or 0.02 absolute (linear, typical 1). The breaking thresholds
+// tensile_strength and tau0 take 10 %: the CDEM response to them is a staircase of breaking
+// events, rough on the 2 % scale, and only a secant over 10 % follows its trend (measured on
+// the strength twin, tests/calibrate/cdem_strength_test.cc). Comparison parameters are
+// smooth: small steps.
 Defaults defaults_for(const std::string& name) {
   if (name == "a") return {1.0, 0.01, 10.0, 0.02};
   if (name == "b") return {1.0, -10.0, 10.0, 0.02};
   if (name == "k") return {1.0, 0.01, 20.0, 0.02};
   if (name == "alpha") return {1.0, 0.0, 5.0, 0.02};
-  if (name == "tau0" || name == "tensile_strength") return {1.0, 1e4, 1e10, 0.02};
+  if (name == "tau0" || name == "tensile_strength") return {1.0, 1e4, 1e10, 0.1};
   if (name == "kn_factor" || name == "ks_factor") return {1.0, 1e-2, 1e2, 0.02};
   if (name == "youngs_modulus") return {1.0, 1e8, 1e13, 0.02};
   if (name == "fracture_energy_I" || name == "fracture_energy_II") return {1.0, 1e-3, 1e6, 0.02};

@@ -3,6 +3,7 @@
 #include <ceres/loss_function.h>
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -16,6 +17,19 @@ std::string internal_label(const Parameter& p) {
     s << p.typical;
     return s.str();
   }();
+}
+
+// Upper quantile of the chi-square distribution with k degrees of freedom at probability
+// 1 - p_value (Wilson-Hilferty: within 1 % of the exact quantile for k >= 2).
+double chi_square_quantile(int k, double p_value) {
+  // Standard normal quantile z with P(Z > z) = p_value, by bisection on erfc.
+  double lo = -10.0, hi = 10.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(mid / std::sqrt(2.0)) > p_value ? lo : hi) = mid;
+  }
+  const double z = 0.5 * (lo + hi), c = 2.0 / (9.0 * k);
+  return k * std::pow(std::max(0.0, 1.0 - c + z * std::sqrt(c)), 3);
 }
 
 }  // namespace
@@ -43,9 +57,12 @@ Uncertainty compute_uncertainty(const Problem& problem, const double* z, const O
   const Eigen::VectorXd ru = r.cwiseQuotient(w);
   const Eigen::MatrixXd ju = w.cwiseInverse().asDiagonal() * jw;
   const Eigen::VectorXd c = w.cwiseProduct(w).cwiseProduct(rho1);  // fit weight per row
-  // Noise scale from the noise-normalised residuals (1 when the noise levels are right).
+  // Noise scale from the noise-normalised residuals (1 when the noise levels are right). It
+  // scales the covariance up, never down: the noise levels were measured independently, and a
+  // residual below them must not shrink the reported uncertainty.
   const double dof = rho1.sum() - n;
-  const double s2 = dof > 0.0 ? rho1.dot(ru.cwiseProduct(ru)) / dof : 1.0;
+  u.reduced_chi_square = dof > 0.0 ? rho1.dot(ru.cwiseProduct(ru)) / dof : 1.0;
+  const double s2 = std::max(1.0, u.reduced_chi_square);
   u.residual_scale = std::sqrt(s2);
 
   const Eigen::MatrixXd g = c.cwiseSqrt().asDiagonal() * ju;
@@ -56,6 +73,48 @@ Uncertainty compute_uncertainty(const Problem& problem, const double* z, const O
   const Eigen::MatrixXd bmat = ju.transpose() * c.cwiseProduct(c).asDiagonal() * ju;
   const double smax = sv.size() > 0 ? sv(0) : 0.0;
 
+  // Segment consistency in the subspace of the kept directions: each segment's residual,
+  // projected on the column space of its own Jacobian, is its separate estimate's offset from
+  // the fit in noise units. Without model error (white noise of the measured level times
+  // reduced_chi_square) the sum of their squares is chi-square with sum(rank) - n_kept
+  // degrees of freedom (exact for uniform weights; the balancing weights make it approximate).
+  // Rows inside one segment share a block weight, so the projection does not depend on it.
+  const Eigen::VectorXd sr = rho1.cwiseSqrt();
+  auto consistency = [&](const std::vector<bool>& kept, double* chi2) {
+    std::vector<int> cols;
+    for (int k = 0; k < n; ++k) {
+      if (kept[k]) cols.push_back(k);
+    }
+    if (cols.empty() || options.consistency_segments < 2) return 0;
+    Eigen::MatrixXd vk(n, static_cast<int>(cols.size()));
+    for (std::size_t i = 0; i < cols.size(); ++i) vk.col(static_cast<int>(i)) = v.col(cols[i]);
+    const Eigen::MatrixXd jk = sr.asDiagonal() * ju * vk;
+    const Eigen::VectorXd rk = sr.cwiseProduct(ru);
+    const double jmax = jk.norm();
+    int ranks = 0;
+    *chi2 = 0.0;
+    for (const auto& b : problem.blocks()) {
+      // Cut by samples (a gauge) or by (frame, point) pairs (DIC, rows in frame order).
+      const int unit = b.dic ? 2 : 1;
+      const int groups = b.count / unit;
+      const int parts = std::min(options.consistency_segments, groups);
+      for (int q = 0; q < parts; ++q) {
+        const int g0 = groups * q / parts, g1 = groups * (q + 1) / parts;
+        const int row = b.offset + g0 * unit, rows = (g1 - g0) * unit;
+        if (rows <= 0) continue;
+        Eigen::JacobiSVD<Eigen::MatrixXd> seg(jk.middleRows(row, rows), Eigen::ComputeThinU);
+        const Eigen::VectorXd ss = seg.singularValues();
+        for (int k = 0; k < ss.size(); ++k) {
+          if (!(ss(k) > 1e-9 * jmax)) continue;
+          const double proj = seg.matrixU().col(k).dot(rk.segment(row, rows));
+          *chi2 += proj * proj;
+          ++ranks;
+        }
+      }
+    }
+    return ranks - static_cast<int>(cols.size());
+  };
+
   std::vector<bool> kept(n, false);
   for (int k = 0; k < n; ++k) kept[k] = sv(k) > options.min_relative_singular_value * smax;
   Eigen::MatrixXd cov;
@@ -64,18 +123,46 @@ Uncertainty compute_uncertainty(const Problem& problem, const double* z, const O
     for (int k = 0; k < n; ++k) {
       if (kept[k]) ainv += v.col(k) * v.col(k).transpose() / (sv(k) * sv(k));
     }
-    cov = s2 * ainv * bmat * ainv;
+    double raw = 0.0;
+    u.consistency_dof = consistency(kept, &raw);
+    // In units of the observed noise (reduced_chi_square), so that a wrong noise level alone
+    // does not count as disagreement.
+    const double chi2 = raw / std::max(u.reduced_chi_square, 1e-300);
+    u.consistency_chi_square = chi2;
+    u.model_error_scale = 1.0;
+    u.model_error_detected = false;
+    u.consistency_threshold = 0.0;
+    if (u.consistency_dof > 0) {
+      u.consistency_threshold = chi_square_quantile(u.consistency_dof, options.consistency_p_value);
+      if (chi2 > u.consistency_threshold) {
+        u.model_error_detected = true;
+        // A systematic model error acts on every segment alike, so averaging over segments
+        // does not reduce it: the variance is raised to the information-weighted mean square
+        // of the segments' own deviations from the fit, less its noise part (1-D:
+        // (chi2 - dof + 1) / A, A the Fisher information; per kept direction on average).
+        // This is wider than the Birge ratio chi2 / dof, which assumes independent errors per
+        // segment and left a 3 % gauge error 2.6 sd from the truth (uncertainty_test.cc).
+        const int nk = static_cast<int>(std::count(kept.begin(), kept.end(), true));
+        const double f =
+            std::max(1.0, (1.0 + (chi2 - u.consistency_dof) / nk) * u.reduced_chi_square / s2);
+        u.model_error_scale = std::sqrt(f);
+      }
+    }
+    cov = s2 * u.model_error_scale * u.model_error_scale * ainv * bmat * ainv;
   };
   covariance();
-  bool changed = false;
-  for (int k = 0; k < n; ++k) {
-    const double sd = std::sqrt(std::max(0.0, v.col(k).dot(cov * v.col(k))));
-    if (kept[k] && sd > options.max_identifiable_sd) {
-      kept[k] = false;
-      changed = true;
+  for (int pass = 0; pass < n; ++pass) {
+    bool changed = false;
+    for (int k = 0; k < n; ++k) {
+      const double sd = std::sqrt(std::max(0.0, v.col(k).dot(cov * v.col(k))));
+      if (kept[k] && sd > options.max_identifiable_sd) {
+        kept[k] = false;
+        changed = true;
+      }
     }
+    if (!changed) break;
+    covariance();
   }
-  if (changed) covariance();
 
   const auto p = problem.parameters_at(z);
   const auto& free = problem.free_indices();
@@ -84,7 +171,7 @@ Uncertainty compute_uncertainty(const Problem& problem, const double* z, const O
     if (kept[k]) continue;
     UnidentifiedDirection dir;
     dir.singular_value = sv(k);
-    dir.sd_internal = sv(k) > 0.0 ? u.residual_scale / sv(k) : INFINITY;
+    dir.sd_internal = sv(k) > 0.0 ? u.residual_scale * u.model_error_scale / sv(k) : INFINITY;
     int lead = 0;
     for (int j = 0; j < n; ++j) {
       if (std::abs(v(j, k)) > std::abs(v(lead, k))) lead = j;
@@ -131,6 +218,16 @@ Uncertainty compute_uncertainty(const Problem& problem, const double* z, const O
   std::ostringstream msg;
   msg << "covariance from the finite-difference Jacobian at the result, " << m
       << " residuals, noise scale " << u.residual_scale;
+  if (u.reduced_chi_square > 1.0) {
+    msg << " (reduced chi-square " << u.reduced_chi_square << " > 1: covariance scaled by it)";
+  }
+  if (u.model_error_detected) {
+    msg << "; the data segments disagree beyond their noise (chi-square "
+        << u.consistency_chi_square << " for " << u.consistency_dof << " dof, threshold "
+        << u.consistency_threshold
+        << "): model error or correlated noise, standard deviations multiplied by "
+        << u.model_error_scale;
+  }
   if (!u.unidentified.empty()) {
     msg << "; " << u.unidentified.size() << " direction(s) not determined by the data";
   }

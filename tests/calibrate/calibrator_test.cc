@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <optional>
 #include <random>
 
 #include "analytic_models.h"
@@ -375,6 +376,95 @@ TEST(Calibrator, IncidentTailInTheReflectedRecordIsModelledAndTheTruthFitsWithin
   EXPECT_NEAR(kn, 1.0, kRecoveryTolerance);
   ASSERT_TRUE(s.uncertainty.computed) << s.uncertainty.message;
   EXPECT_LT(std::abs(kn - 1.0), kSigmaCoverage * s.uncertainty.sd[0]);
+}
+
+// The spring specimen breaking at t_f = kBreakTime * tensile_strength / kTrueStrength: from
+// then on the transmitted wave decays with time constant kDecay (the load path is cut) and
+// the reflected wave follows from the bar coupling, eps_r = eps_t - eps_i. The fracture time
+// is reported as the first broken spring.
+constexpr double kTrueStrength = 12.8e6;
+constexpr double kBreakTime = 60e-6;
+constexpr double kDecay = 5e-6;
+
+class BreakingShot : public SimulatedShot {
+ public:
+  BreakingShot(double modulus_Pa, double strength_Pa)
+      : elastic_(SpringSpecimen{}, modulus_Pa), t_f_(kBreakTime * strength_Pa / kTrueStrength) {}
+  double gauge(GaugeChannel c, double t) const override {
+    const double cut = t < t_f_ ? 1.0 : std::exp(-(t - t_f_) / kDecay);
+    const double eps_t = elastic_.eps_t(t) * cut;
+    switch (c) {
+      case GaugeChannel::incident:
+        return elastic_.eps_i(t);
+      case GaugeChannel::reflected:
+        return eps_t - elastic_.eps_i(t);
+      case GaugeChannel::transmitted:
+        return eps_t;
+      case GaugeChannel::stress:
+        break;
+    }
+    return elastic_.gauge(c, t) * cut;
+  }
+  void displacement(double x, double y, double t, double* ux, double* uy) const override {
+    elastic_.displacement(x, y, t, ux, uy);
+  }
+  std::optional<double> first_fracture_time_s() const override { return t_f_; }
+
+ private:
+  SpringShot elastic_;
+  double t_f_;
+};
+
+class BreakingModel : public ForwardModel {
+ public:
+  ForwardResult run(const ParameterValues& p) const override {
+    const double kn = p.count("kn_factor") ? p.at("kn_factor") : 1.0;
+    const double e = p.count("youngs_modulus") ? p.at("youngs_modulus") : 44.9e9;
+    const double ft = p.count("tensile_strength") ? p.at("tensile_strength") : kTrueStrength;
+    return {ForwardStatus::ok, "", std::make_shared<BreakingShot>(e * kn, ft)};
+  }
+};
+
+TEST(Calibrator, StagedElasticStageUsesOnlyTheRecordBeforeTheFirstBreak) {
+  std::mt19937 rng(21);
+  const BreakingShot truth(44.9e9, kTrueStrength);
+  Measurements data;
+  data.gauges.push_back(make_gauge(truth, GaugeChannel::reflected, rng));
+  data.gauges.push_back(make_gauge(truth, GaugeChannel::transmitted, rng));
+  const BreakingModel model;
+  auto p = spring_parameters(1.3);
+  Parameter ft = catalogue_parameter("tensile_strength", 0.8 * kTrueStrength);
+  ft.free = true;
+  p.push_back(ft);
+
+  // The post-fracture record biases the stiffness: kn_factor alone on all the data, with the
+  // start's (wrong) strength, lands far from the truth.
+  auto elastic_only = p;
+  find_parameter(elastic_only, "tensile_strength")->free = false;
+  const Summary biased = calibrate(model, data, elastic_only, Options{});
+  const double kn_biased = find_parameter(biased.parameters, "kn_factor")->value;
+  EXPECT_GT(std::abs(kn_biased - 1.0), 2.0 * kRecoveryTolerance) << kn_biased;
+
+  // Staged: the window ends at the start run's first break (48 us, before the true 60 us),
+  // so stage 1 sees only intact-specimen data and finds kn_factor; stage 2 then finds both.
+  Options opt;
+  opt.staged = true;
+  const Summary s = calibrate(model, data, p, opt);
+  ASSERT_EQ(s.termination, Termination::converged) << s.message;
+  EXPECT_NE(s.message.find("before 48 us"), std::string::npos) << s.message;
+  const IterationRecord* last_stage1 = nullptr;
+  for (const auto& r : s.iterations) {
+    if (r.stage == 1 && r.step_accepted) last_stage1 = &r;
+  }
+  ASSERT_NE(last_stage1, nullptr);
+  ASSERT_EQ(last_stage1->values.size(), 1u);  // kn_factor only
+  EXPECT_NEAR(last_stage1->values[0], 1.0, kRecoveryTolerance);
+  EXPECT_NEAR(find_parameter(s.parameters, "kn_factor")->value, 1.0, kRecoveryTolerance);
+  EXPECT_NEAR(find_parameter(s.parameters, "tensile_strength")->value / kTrueStrength, 1.0,
+              kRecoveryTolerance);
+  std::printf("staged: all-data elastic fit kn %.4f; stage 1 kn %.4f; final kn %.4f, f_t %.4g\n",
+              kn_biased, last_stage1->values[0], find_parameter(s.parameters, "kn_factor")->value,
+              find_parameter(s.parameters, "tensile_strength")->value);
 }
 
 }  // namespace

@@ -54,17 +54,18 @@ data::Scenario coarse_scene() {
   return s;
 }
 
-TEST(CdemTwin, ElasticModulusRecoveredWithin2PercentFrom30PercentOff) {
+// The coarse scene's model, with one fixed step for all runs, stable up to 1.6 times the
+// true modulus.
+CdemForwardModel coarse_model() {
   const data::Scenario scene = coarse_scene();
   CdemOptions copt;
   CdemForwardModel probe(scene, copt);
-  ASSERT_GT(probe.mesh().triangles.size(), 100u);
-  // One fixed step for all runs, stable up to 1.6 times the true modulus.
   copt.time_step_s = 0.9 * probe.stable_time_step_s({{"youngs_modulus", 1.6 * kTrueModulus}});
-  const CdemForwardModel model(scene, probe.mesh(), copt);
+  return CdemForwardModel(scene, probe.mesh(), copt);
+}
 
-  const ForwardResult truth = model.run({{"youngs_modulus", kTrueModulus}});
-  ASSERT_TRUE(truth.ok()) << truth.message;
+// Noisy reflected and transmitted face waves and 45 DIC points x 50 frames of a truth run.
+Measurements twin_data(const data::Scenario& scene, const SimulatedShot& truth) {
   std::mt19937 rng(5);
   std::normal_distribution<double> gauge_noise(0.0, kGaugeNoise), dic_noise(0.0, kDicNoisePx);
   Measurements data;
@@ -74,7 +75,7 @@ TEST(CdemTwin, ElasticModulusRecoveredWithin2PercentFrom30PercentOff) {
     g.channel = c;
     for (double t = -10e-6; t <= 110e-6; t += 0.5e-6) {
       g.time_s.push_back(t);
-      g.value.push_back(truth.shot->gauge(c, t) + gauge_noise(rng));
+      g.value.push_back(truth.gauge(c, t) + gauge_noise(rng));
     }
     g.window_start_s = 0.0;
     g.window_end_s = 110e-6;
@@ -98,15 +99,25 @@ TEST(CdemTwin, ElasticModulusRecoveredWithin2PercentFrom30PercentOff) {
     d.frame_time_s.push_back(scene.camera.frame_time_s(f));
     for (int q = 0; q < points; ++q) {
       double ux = 0.0, uy = 0.0;
-      truth.shot->displacement((d.x_px[q] - d.centre_px.x) * d.pixel_size_m,
-                               -(d.y_px[q] - d.centre_px.y) * d.pixel_size_m, d.frame_time_s[f],
-                               &ux, &uy);
+      truth.displacement((d.x_px[q] - d.centre_px.x) * d.pixel_size_m,
+                         -(d.y_px[q] - d.centre_px.y) * d.pixel_size_m, d.frame_time_s[f], &ux,
+                         &uy);
       d.u_px(f, q) = ux / d.pixel_size_m + dic_noise(rng);
       d.v_px(f, q) = -uy / d.pixel_size_m + dic_noise(rng);
     }
   }
   d.noise_sd_px = dic_noise_sd_px(d);
   data.dic.push_back(d);
+  return data;
+}
+
+TEST(CdemTwin, ElasticModulusRecoveredWithin2PercentFrom30PercentOff) {
+  const data::Scenario scene = coarse_scene();
+  const CdemForwardModel model = coarse_model();
+  ASSERT_GT(model.mesh().triangles.size(), 100u);
+  const ForwardResult truth = model.run({{"youngs_modulus", kTrueModulus}});
+  ASSERT_TRUE(truth.ok()) << truth.message;
+  const Measurements data = twin_data(scene, *truth.shot);
 
   std::vector<Parameter> p = default_parameters(scene);
   for (auto& q : p) q.free = q.name == "youngs_modulus";
@@ -120,9 +131,45 @@ TEST(CdemTwin, ElasticModulusRecoveredWithin2PercentFrom30PercentOff) {
   EXPECT_NEAR(e / kTrueModulus, 1.0, kRecoveryTolerance);
   ASSERT_TRUE(s.uncertainty.computed) << s.uncertainty.message;
   EXPECT_LT(std::abs(e - kTrueModulus), kSigmaCoverage * s.uncertainty.sd[0]);
+  // A self-consistent twin has no model error: the sd must not be inflated.
+  EXPECT_FALSE(s.uncertainty.model_error_detected) << s.uncertainty.message;
   std::printf("CDEM twin: %zu blocks, E %.4g GPa (sd %.3g GPa), %d simulations, %.2f s\n",
               model.mesh().triangles.size(), e / 1e9, s.uncertainty.sd[0] / 1e9, s.simulations,
               s.wall_time_s);
+}
+
+// kn_factor acts through the same effective modulus as youngs_modulus (the intact mesh's
+// compliance is the blocks' plus 2 / (kn_factor * penalty) relative, model.h), so with both
+// free the shot cannot tell them apart: the output must name the combination and not present
+// kn_factor as measured, while the modulus, which carries almost all of the effective
+// stiffness, is still recovered.
+TEST(CdemTwin, ModulusAndSpringStiffnessFactorTogetherAreFlaggedNotIdentifiable) {
+  const data::Scenario scene = coarse_scene();
+  const CdemForwardModel model = coarse_model();
+  const ForwardResult truth = model.run({{"youngs_modulus", kTrueModulus}, {"kn_factor", 1.0}});
+  ASSERT_TRUE(truth.ok()) << truth.message;
+  const Measurements data = twin_data(scene, *truth.shot);
+
+  std::vector<Parameter> p = default_parameters(scene);
+  for (auto& q : p) q.free = q.name == "youngs_modulus" || q.name == "kn_factor";
+  find_parameter(p, "youngs_modulus")->value = 1.3 * kTrueModulus;
+  find_parameter(p, "kn_factor")->value = 1.3;
+  Options opt;
+  opt.num_threads = 2;
+  opt.max_simulations = 60;
+  const Summary s = calibrate(model, data, p, opt);
+  ASSERT_TRUE(s.uncertainty.computed)
+      << termination_name(s.termination) << ": " << s.message << " / " << s.uncertainty.message;
+  ASSERT_EQ(s.free_names, (std::vector<std::string>{"kn_factor", "youngs_modulus"}));
+  ASSERT_FALSE(s.uncertainty.unidentified.empty()) << s.uncertainty.message;
+  EXPECT_FALSE(s.uncertainty.identifiable[0]);  // kn_factor
+  EXPECT_TRUE(std::isnan(s.uncertainty.sd[0]));
+  EXPECT_NE(s.uncertainty.unidentified[0].description.find("kn_factor"), std::string::npos);
+  const double e = find_parameter(s.parameters, "youngs_modulus")->value;
+  EXPECT_NEAR(e / kTrueModulus, 1.0, kRecoveryTolerance);
+  std::printf("CDEM twin, E and kn_factor free: %s; E %.4g GPa, kn_factor %.3f, %d simulations\n",
+              s.uncertainty.unidentified[0].description.c_str(), e / 1e9,
+              find_parameter(s.parameters, "kn_factor")->value, s.simulations);
 }
 
 }  // namespace

@@ -43,6 +43,16 @@ struct Options {
   double min_relative_singular_value = 1e-6;
   double max_identifiable_sd = 0.5;
   double component_threshold = 0.3;  // |component| naming a parameter in such a direction
+  // Honest standard deviations (docs/calibration.md, "Model error"). The covariance is scaled
+  // by the reduced chi-square when it exceeds 1 (never below: the noise levels are measured).
+  // Each residual block is also cut into consistency_segments contiguous parts (in time for a
+  // gauge, in frames for DIC); when the parts' separate estimates disagree beyond their noise
+  // at the significance level consistency_p_value (a model error, or noise correlated in
+  // time), the variance is raised to the information-weighted mean square of the parts'
+  // deviations from the fit (docs/calibration.md).
+  // consistency_segments = 1 switches the check off.
+  int consistency_segments = 4;
+  double consistency_p_value = 0.05;
   // Set from elsewhere (a SIGINT handler) to stop; checked between forward runs and at every
   // iteration.
   const std::atomic<bool>* interrupt = nullptr;
@@ -81,7 +91,18 @@ struct UnidentifiedDirection {
 struct Uncertainty {
   bool computed = false;
   std::string message;
-  double residual_scale = 1.0;  // sqrt of the reduced chi-square used to scale the covariance
+  // sqrt of the reduced chi-square used to scale the covariance: max(1, reduced_chi_square).
+  double residual_scale = 1.0;
+  double reduced_chi_square = 1.0;  // sum rho' r^2 / (sum rho' - n), noise-normalised residuals
+  // Segment consistency (Options::consistency_segments): chi-square of the segments' separate
+  // estimates about the fit, in units of the residual noise, and its degrees of freedom; the
+  // factor the standard deviations were multiplied by (1 when the disagreement is not
+  // significant, or not tested).
+  double consistency_chi_square = 0.0;
+  int consistency_dof = 0;
+  double consistency_threshold = 0.0;  // chi-square quantile at 1 - consistency_p_value
+  double model_error_scale = 1.0;
+  bool model_error_detected = false;
   std::vector<double> singular_values;  // of the scaled Jacobian, descending
   std::vector<double> sd;               // per free parameter, SI (NaN where not identifiable)
   std::vector<std::vector<double>> covariance;   // SI, free x free
