@@ -6,6 +6,8 @@
 //   (c) the 100 MPa Specimen III scene, 1 mm, the whole 400 us, fracture and contact on
 //       (BM_SpecimenIIIFracture, one iteration: wall time, CPU time, block-steps/s; compare its
 //       CPU time per block-step with (b)'s).
+// The *Shared variants run (a) and (b) with intact interfaces as shared nodes
+// (SimulationOptions::intact_interfaces, docs/solver.md "Shared nodes") at their own stable step.
 // Counters: blocks, bytes per block (model + integrator state), the stable
 // step as a multiple of h / c (h the maximum element size, c = sqrt(E / rho)).
 #include <benchmark/benchmark.h>
@@ -90,14 +92,16 @@ std::unique_ptr<Scene> specimen_iii() {
   return s;
 }
 
-void run(benchmark::State& state, Scene& scene) {
+void run(benchmark::State& state, Scene& scene,
+         data::IntactInterfaces mode = data::IntactInterfaces::springs) {
   constexpr int kSteps = 3000;
   const int threads = static_cast<int>(state.range(0));
   solver::SimulationOptions opt = scene.options;
   opt.num_threads = threads;
-  const bool contacts = opt.incident.mode != solver::PlatenMode::none ||
-                        opt.transmitted.mode != solver::PlatenMode::none;
-  opt.stable_step = solver::stable_time_step(scene.model, 0.0, contacts, threads);
+  opt.intact_interfaces = mode;
+  solver::SimulationOptions undamped = opt;  // the limit without damping, as before
+  undamped.mass_damping_1_s = 0.0;
+  opt.stable_step = solver::stable_time_step(scene.model, undamped);
   const double dt = 0.9 * opt.stable_step->limit_s;
   opt.end_time_s = kSteps * dt;
   for (auto _ : state) {
@@ -122,6 +126,14 @@ void BM_Strip(benchmark::State& state) {
 void BM_SpecimenIII(benchmark::State& state) {
   static std::unique_ptr<Scene> scene = specimen_iii();
   run(state, *scene);
+}
+void BM_StripShared(benchmark::State& state) {
+  static std::unique_ptr<Scene> scene = strip();
+  run(state, *scene, data::IntactInterfaces::shared_nodes);
+}
+void BM_SpecimenIIIShared(benchmark::State& state) {
+  static std::unique_ptr<Scene> scene = specimen_iii();
+  run(state, *scene, data::IntactInterfaces::shared_nodes);
 }
 
 // The whole fracture scene: 400 us with breaking and contact (the 60 s bar).
@@ -152,6 +164,19 @@ void BM_SpecimenIIIFracture(benchmark::State& state) {
 
 BENCHMARK(BM_Strip)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(0.1);
 BENCHMARK(BM_SpecimenIII)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(0.1);
+
+BENCHMARK(BM_StripShared)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(0.1);
+BENCHMARK(BM_SpecimenIIIShared)
     ->Arg(1)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
