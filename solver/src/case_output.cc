@@ -134,6 +134,7 @@ SimulationOptions scenario_simulation_options(const data::Scenario& scenario) {
   o.gauge_sample_interval_s = scenario.output.gauge_sample_interval_s;
   o.incident.mode = PlatenMode::bar;
   o.transmitted.mode = PlatenMode::bar;
+  o.intact_interfaces = scenario.intact_interfaces;
   return o;
 }
 

@@ -13,6 +13,8 @@
 #include <map>
 #include <vector>
 
+#include "kolsky/data/scenario.h"
+#include "kolsky/solver/case_output.h"
 #include "kolsky/solver/simulate.h"
 #include "solver_test_util.h"
 
@@ -317,6 +319,15 @@ TEST(SharedNodes, FreeVibrationConservesEnergyOver20000Steps) {
   }
   EXPECT_GT(strain_seen, 0.1 * e0);
   std::printf("energy drift over %d steps: %.3g\n", kSteps, worst);
+}
+
+TEST(SharedNodes, TheScenarioKeyReachesTheSimulationOptions) {
+  data::Scenario sc = data::load_scenario(std::string(KOLSKY_SOURCE_DIR) +
+                                          "/data/scenarios/study/specimen-III-100MPa.toml");
+  EXPECT_EQ(scenario_simulation_options(sc).intact_interfaces, data::IntactInterfaces::springs);
+  sc.intact_interfaces = data::IntactInterfaces::shared_nodes;
+  EXPECT_EQ(scenario_simulation_options(sc).intact_interfaces,
+            data::IntactInterfaces::shared_nodes);
 }
 
 }  // namespace
