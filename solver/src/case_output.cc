@@ -153,7 +153,10 @@ void write_simulation_case(const std::filesystem::path& case_path, const Mesh& m
     sim.set_attribute("stable_limit_s", r.stable.limit_s);
     sim.set_attribute("steps", static_cast<std::int64_t>(r.steps));
     sim.set_attribute("end_time_s", r.end_time_s);
-    sim.set_attribute("termination", std::string(r.ok() ? "finished" : "stopped"));
+    sim.set_attribute("termination",
+                      std::string(r.ok()                                      ? "finished"
+                                  : r.termination == Termination::interrupted ? "interrupted"
+                                                                              : "stopped"));
     sim.set_attribute("message", r.message);
     write_mesh(sim, mesh, model);
     std::vector<std::int64_t> intact(r.spring_intact.begin(), r.spring_intact.end());

@@ -134,7 +134,7 @@ TEST(InterruptSimulate, CtrlCWritesTheFramesSoFarMarkedAndExits130) {
   EXPECT_NE(run.stderr_text.find("kolsky: interrupted:"), std::string::npos) << run.stderr_text;
 
   const data::CaseReader reader(case_file);
-  EXPECT_NE(reader.attribute_string("/simulation", "termination"), "finished");
+  EXPECT_EQ(reader.attribute_string("/simulation", "termination"), "interrupted");
   EXPECT_EQ(reader.attribute_string("/simulation", "message").rfind("interrupted", 0), 0u)
       << reader.attribute_string("/simulation", "message");
   const double reached_s = reader.attribute_double("/simulation", "end_time_s");
