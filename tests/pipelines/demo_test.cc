@@ -12,7 +12,7 @@
 namespace kolsky {
 namespace {
 
-// The twin's tolerance (issue 7, elastic twin): within 2 % of the truth, or the truth within two
+// The twin's tolerance (issue 7, elastic twin): within 2 % of the truth, and the truth within two
 // reported standard deviations.
 constexpr double kTwinRelativeTolerance = 0.02;
 constexpr double kTwinSigmaCoverage = 2.0;
@@ -41,8 +41,10 @@ TEST(Demo, QuickCalibrationRecoversTheTrueModulusWithinTheTwinTolerance) {
   }
   ASSERT_TRUE(std::isfinite(value)) << "no youngs_modulus in /calibration";
   const double error = std::abs(value - truth);
-  EXPECT_TRUE(error <= kTwinRelativeTolerance * truth ||
-              (std::isfinite(value_sd) && error <= kTwinSigmaCoverage * value_sd))
+  EXPECT_LE(error, kTwinRelativeTolerance * truth)
+      << "youngs_modulus = " << value << " +- " << value_sd << " Pa, truth " << truth;
+  ASSERT_TRUE(std::isfinite(value_sd) && value_sd > 0.0) << "sd = " << value_sd;
+  EXPECT_LE(error, kTwinSigmaCoverage * value_sd)
       << "youngs_modulus = " << value << " +- " << value_sd << " Pa, truth " << truth;
   const auto block_names = reader.read_strings("/calibration/blocks/name");
   const auto rms_final = reader.read_vector("/calibration/blocks/rms_final");
