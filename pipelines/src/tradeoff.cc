@@ -215,7 +215,7 @@ const char* tradeoff_termination_name(TradeoffTermination t) {
 
 TradeoffOptions TradeoffOptions::quick() {
   TradeoffOptions o;
-  o.element_sizes_m = {5e-3, 4e-3, 3e-3};
+  o.element_sizes_m = {4e-3, 3e-3, 2e-3};
   o.end_time_s = 80e-6;
   o.subset_radii_px = {10, 16};
   o.dic_image_px = 256;
