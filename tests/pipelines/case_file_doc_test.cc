@@ -79,8 +79,7 @@ TEST(CaseFileDoc, SetupMatchesTheDoc) {
 
 // The whole chain (kolsky demo --quick) writes every stage; each path it writes is documented
 // and each documented path is written; the report is produced and the calibration stored.
-// (Whether the calibration recovers the truth within the twin tolerance is reported in
-// docs/demo.md; the quick demo does not yet reach it.)
+// (Whether the calibration recovers the truth within the twin tolerance: demo_test.cc.)
 TEST(Demo, QuickRunsTheWholeChainAndMatchesTheDoc) {
   testing::ScratchDir dir("demo");
   const auto result = testing::run_kolsky("demo --quick --out " + dir.path().string());
