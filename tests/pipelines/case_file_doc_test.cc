@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -77,10 +78,21 @@ TEST(CaseFileDoc, SetupMatchesTheDoc) {
   expect_documented(path, {"/setup"});
 }
 
-// The whole chain (kolsky demo --quick) writes every stage; each path it writes is documented
-// and each documented path is written; the report is produced and the calibration stored.
-// (Whether the calibration recovers the truth within the twin tolerance: demo_test.cc.)
-TEST(Demo, QuickRunsTheWholeChainAndMatchesTheDoc) {
+// The twin's tolerance (issue 7, elastic twin): within 2 % of the truth, and the truth within two
+// reported standard deviations.
+constexpr double kTwinRelativeTolerance = 0.02;
+constexpr double kTwinSigmaCoverage = 2.0;
+// Before the gauge-superposition fix the reflected block misfit by 12 noise levels at the
+// truth; a fit within the noise ends near 1.
+constexpr double kMaxFinalRmsNoiseLevels = 1.5;
+
+// The whole chain (kolsky demo --quick, one run for both checks: it is the suite's costliest
+// test) writes every stage; each path it writes is documented and each documented path is
+// written; the report is produced; and the calibration stage recovers the truth of the embedded
+// twin (issue 8: "the calibrated parameters come back within the twin experiment's tolerance of
+// the truth"). The demo fits the specimen's Young's modulus from a start 30 % off; the truth is
+// the modulus of the scenario the synthetic experiment was made from (/setup of truth.h5).
+TEST(Demo, QuickRunsTheWholeChainMatchesTheDocAndRecoversTheTruth) {
   testing::ScratchDir dir("demo");
   const auto result = testing::run_kolsky("demo --quick --out " + dir.path().string());
   ASSERT_EQ(result.exit_code, 0) << result.output << testing::read_text_file(dir / "demo.log");
@@ -91,9 +103,33 @@ TEST(Demo, QuickRunsTheWholeChainAndMatchesTheDoc) {
   }
   expect_documented(dir / "case.h5",
                     {"/setup", "/experiment", "/dic", "/simulation", "/calibration"});
-  data::CaseReader reader(dir / "case.h5");
+
+  const data::CaseReader reader(dir / "case.h5");
+  const double truth =
+      data::read_setup(data::CaseReader(dir / "truth.h5")).material.youngs_modulus_Pa;
   const auto names = reader.read_strings("/calibration/parameters/name");
   EXPECT_NE(std::find(names.begin(), names.end(), "kn_factor"), names.end());
+  const auto result_values = reader.read_vector("/calibration/parameters/result");
+  const auto sd = reader.read_vector("/calibration/parameters/sd");
+  double value = NAN, value_sd = NAN;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == "youngs_modulus") {
+      value = result_values[i];
+      value_sd = sd[i];
+    }
+  }
+  ASSERT_TRUE(std::isfinite(value)) << "no youngs_modulus in /calibration";
+  const double error = std::abs(value - truth);
+  EXPECT_LE(error, kTwinRelativeTolerance * truth)
+      << "youngs_modulus = " << value << " +- " << value_sd << " Pa, truth " << truth;
+  ASSERT_TRUE(std::isfinite(value_sd) && value_sd > 0.0) << "sd = " << value_sd;
+  EXPECT_LE(error, kTwinSigmaCoverage * value_sd)
+      << "youngs_modulus = " << value << " +- " << value_sd << " Pa, truth " << truth;
+  const auto block_names = reader.read_strings("/calibration/blocks/name");
+  const auto rms_final = reader.read_vector("/calibration/blocks/rms_final");
+  for (std::size_t b = 0; b < block_names.size(); ++b) {
+    EXPECT_LT(rms_final[b], kMaxFinalRmsNoiseLevels) << block_names[b];
+  }
 }
 
 }  // namespace
