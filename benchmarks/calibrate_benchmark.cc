@@ -109,24 +109,30 @@ const Twin& twin() {
   return t;
 }
 
-void BM_ElasticTwin(benchmark::State& state) {
-  const Twin& t = twin();
+// Calibrates `t` from its start on state.range(0) threads; counters: blocks, simulations,
+// iterations, wall time, the relative error of `parameter` against `truth` (as `error_counter`).
+void run_twin(benchmark::State& state, const Twin& t, const char* parameter, double truth,
+              int budget, const char* error_counter) {
   Options opt;
   opt.num_threads = static_cast<int>(state.range(0));
-  opt.max_simulations = 60;
+  opt.max_simulations = budget;
   Summary s;
   for (auto _ : state) {
     s = kolsky::calibrate::calibrate(*t.model, t.data, t.start, opt);
     benchmark::DoNotOptimize(s.final_cost);
   }
-  const double e = find_parameter(s.parameters, "youngs_modulus")->value;
+  const double value = find_parameter(s.parameters, parameter)->value;
   state.counters["blocks"] = static_cast<double>(t.model->mesh().triangles.size());
   state.counters["simulations"] = s.simulations;
   state.counters["iterations"] = static_cast<double>(s.iterations.size());
   state.counters["wall_s"] = s.wall_time_s;
   state.counters["s_per_sim"] = s.wall_time_s / s.simulations;
-  state.counters["E_error_pct"] = 100.0 * (e / kTrueModulus - 1.0);
+  state.counters[error_counter] = 100.0 * (value / truth - 1.0);
   state.counters["converged"] = s.converged() ? 1 : 0;
+}
+
+void BM_ElasticTwin(benchmark::State& state) {
+  run_twin(state, twin(), "youngs_modulus", kTrueModulus, 60, "E_error_pct");
 }
 BENCHMARK(BM_ElasticTwin)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
@@ -220,23 +226,7 @@ const Twin& strength_twin() {
 }
 
 void BM_StrengthTwin(benchmark::State& state) {
-  const Twin& t = strength_twin();
-  Options opt;
-  opt.num_threads = static_cast<int>(state.range(0));
-  opt.max_simulations = 40;
-  Summary s;
-  for (auto _ : state) {
-    s = kolsky::calibrate::calibrate(*t.model, t.data, t.start, opt);
-    benchmark::DoNotOptimize(s.final_cost);
-  }
-  const double ft = find_parameter(s.parameters, "tensile_strength")->value;
-  state.counters["blocks"] = static_cast<double>(t.model->mesh().triangles.size());
-  state.counters["simulations"] = s.simulations;
-  state.counters["iterations"] = static_cast<double>(s.iterations.size());
-  state.counters["wall_s"] = s.wall_time_s;
-  state.counters["s_per_sim"] = s.wall_time_s / s.simulations;
-  state.counters["ft_error_pct"] = 100.0 * (ft / kTrueStrength - 1.0);
-  state.counters["converged"] = s.converged() ? 1 : 0;
+  run_twin(state, strength_twin(), "tensile_strength", kTrueStrength, 40, "ft_error_pct");
 }
 BENCHMARK(BM_StrengthTwin)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
