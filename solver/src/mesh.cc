@@ -190,6 +190,11 @@ Mesh mesh_specimen(const data::Specimen& specimen, const data::MeshSettings& set
       gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
       gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
       gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
+      // Curves are split by the size field alone: gmsh's floors of 7 points per circle and 3
+      // per curve would cut each quarter arc of a 1 mm slot end in two (0.38 mm chords at 1 mm
+      // elements), and the small blocks there set the stable step (docs/solver.md "Mesh").
+      gmsh::option::setNumber("Mesh.MinimumCirclePoints", 0);
+      gmsh::option::setNumber("Mesh.MinimumCurvePoints", 2);
 
       const auto& o = specimen.outline;
       const int body = o.shape == data::OutlineShape::disc
