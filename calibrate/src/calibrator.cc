@@ -121,6 +121,54 @@ double rms(const Eigen::VectorXd& v, int offset, int count) {
   return count > 0 ? std::sqrt(v.segment(offset, count).squaredNorm() / count) : 0.0;
 }
 
+// Threshold scan (Options::threshold_scan_points): for each free parameter with a scan_step,
+// in turn, the cost at z_j + k scan_step, k = -K..K (inside the bounds), the runs of one
+// parameter in one parallel batch; z moves to the lowest cost found. Returns a note for the
+// message ("" when nothing was scanned). On an interrupt it stops (problem->interrupted()).
+std::string scan_thresholds(detail::Problem* problem, const Options& options,
+                            std::vector<double>* z) {
+  const int points = options.threshold_scan_points;
+  const int n = problem->num_free();
+  if (points <= 0) return "";
+  std::ostringstream note;
+  for (int j = 0; j < n; ++j) {
+    const Parameter& q = problem->parameters()[problem->free_indices()[j]];
+    if (!(q.scan_step > 0.0) || q.role != Role::simulation) continue;
+    std::vector<std::vector<double>> trial;
+    for (int k = -points; k <= points; ++k) {
+      std::vector<double> zz = *z;
+      zz[j] += k * q.scan_step;
+      if (k != 0 && zz[j] >= q.internal_lower() && zz[j] <= q.internal_upper()) {
+        trial.push_back(zz);
+      }
+    }
+    // Room for the scan and one Jacobian after it (central differences: 2 runs a parameter).
+    const int after = 1 + 2 * n;
+    if (problem->simulations() + static_cast<int>(trial.size()) + after > problem->budget()) {
+      note << "threshold scan of " << q.name << " skipped (budget); ";
+      continue;
+    }
+    if (!problem->prefetch(trial)) return note.str();  // interrupted
+    const double start = q.from_internal((*z)[j]);
+    if (!problem->evaluate(z->data(), false)) continue;
+    double best = problem->cost(problem->residuals());
+    std::vector<double> best_z = *z;
+    for (const auto& zz : trial) {
+      if (!problem->evaluate(zz.data(), false)) continue;  // a failed run is not a candidate
+      const double c = problem->cost(problem->residuals());
+      if (c < best) {
+        best = c;
+        best_z = zz;
+      }
+    }
+    *z = best_z;
+    problem->evaluate(z->data(), false);  // cached: leaves the residuals at the chosen point
+    note << "threshold scan: " << q.name << " " << start << " -> " << q.from_internal((*z)[j])
+         << " " << q.unit << " (" << trial.size() << " runs); ";
+  }
+  return note.str();
+}
+
 StageOutcome run_stage(const ForwardModel& model, const Measurements& data,
                        const std::vector<Parameter>& parameters, const Options& options,
                        double max_time_s, int budget, int stage, int sims_before,
@@ -155,6 +203,9 @@ StageOutcome run_stage(const ForwardModel& model, const Measurements& data,
   }
   out.initial_cost = problem.cost(problem.residuals());
   const Eigen::VectorXd start_u = problem.unweighted(problem.residuals());
+  const std::string scan_note = scan_thresholds(&problem, options, &z);
+  if (problem.interrupted())
+    return finish(Termination::interrupted, "interrupted during the threshold scan");
 
   ceres::Problem::Options popt;
   popt.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -243,7 +294,7 @@ StageOutcome run_stage(const ForwardModel& model, const Measurements& data,
     br.rms_final = rms(final_u, b.offset, b.count);
     out.blocks.push_back(br);
   }
-  return finish(t, msg);
+  return finish(t, scan_note + msg);
 }
 
 bool check_start(const std::vector<Parameter>& parameters, std::string* why) {
@@ -308,6 +359,7 @@ bool Options::validate(std::string* error) const {
   if (!(component_threshold > 0.0 && component_threshold < 1.0)) {
     return fail("Options::component_threshold must lie in (0, 1)");
   }
+  if (threshold_scan_points < 0) return fail("Options::threshold_scan_points must not be negative");
   if (consistency_segments < 1) return fail("Options::consistency_segments must be at least 1");
   if (!(consistency_p_value > 0.0 && consistency_p_value < 1.0)) {
     return fail("Options::consistency_p_value must lie in (0, 1)");

@@ -86,6 +86,15 @@ class CdemShot : public SimulatedShot {
   CdemShot(const solver::Model& model, const data::Scenario& s, solver::SimulationResult&& r)
       : locator_(model), waves_(std::move(r.face_waves)), pulse_(s.loading) {
     if (!r.cracks.empty()) first_fracture_s_ = r.cracks.front().time_s;
+    for (const auto& c : r.cracks) {
+      if (c.mode == solver::FractureMode::tension) {
+        if (!record_.first_tension_s) record_.first_tension_s = c.time_s;
+        ++record_.tension;
+      } else if (c.mode == solver::FractureMode::shear) {
+        if (!record_.first_shear_s) record_.first_shear_s = c.time_s;
+        ++record_.shear;
+      }
+    }
     for (auto& f : r.frames) {
       times_.push_back(f.time_s);
       ux_.push_back(std::move(f.ux));
@@ -112,6 +121,7 @@ class CdemShot : public SimulatedShot {
     return 0.0;
   }
   std::optional<double> first_fracture_time_s() const override { return first_fracture_s_; }
+  std::optional<FractureRecord> fracture_record() const override { return record_; }
   void displacement(double x, double y, double t, double* ux, double* uy) const override {
     *ux = 0.0;
     *uy = 0.0;
@@ -149,6 +159,7 @@ class CdemShot : public SimulatedShot {
   bar::FaceWaves waves_;
   data::IncidentPulse pulse_;
   std::optional<double> first_fracture_s_;
+  FractureRecord record_;
   std::vector<double> times_;
   std::vector<std::vector<double>> ux_, uy_;
   double e_i_ = 1.0, ea_i_ = 0.0, ea_t_ = 0.0, area_s_ = 1.0;

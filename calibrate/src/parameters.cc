@@ -139,6 +139,9 @@ Parameter catalogue_parameter(const std::string& name, double value) {
     p.lower = d.lower;
     p.upper = d.upper;
     p.fd_step = d.fd_step;
+    // The breaking thresholds are scanned before the fit (docs/calibration.md "Threshold
+    // scan") at the spacing of their finite-difference step.
+    if (name == "tensile_strength" || name == "tau0") p.scan_step = d.fd_step;
     return p;
   }
   throw data::InputError("unknown calibration parameter '" + name + "'");

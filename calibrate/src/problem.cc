@@ -260,6 +260,12 @@ Eigen::VectorXd Problem::unweighted(const Eigen::VectorXd& r) const {
   return u;
 }
 
+bool Problem::prefetch(const std::vector<std::vector<double>>& points) {
+  std::vector<Key> keys;
+  for (const auto& z : points) keys.push_back(key_of(parameters_at(z.data())));
+  return run_all(keys);
+}
+
 bool Problem::evaluate(const double* z, bool jacobian) {
   const int n = num_free();
   const std::vector<double> zv(z, z + n);

@@ -58,6 +58,11 @@ class Problem {
   // Returns false when a needed forward run failed, the budget would be exceeded or an
   // interrupt is set; error() says which.
   bool evaluate(const double* z, bool jacobian);
+  // Runs the forward models of every point in `points` (internal coordinates) not yet cached,
+  // in one parallel batch, so that evaluate() at them costs nothing more. False on budget or
+  // interrupt (as evaluate).
+  bool prefetch(const std::vector<std::vector<double>>& points);
+  int budget() const { return budget_; }
   const Eigen::VectorXd& residuals() const { return r_; }
   const Eigen::MatrixXd& jacobian() const { return j_; }
   // 0.5 * sum over residual blocks of loss(|block|^2).

@@ -23,6 +23,7 @@ constexpr double kShearCohesion = 1e9;  // Eq. (4) tau0: far above any spring sh
 constexpr double kDicNoisePx = 0.02;
 // 25 % below the truth; from above the fit stalls (docs/calibration.md, "Strength twin").
 constexpr double kStartFactor = 0.75;
+constexpr double kStartAboveFactor = 1.25;
 constexpr int kBudget = 40;
 // The records up to 20 us after the first break (46 us): the first breaks and the collapse
 // that follows. Later, the cascade makes the response to the strength rough on every scale.
@@ -160,6 +161,42 @@ TEST(CdemStrengthTwin, TensileStrengthRecoveredWithin5PercentFrom25PercentOff) {
     // Not asserted: whether the truth lies within two reported sd. On this rough objective the
     // fit can stop about 1 % short without a detectable segment disagreement (seed 17: 2.02
     // sd; docs/calibration.md "Strength twin through CDEM").
+  }
+}
+
+// Issue 7 part 2: from above the truth the plain Ceres fit stalls (+4.5 to +20 %, docs/
+// calibration.md "Strength fits from above"): a model stronger than the specimen misses only
+// the late collapse, and a 10 % secant often sees the same staircase step on both sides. The
+// threshold scan before Ceres (Options::threshold_scan_points) finds the basin first.
+TEST(CdemStrengthTwin, TensileStrengthRecoveredWithin5PercentFrom25PercentAbove) {
+  const data::Scenario scene = disc_scene();
+  const CdemForwardModel model = disc_model();
+  const ForwardResult truth = model.run({{"tensile_strength", kTrueStrength}});
+  ASSERT_TRUE(truth.ok()) << truth.message;
+  for (unsigned seed : kSeeds) {
+    const Measurements data = twin_data(scene, *truth.shot, seed);
+    std::vector<Parameter> start = strength_parameters(scene, false);
+    find_parameter(start, "tensile_strength")->value = kStartAboveFactor * kTrueStrength;
+    Options opt;
+    opt.num_threads = 2;
+    opt.max_simulations = kBudget;
+    // The same fit without the scan, for the record (docs/calibration.md): not asserted.
+    Options plain = opt;
+    plain.threshold_scan_points = 0;
+    const Summary p = calibrate(model, data, start, plain);
+    const Summary s = calibrate(model, data, start, opt);
+    ASSERT_EQ(s.termination, Termination::converged) << s.message;
+    ASSERT_TRUE(s.uncertainty.computed) << s.uncertainty.message;
+    const double ft = find_parameter(s.parameters, "tensile_strength")->value;
+    const double ft_plain = find_parameter(p.parameters, "tensile_strength")->value;
+    std::printf(
+        "from above (seed %u): with the scan f_t %+.2f %% (sd %.3g MPa, %.2f sd), %d "
+        "simulations, %.2f s; without %+.2f %%, %d simulations (%s)\n",
+        seed, 100.0 * (ft / kTrueStrength - 1.0), s.uncertainty.sd[0] / 1e6,
+        (ft - kTrueStrength) / s.uncertainty.sd[0], s.simulations, s.wall_time_s,
+        100.0 * (ft_plain / kTrueStrength - 1.0), p.simulations, termination_name(p.termination));
+    EXPECT_NEAR(ft / kTrueStrength, 1.0, kStrengthTolerance)
+        << "seed " << seed << ": " << s.message;
   }
 }
 

@@ -33,6 +33,15 @@ struct Options {
   // Each block is weighted so that its expected share of the cost is the same whatever its
   // sample count (docs/calibration.md); false: plain maximum likelihood.
   bool balance_blocks = true;
+  // Threshold scan before the Ceres fit (docs/calibration.md "Threshold scan"): each free
+  // parameter with a scan_step (the breaking thresholds tensile_strength and tau0), in turn, is
+  // evaluated at threshold_scan_points steps of scan_step on either side of the current point
+  // (one parallel batch per parameter), and the fit starts from the lowest cost found. The
+  // response to a breaking threshold is a staircase whose misfit is one-sided: a model
+  // stronger than the specimen misses only the late collapse, so from above the
+  // finite-difference slope is weak or zero and Ceres stalls. 0: no scan. Skipped when the
+  // budget would not leave room for the scan plus one Jacobian.
+  int threshold_scan_points = 3;
   // Staged fit: elastic and placement parameters first on data before pre_fracture_end_s
   // (or the start run's first fracture time), then every free parameter on all data.
   bool staged = false;

@@ -14,6 +14,14 @@
 
 namespace kolsky::calibrate {
 
+// Springs broken in a run, by the mode of the break (solver breaking_mode: tension first, then
+// shear by Eq. 4 or 5), with the time of the first break of each mode.
+struct FractureRecord {
+  int tension = 0;
+  int shear = 0;
+  std::optional<double> first_tension_s, first_shear_s;
+};
+
 enum class GaugeChannel {
   incident,     // eps_i at the incident face (strain)
   reflected,    // eps_r at the incident face (strain)
@@ -33,6 +41,8 @@ class SimulatedShot {
                             double* uy_m) const = 0;
   // Time of the first broken spring, when the model knows it.
   virtual std::optional<double> first_fracture_time_s() const { return std::nullopt; }
+  // Breaks by mode, when the model knows them.
+  virtual std::optional<FractureRecord> fracture_record() const { return std::nullopt; }
 };
 
 enum class ForwardStatus { ok, failed };

@@ -35,6 +35,10 @@ struct Parameter {
   bool free = false;
   // Finite-difference step in internal units (docs/calibration.md, "Step sizes").
   double fd_step = 0.02;
+  // Breaking thresholds (tensile_strength, tau0): spacing in internal units of the scan that
+  // precedes the Ceres fit (Options::threshold_scan_points, docs/calibration.md "Threshold
+  // scan"); 0: not scanned.
+  double scan_step = 0.0;
 
   double to_internal(double p) const;
   double from_internal(double z) const;
