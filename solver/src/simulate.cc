@@ -10,6 +10,7 @@
 
 #include "contact_system.h"
 #include "kernel.h"
+#include "kinematic_platen.h"
 #include "shared_nodes.h"
 
 namespace kolsky::solver {
@@ -346,9 +347,15 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
     node_fy.assign(nn, 0.0);
     if (options.fracture) block_stress.assign(3 * static_cast<std::size_t>(nb), 0.0);
   }
-  // Platen penalty: the model's in the springs mode, SharedNodesOptions' in the shared one.
+  // Platen penalty: the model's in the springs mode, SharedNodesOptions' in the shared one;
+  // or kinematic platens (shared mode, kinematic_platen.h).
+  const bool kinematic =
+      shared && options.shared_nodes.platen == SharedNodesOptions::Platen::kinematic;
   const double platen_scale =
       shared ? options.shared_nodes.platen_penalty / model.spring_penalty : 1.0;
+  std::vector<double> incident_old_vx, transmitted_old_vx;  // kinematic, with damping
+  // Kinematic: forces and face displacements over the last step.
+  double f1_kin_prev = 0.0, f2_kin_prev = 0.0, kin_dx1_prev = 0.0, kin_dx2_prev = 0.0;
 
   const double alpha = options.mass_damping_1_s;
   const double c_old = (1.0 - 0.5 * alpha * dt) / (1.0 + 0.5 * alpha * dt);
@@ -418,7 +425,7 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
     }
     // Platen contacts at u_n (penalty, compression only).
     ContactSums c1, c2;
-    if (touch_in) {
+    if (touch_in && !kinematic) {
       for (std::size_t c = 0; c < model.incident_contact_nodes.size(); ++c) {
         const int i = model.incident_contact_nodes[c];
         const double g = x1 - (model.x0[i] + ux[i]);
@@ -431,7 +438,7 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
         c1.energy += 0.5 * k * g * g;
       }
     }
-    if (touch_out) {
+    if (touch_out && !kinematic) {
       for (std::size_t c = 0; c < model.transmitted_contact_nodes.size(); ++c) {
         const int i = model.transmitted_contact_nodes[c];
         const double g = (model.x0[i] + ux[i]) - x2;
@@ -444,7 +451,9 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
         c2.energy += 0.5 * k * g * g;
       }
     }
-    work += 0.5 * (f1_prev + c1.force) * dx1_prev - 0.5 * (f2_prev + c2.force) * dx2_prev;
+    if (!kinematic) {
+      work += 0.5 * (f1_prev + c1.force) * dx1_prev - 0.5 * (f2_prev + c2.force) * dx2_prev;
+    }
     f1_prev = c1.force;
     f2_prev = c2.force;
     const double eps_i = incident_strain(t);
@@ -490,7 +499,16 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
       break;
     }
 
-    if (alpha > 0.0) {
+    if (alpha > 0.0 && kinematic) {
+      incident_old_vx.resize(model.incident_contact_nodes.size());
+      transmitted_old_vx.resize(model.transmitted_contact_nodes.size());
+      for (std::size_t c = 0; c < model.incident_contact_nodes.size(); ++c) {
+        incident_old_vx[c] = vx[model.incident_contact_nodes[c]];
+      }
+      for (std::size_t c = 0; c < model.transmitted_contact_nodes.size(); ++c) {
+        transmitted_old_vx[c] = vx[model.transmitted_contact_nodes[c]];
+      }
+    } else if (alpha > 0.0) {
       for (const auto* nodes : {&model.incident_contact_nodes, &model.transmitted_contact_nodes}) {
         for (const int i : *nodes) contact_old_vx[i] = vx[i];
       }
@@ -573,6 +591,65 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
       if (speed > vmax) vmax = speed;
       ccx[i] = 0.0;
       ccy[i] = 0.0;
+    }
+    // Kinematic platens: the copies that would end behind a face are put on it, the face moved
+    // by its drive with the force this takes (kinematic_platen.h).
+    double x1_next = x1, x2_next = x2;
+    if (kinematic) {
+      double f1 = 0.0, f2 = 0.0;
+      if (touch_in) {
+        double x_free = x1, compliance = 0.0;
+        if (bar_in) {
+          x_free += dt * bar::incident_face_velocity_m_s(bars.incident,
+                                                         incident_strain(t + 0.5 * dt), 0.0);
+          compliance = dt / z_in;
+        } else if (options.incident.mode == PlatenMode::prescribed_velocity) {
+          x_free += dt * options.incident.velocity_m_s(t + 0.5 * dt);
+        }
+        const detail::PlatenStep p = detail::apply_kinematic_platen(
+            model, *groups, model.incident_contact_nodes, +1, x_free, compliance, dt, c_force,
+            alpha, incident_old_vx.data(), vx.data(), ux_next.data(), &dissipation);
+        x1_next = p.position_m;
+        f1 = p.force_N;
+      }
+      if (touch_out) {
+        double x_free = x2, compliance = 0.0;
+        if (bar_out) {
+          compliance = dt / z_out;
+        } else if (options.transmitted.mode == PlatenMode::prescribed_velocity) {
+          x_free += dt * options.transmitted.velocity_m_s(t + 0.5 * dt);
+        }
+        const detail::PlatenStep p = detail::apply_kinematic_platen(
+            model, *groups, model.transmitted_contact_nodes, -1, x_free, compliance, dt, c_force,
+            alpha, transmitted_old_vx.data(), vx.data(), ux_next.data(), &dissipation);
+        x2_next = p.position_m;
+        f2 = p.force_N;
+      }
+      for (const auto* nodes : {&model.incident_contact_nodes, &model.transmitted_contact_nodes}) {
+        for (const int i : *nodes) {
+          if (!std::isfinite(vx[i])) vmax = std::numeric_limits<double>::quiet_NaN();
+          if (std::abs(vx[i]) > vmax) vmax = std::abs(vx[i]);
+        }
+      }
+      // Work in the form the product-form kinetic energy of this mode balances exactly (its
+      // change from t_{n-1} to t_n is (f_{n-1} + f_n) . (u_n - u_{n-1}) / 2): the trapezoid
+      // of the forces of steps n - 1 and n over the face's last displacement.
+      work += 0.5 * (f1_kin_prev + f1) * kin_dx1_prev - 0.5 * (f2_kin_prev + f2) * kin_dx2_prev;
+      kin_dx1_prev = x1_next - x1;
+      kin_dx2_prev = x2_next - x2;
+      // The forces at t_n: the mean of the steps' before and after.
+      const double f1_n = 0.5 * (f1_kin_prev + f1), f2_n = 0.5 * (f2_kin_prev + f2);
+      f1_kin_prev = f1;
+      f2_kin_prev = f2;
+      step_f1.back() = f1_n;
+      step_f2.back() = f2_n;
+      step_er.back() = bar_in ? bar::reflected_strain(bars.incident, eps_i, f1_n) : 0.0;
+      step_et.back() = bar_out ? bar::transmitted_strain(bars.transmitted, f2_n) : 0.0;
+      if (frame_now) {
+        frame.incident_force_N = f1_n;
+        frame.transmitted_force_N = f2_n;
+        frame.energy.work_bars_J = work;
+      }
     }
     if (body) {
       double px = 0.0, py = 0.0;  // momentum at v_{n+1/2}
@@ -665,6 +742,10 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
     dx2_prev = v2 * dt;
     x1 += dx1_prev;
     x2 += dx2_prev;
+    if (kinematic) {
+      x1 = x1_next;
+      x2 = x2_next;
+    }
     std::swap(ux, ux_next);
     std::swap(uy, uy_next);
     if (options.progress && (n + 1) % options.progress_interval_steps == 0) {

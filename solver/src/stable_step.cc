@@ -169,13 +169,53 @@ StableStep stable_time_step(const Model& model, double mass_damping_1_s, bool in
 
 namespace {
 
+// Shared-nodes mode with fracture: once interfaces break, copies move apart, held by broken-pair
+// contacts and cohesive springs no stiffer than the contact penalty (k <= P_c / P of a
+// semi-spring). The fully split mesh with every semi-spring at that stiffness bounds every crack
+// state from above: intact groups are constraints on it (they cannot raise omega_max) and a
+// pair's stiffness never exceeds it. Face contacts are not in the bound (docs/solver.md).
+double split_mesh_omega2(const Model& model, const SimulationOptions& options, int* iterations) {
+  const int nn = model.num_nodes();
+  const std::vector<float> weight(
+      model.num_springs(),
+      static_cast<float>(options.shared_nodes.contact_penalty / model.spring_penalty));
+  std::vector<double> inv_sqrt_m(nn);
+  for (int n = 0; n < nn; ++n) inv_sqrt_m[n] = 1.0 / std::sqrt(model.node_mass[n / 3]);
+  std::vector<double> ux(nn), uy(nn), fx(nn), fy(nn);
+  const detail::KernelView kernel(model);
+  const int threads = options.num_threads;
+  int more = 0;
+  const double lambda = lanczos_largest(
+      2 * nn,
+      [&](const double* x, double* y) {
+        for (int n = 0; n < nn; ++n) {
+          ux[n] = x[n] * inv_sqrt_m[n];
+          uy[n] = x[nn + n] * inv_sqrt_m[n];
+        }
+#pragma omp parallel for num_threads(threads) schedule(static)
+        for (int b = 0; b < model.num_blocks; ++b) {
+          detail::block_forces<false, float>(kernel, weight.data(), ux.data(), uy.data(), b,
+                                             &fx[3 * b], &fy[3 * b]);
+        }
+        for (int n = 0; n < nn; ++n) {
+          y[n] = -fx[n] * inv_sqrt_m[n];
+          y[nn + n] = -fy[n] * inv_sqrt_m[n];
+        }
+      },
+      &more);
+  *iterations += more;
+  return std::max(lambda, 0.0);
+}
+
 // Shared-nodes mode: the operator M_g^-1/2 P^T (K + K_platen) P M_g^-1/2 on the group
 // displacements (x components of all groups, then y). K is the blocks' CST stiffness alone:
 // intact semi-springs have a zero gap under P, broken ones are absent from the intact mesh.
 StableStep shared_nodes_stable_step(const Model& model, const SimulationOptions& options) {
   StableStep out;
+  // Kinematic platens add no stiffness (they constrain copies, kinematic_platen.h).
   const bool contacts =
-      options.incident.mode != PlatenMode::none || options.transmitted.mode != PlatenMode::none;
+      options.shared_nodes.platen == SharedNodesOptions::Platen::penalty &&
+      (options.incident.mode != PlatenMode::none || options.transmitted.mode != PlatenMode::none);
   const double platen_scale = options.shared_nodes.platen_penalty / model.spring_penalty;
   const double alpha = options.mass_damping_1_s;
   const int threads = options.num_threads;
@@ -265,6 +305,11 @@ StableStep shared_nodes_stable_step(const Model& model, const SimulationOptions&
       },
       &out.lanczos_iterations);
   out.omega_max_rad_s = std::sqrt(std::max(lambda, 0.0));
+  if (options.fracture) {
+    const double split = split_mesh_omega2(model, options, &out.lanczos_iterations);
+    out.fracture_bound_s = damped_limit(std::sqrt(split), alpha);
+    out.omega_max_rad_s = std::max(out.omega_max_rad_s, std::sqrt(split));
+  }
   out.limit_s = damped_limit(out.omega_max_rad_s, alpha);
   return out;
 }

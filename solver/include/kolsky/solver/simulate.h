@@ -31,6 +31,10 @@ struct StableStep {
   double omega_max_rad_s = 0.0;
   double block_estimate_s = 0.0;    // min over blocks of smallest altitude / P-wave speed
   double gershgorin_bound_s = 0.0;  // 2 / sqrt(max row sum of M^-1 |K|): blocks and springs
+  // Shared-nodes mode with fracture: the limit of the fully split mesh with every semi-spring
+  // at the contact penalty (stable_step.cc); limit_s is the smaller of it and the intact one.
+  // 0 otherwise.
+  double fracture_bound_s = 0.0;
   int lanczos_iterations = 0;
 };
 StableStep stable_time_step(const Model& model, double mass_damping_1_s = 0.0,
@@ -86,7 +90,12 @@ struct SharedNodesOptions {
   // was unstable). Under compressive traction sigma a pair closes by sigma h / (P_c M): 0.85 %
   // of h per 100 MPa at P_c = 1/4 in granite (plane stress).
   double contact_penalty = 0.25;
-  // Platen contact: the springs-mode formula with this for P. It adds the compliance of a
+  // Platen contact: kinematic (the default: the contact copies that would end behind a face are
+  // put on it, docs/solver.md "Kinematic platens"; no penetration, no compliance, no stiffness
+  // in the stable step) or penalty (platen_penalty below).
+  enum class Platen { kinematic, penalty };
+  Platen platen = Platen::kinematic;
+  // Penalty platens: the springs-mode formula with this for P. It adds the compliance of a
   // layer about 0.3 h / platen_penalty thick at each end (h the end block's altitude,
   // measured: the SHPB modulus 7.6 % low at 4, 2.2 % low at 16), and lowers the limit
   // (0.45 h / c at 4, 0.25 h / c at 16 on a 1 mm strip).
