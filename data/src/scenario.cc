@@ -453,7 +453,7 @@ Scenario override_scenario(const Scenario& scenario,
       parent = child->as_table();
       rest = rest.substr(dot + 1);
     }
-    parent->insert_or_assign(rest, o.value);
+    std::visit([&](const auto& value) { parent->insert_or_assign(rest, value); }, o.value);
   }
   std::ostringstream text;
   text << table;

@@ -34,6 +34,7 @@ struct SimulateArgs {
   double time_step_ns = 0.0;
   double damping_per_us = 0.0;
   bool fracture = false;
+  std::string intact_interfaces;  // empty: the scenario's
 };
 
 void write_gauges_csv(const std::string& path, const solver::SimulationResult& r) {
@@ -61,6 +62,9 @@ void run_simulate(const SimulateArgs& a) {
   std::vector<data::ScenarioOverride> overrides;
   if (a.element_size_mm > 0.0) overrides.push_back({"mesh.max_element_size_mm", a.element_size_mm});
   if (a.end_time_us > 0.0) overrides.push_back({"output.end_time_us", a.end_time_us});
+  if (!a.intact_interfaces.empty()) {
+    overrides.push_back({"mesh.intact_interfaces", a.intact_interfaces});
+  }
   if (!overrides.empty()) s = data::override_scenario(s, overrides);
 
   const solver::Mesh mesh = solver::mesh_specimen(s.specimen, s.mesh);
@@ -142,6 +146,10 @@ void add_simulate_command(CLI::App& app) {
                   "Mass-proportional damping alpha (1/us), default 0");
   cmd->add_flag("--fracture", args->fracture,
                 "Break springs by the material's tensile and shear strength (docs/fracture.md)");
+  cmd->add_option("--intact-interfaces", args->intact_interfaces,
+                  "springs or shared_nodes, replacing mesh.intact_interfaces (docs/solver.md "
+                  "\"Shared nodes\")")
+      ->check(CLI::IsMember({"springs", "shared_nodes"}));
   cmd->callback([args] { run_simulate(*args); });
 }
 

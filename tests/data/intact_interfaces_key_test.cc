@@ -40,5 +40,25 @@ TEST(IntactInterfacesKey, AnUnknownChoiceNamesFileLineAndKey) {
   }
 }
 
+// `kolsky simulate --intact-interfaces` goes through override_scenario with a string value, so
+// that /setup stores what is run.
+TEST(IntactInterfacesKey, AStringOverrideSetsTheChoiceAndIsValidatedAgain) {
+  const Scenario s = parse(with_mesh_line(""));
+  const Scenario shared = override_scenario(s, {{"mesh.intact_interfaces", "shared_nodes"}});
+  EXPECT_EQ(shared.intact_interfaces, IntactInterfaces::shared_nodes);
+  EXPECT_THAT(shared.resolved_toml, HasSubstr("shared_nodes"));
+  const Scenario both = override_scenario(
+      s, {{"mesh.max_element_size_mm", 2.0}, {"mesh.intact_interfaces", std::string("springs")}});
+  EXPECT_EQ(both.intact_interfaces, IntactInterfaces::springs);
+  EXPECT_DOUBLE_EQ(both.mesh.max_element_size_m, 2e-3);
+  try {
+    override_scenario(s, {{"mesh.intact_interfaces", "glued"}});
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "mesh.intact_interfaces") << e.what();
+    EXPECT_THAT(e.what(), HasSubstr("not one of"));
+  }
+}
+
 }  // namespace
 }  // namespace kolsky::data

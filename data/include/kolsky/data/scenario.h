@@ -3,6 +3,8 @@
 // scenario file whose keys carry their units (docs/scenario-format.md).
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include "kolsky/data/bars.h"
@@ -59,8 +61,10 @@ void validate_geometry(const Scenario& scenario, const std::string& source_name)
 // A number set on top of a scenario, by its dotted file key (e.g. "mesh.max_element_size_mm",
 // in the key's own unit): command-line overrides, calibrated values.
 struct ScenarioOverride {
-  std::string key;
-  double value = 0.0;
+  ScenarioOverride(std::string key_, double number) : key(std::move(key_)), value(number) {}
+  ScenarioOverride(std::string key_, std::string text) : key(std::move(key_)), value(text) {}
+  std::string key;                          // dotted, e.g. "mesh.max_element_size_mm"
+  std::variant<double, std::string> value;  // a number or a string ("shared_nodes")
 };
 // The scenario with the overrides applied to its merged TOML and validated again, so that
 // /setup stores what was really run. Throws InputError for an unknown table or a bad value.
