@@ -360,6 +360,10 @@ bool Options::validate(std::string* error) const {
     return fail("Options::component_threshold must lie in (0, 1)");
   }
   if (threshold_scan_points < 0) return fail("Options::threshold_scan_points must not be negative");
+  if (!(envelope_min_relative_singular_value >= 0.0 &&
+        envelope_min_relative_singular_value < 1.0)) {
+    return fail("Options::envelope_min_relative_singular_value must lie in [0, 1)");
+  }
   if (consistency_segments < 1) return fail("Options::consistency_segments must be at least 1");
   if (!(consistency_p_value > 0.0 && consistency_p_value < 1.0)) {
     return fail("Options::consistency_p_value must lie in (0, 1)");

@@ -5,6 +5,7 @@
 #include <exception>
 #include <limits>
 #include <numeric>
+#include <variant>
 
 #include "kolsky/data/error.h"
 #include "kolsky/solver/simulate.h"
@@ -86,6 +87,10 @@ class CdemShot : public SimulatedShot {
   CdemShot(const solver::Model& model, const data::Scenario& s, solver::SimulationResult&& r)
       : locator_(model), waves_(std::move(r.face_waves)), pulse_(s.loading) {
     if (!r.cracks.empty()) first_fracture_s_ = r.cracks.front().time_s;
+    if (const auto* emc = std::get_if<data::ExtendedMohrCoulombStrength>(&s.material.strength)) {
+      record_.envelope_pressure_scale_Pa =
+          data::hel_pressure_Pa(emc->hel_Pa, s.material.poisson_ratio);
+    }
     for (const auto& c : r.cracks) {
       if (c.mode == solver::FractureMode::tension) {
         if (!record_.first_tension_s) record_.first_tension_s = c.time_s;
@@ -93,6 +98,7 @@ class CdemShot : public SimulatedShot {
       } else if (c.mode == solver::FractureMode::shear) {
         if (!record_.first_shear_s) record_.first_shear_s = c.time_s;
         ++record_.shear;
+        record_.shear_pressures_Pa.push_back(c.pressure_Pa);
       }
     }
     for (auto& f : r.frames) {

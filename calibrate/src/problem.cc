@@ -260,6 +260,11 @@ Eigen::VectorXd Problem::unweighted(const Eigen::VectorXd& r) const {
   return u;
 }
 
+const SimulatedShot* Problem::shot_at(const double* z) const {
+  const auto it = cache_.find(key_of(parameters_at(z)));
+  return it != cache_.end() && it->second.ok() ? it->second.shot.get() : nullptr;
+}
+
 bool Problem::prefetch(const std::vector<std::vector<double>>& points) {
   std::vector<Key> keys;
   for (const auto& z : points) keys.push_back(key_of(parameters_at(z.data())));

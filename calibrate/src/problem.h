@@ -63,6 +63,8 @@ class Problem {
   // interrupt (as evaluate).
   bool prefetch(const std::vector<std::vector<double>>& points);
   int budget() const { return budget_; }
+  // The simulated shot of the forward run at z if it is cached and succeeded, else nullptr.
+  const SimulatedShot* shot_at(const double* z) const;
   const Eigen::VectorXd& residuals() const { return r_; }
   const Eigen::MatrixXd& jacobian() const { return j_; }
   // 0.5 * sum over residual blocks of loss(|block|^2).

@@ -32,6 +32,105 @@ double chi_square_quantile(int k, double p_value) {
   return k * std::pow(std::max(0.0, 1.0 - c + z * std::sqrt(c)), 3);
 }
 
+// The Eq. (5) envelope check (Options::envelope_min_relative_singular_value): directions of
+// the free a, b, k (internal coordinates) that tau_s at the shot's shear-break pressures does
+// not determine. Each is added to u->unidentified and its parameters lose their sd.
+void check_envelope(const Problem& problem, const double* z, const Options& options,
+                    Uncertainty* u) {
+  if (!(options.envelope_min_relative_singular_value > 0.0)) return;
+  const SimulatedShot* shot = problem.shot_at(z);
+  const auto record = shot ? shot->fracture_record() : std::nullopt;
+  if (!record || record->shear_pressures_Pa.empty() ||
+      !(record->envelope_pressure_scale_Pa > 0.0)) {
+    return;
+  }
+  const auto p = problem.parameters_at(z);
+  const auto& free = problem.free_indices();
+  const Parameter* b = find_parameter(p, "b");
+  const Parameter* k = find_parameter(p, "k");
+  if (!b || !k) return;
+  std::vector<int> cols;  // free indices j of a, b, k
+  for (int j = 0; j < problem.num_free(); ++j) {
+    const std::string& name = p[free[j]].name;
+    if (name == "a" || name == "b" || name == "k") cols.push_back(j);
+  }
+  if (cols.size() < 2) return;
+  // d tau_s / d(a, b, k) at each shear break, over tau_HEL, times dp/dz.
+  const auto& pressures = record->shear_pressures_Pa;
+  Eigen::MatrixXd e(static_cast<Eigen::Index>(pressures.size()),
+                    static_cast<Eigen::Index>(cols.size()));
+  double p_min = INFINITY, p_max = -INFINITY;
+  for (std::size_t i = 0; i < pressures.size(); ++i) {
+    const double ps = pressures[i] / record->envelope_pressure_scale_Pa;
+    p_min = std::min(p_min, pressures[i]);
+    p_max = std::max(p_max, pressures[i]);
+    const double ex = std::exp(-k->value * ps);
+    for (std::size_t c = 0; c < cols.size(); ++c) {
+      const Parameter& q = p[free[cols[c]]];
+      const double d = q.name == "a" ? 1.0 : (q.name == "b" ? ex : -b->value * ps * ex);
+      e(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(c)) =
+          d * (q.scale == Scale::log ? q.value : q.typical);
+    }
+  }
+  Eigen::VectorXd norms(e.cols());
+  for (Eigen::Index c = 0; c < e.cols(); ++c) {
+    norms(c) = e.col(c).norm();
+    if (norms(c) > 0.0) e.col(c) /= norms(c);
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(e, Eigen::ComputeThinV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  const Eigen::MatrixXd v = svd.matrixV();
+  if (sv.size() == 0 || !(sv(0) > 0.0)) return;
+  for (Eigen::Index kk = 0; kk < sv.size(); ++kk) {
+    if (sv(kk) >= options.envelope_min_relative_singular_value * sv(0)) continue;
+    UnidentifiedDirection dir;
+    dir.singular_value = sv(kk);
+    dir.sd_internal = INFINITY;
+    // Components as relative changes dp / |p|: a + b is small against a and b, so in internal
+    // units a move along the direction hides the k it carries.
+    Eigen::VectorXd rel(v.rows());
+    for (Eigen::Index c = 0; c < v.rows(); ++c) {
+      const Parameter& q = p[free[cols[static_cast<std::size_t>(c)]]];
+      const double dpdz = q.scale == Scale::log ? q.value : q.typical;
+      const double dz = norms(c) > 0.0 ? v(c, kk) / norms(c) : 0.0;  // v is in normalised units
+      rel(c) = dz * dpdz / std::max(std::abs(q.value), 1e-300);
+    }
+    rel.normalize();
+    Eigen::Index lead = 0;
+    for (Eigen::Index c = 0; c < rel.size(); ++c) {
+      if (std::abs(rel(c)) > std::abs(rel(lead))) lead = c;
+    }
+    const double sign = rel(lead) < 0.0 ? -1.0 : 1.0;
+    std::ostringstream text;
+    text << std::fixed << std::setprecision(2);
+    for (Eigen::Index c = 0; c < rel.size(); ++c) {
+      const double comp = sign * rel(c);
+      if (std::abs(comp) <= options.component_threshold) continue;
+      const int j = cols[static_cast<std::size_t>(c)];
+      const Parameter& q = p[free[j]];
+      if (!dir.components.empty()) {
+        text << (comp < 0 ? " - " : " + ");
+      } else if (comp < 0) {
+        text << "-";
+      }
+      text << std::abs(comp) << " d" << q.name << "/" << q.name;
+      dir.components.emplace_back(q.name, comp);
+      u->identifiable[j] = false;
+      u->sd[j] = NAN;
+      for (int i = 0; i < problem.num_free(); ++i) {
+        u->covariance[j][i] = u->covariance[i][j] = NAN;
+        u->correlation[j][i] = u->correlation[i][j] = NAN;
+      }
+    }
+    text << std::setprecision(0) << " (Eq. 5 over the " << pressures.size()
+         << " shear breaks at P = " << p_min / 1e6 << " to " << p_max / 1e6
+         << " MPa, relative singular value " << std::scientific << std::setprecision(1)
+         << sv(kk) / sv(0) << ")";
+    dir.description = text.str();
+    u->unidentified.push_back(dir);
+  }
+}
+
 }  // namespace
 
 Uncertainty compute_uncertainty(const Problem& problem, const double* z, const Options& options) {
@@ -214,6 +313,7 @@ Uncertainty compute_uncertainty(const Problem& problem, const double* z, const O
       u.correlation[i][j] = den > 0.0 ? cov(i, j) / den : (i == j ? 1.0 : 0.0);
     }
   }
+  check_envelope(problem, z, options, &u);
   u.computed = true;
   std::ostringstream msg;
   msg << "covariance from the finite-difference Jacobian at the result, " << m

@@ -180,21 +180,28 @@ TEST(CdemStrengthTwin, TensileStrengthRecoveredWithin5PercentFrom25PercentAbove)
     Options opt;
     opt.num_threads = 2;
     opt.max_simulations = kBudget;
-    // The same fit without the scan, for the record (docs/calibration.md): not asserted.
+    // The same fit without the scan, for the record (docs/calibration.md; not asserted), for
+    // the first realisation only (the suite's time).
     Options plain = opt;
     plain.threshold_scan_points = 0;
-    const Summary p = calibrate(model, data, start, plain);
+    const Summary p = seed == kSeeds[0] ? calibrate(model, data, start, plain) : Summary{};
     const Summary s = calibrate(model, data, start, opt);
     ASSERT_EQ(s.termination, Termination::converged) << s.message;
     ASSERT_TRUE(s.uncertainty.computed) << s.uncertainty.message;
     const double ft = find_parameter(s.parameters, "tensile_strength")->value;
-    const double ft_plain = find_parameter(p.parameters, "tensile_strength")->value;
+    const double ft_plain =
+        p.parameters.empty() ? NAN : find_parameter(p.parameters, "tensile_strength")->value;
     std::printf(
         "from above (seed %u): with the scan f_t %+.2f %% (sd %.3g MPa, %.2f sd), %d "
-        "simulations, %.2f s; without %+.2f %%, %d simulations (%s)\n",
+        "simulations, %.2f s",
         seed, 100.0 * (ft / kTrueStrength - 1.0), s.uncertainty.sd[0] / 1e6,
-        (ft - kTrueStrength) / s.uncertainty.sd[0], s.simulations, s.wall_time_s,
-        100.0 * (ft_plain / kTrueStrength - 1.0), p.simulations, termination_name(p.termination));
+        (ft - kTrueStrength) / s.uncertainty.sd[0], s.simulations, s.wall_time_s);
+    if (!p.parameters.empty()) {
+      std::printf("; without the scan %+.2f %%, %d simulations (%s)",
+                  100.0 * (ft_plain / kTrueStrength - 1.0), p.simulations,
+                  termination_name(p.termination));
+    }
+    std::printf("\n");
     EXPECT_NEAR(ft / kTrueStrength, 1.0, kStrengthTolerance)
         << "seed " << seed << ": " << s.message;
   }

@@ -52,6 +52,15 @@ struct Options {
   double min_relative_singular_value = 1e-6;
   double max_identifiable_sd = 0.5;
   double component_threshold = 0.3;  // |component| naming a parameter in such a direction
+  // Eq. (5) envelope check (docs/calibration.md, "What a shot can tell apart"): a, b and k act
+  // only through tau_s(P) at the pressures where springs broke in shear. When two or more of
+  // them are free, the matrix d tau_s(P_i) / d(a, b, k) (internal units, columns normalised)
+  // over the shear breaks of the result's run is decomposed; a direction whose relative
+  // singular value lies below envelope_min_relative_singular_value is not determined by the
+  // shot, whatever the finite-difference Jacobian says (whose columns on a breaking staircase
+  // carry roughness that looks like information). 1e-2 is reached when the breaks span about
+  // 0.45 P_HEL (granite-like b, k); 0 switches the check off.
+  double envelope_min_relative_singular_value = 1e-2;
   // Honest standard deviations (docs/calibration.md, "Model error"). The covariance is scaled
   // by the reduced chi-square when it exceeds 1 (never below: the noise levels are measured).
   // Each residual block is also cut into consistency_segments contiguous parts (in time for a

@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "kolsky/calibrate/parameters.h"
 
@@ -20,6 +21,10 @@ struct FractureRecord {
   int tension = 0;
   int shear = 0;
   std::optional<double> first_tension_s, first_shear_s;
+  // Pressure (Eq. 6, compression positive) of every shear break, in time order, and the P_HEL
+  // of the run's Eq. (5) envelope (0 for Eq. 4): the range of the envelope the shot samples.
+  std::vector<double> shear_pressures_Pa;
+  double envelope_pressure_scale_Pa = 0.0;
 };
 
 enum class GaugeChannel {
