@@ -5,7 +5,9 @@
 // at 1 and 2 threads; and (issue 5)
 //   (c) the 100 MPa Specimen III scene, 1 mm, the whole 400 us, fracture and contact on
 //       (BM_SpecimenIIIFracture, one iteration: wall time, CPU time, block-steps/s; compare its
-//       CPU time per block-step with (b)'s).
+//       CPU time per block-step with (b)'s); BM_SpecimenIIIFractureShared the same scene with
+//       intact interfaces as shared nodes (softening as extrinsic cohesive springs): compare
+//       with BM_SpecimenIIIShared.
 // The *Shared variants run (a) and (b) with intact interfaces as shared nodes
 // (SimulationOptions::intact_interfaces, docs/solver.md "Shared nodes") at their own stable step.
 // Counters: blocks, bytes per block (model + integrator state), the stable
@@ -136,30 +138,43 @@ void BM_SpecimenIIIShared(benchmark::State& state) {
   run(state, *scene, data::IntactInterfaces::shared_nodes);
 }
 
-// The whole fracture scene: 400 us with breaking and contact (the issue's 60 s bar).
-void BM_SpecimenIIIFracture(benchmark::State& state) {
-  static std::unique_ptr<Scene> scene = specimen_iii();
+// The whole fracture scene: 400 us with breaking and contact (the issue's 60 s bar), with
+// the scenario's softening; intact interfaces as springs (default) or shared nodes (extrinsic
+// cohesive springs, solver/src/cohesive.h).
+void run_fracture(benchmark::State& state, Scene& scene, data::IntactInterfaces mode) {
   const int threads = static_cast<int>(state.range(0));
-  solver::SimulationOptions opt = scene->options;
+  solver::SimulationOptions opt = scene.options;
   opt.num_threads = threads;
-  opt.fracture = scene->material;
+  opt.intact_interfaces = mode;
+  opt.fracture = scene.material;
   opt.end_time_s = 400e-6;
   long steps = 0;
   std::size_t cracks = 0;
+  double dt = 0.0;
   for (auto _ : state) {
-    const solver::SimulationResult r =
-        solver::simulate(scene->model, scene->bars, scene->pulse, opt);
+    const solver::SimulationResult r = solver::simulate(scene.model, scene.bars, scene.pulse, opt);
     if (!r.ok()) state.SkipWithError(r.message.c_str());
     steps = r.steps;
     cracks = r.cracks.size();
+    dt = r.time_step_s;
   }
-  const solver::Model& m = scene->model;
+  const solver::Model& m = scene.model;
   state.counters["blocks"] = m.num_blocks;
   state.counters["steps"] = static_cast<double>(steps);
   state.counters["cracked_springs"] = static_cast<double>(cracks);
+  state.counters["dt_over_h_c"] = dt / (scene.h / std::sqrt(m.youngs_modulus_Pa / m.density_kg_m3));
   state.counters["block_steps_per_s"] =
       benchmark::Counter(static_cast<double>(m.num_blocks) * static_cast<double>(steps),
                          benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_SpecimenIIIFracture(benchmark::State& state) {
+  static std::unique_ptr<Scene> scene = specimen_iii();
+  run_fracture(state, *scene, data::IntactInterfaces::springs);
+}
+void BM_SpecimenIIIFractureShared(benchmark::State& state) {
+  static std::unique_ptr<Scene> scene = specimen_iii();
+  run_fracture(state, *scene, data::IntactInterfaces::shared_nodes);
 }
 
 BENCHMARK(BM_Strip)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(0.1);
@@ -184,6 +199,12 @@ BENCHMARK(BM_SpecimenIIIShared)
     ->MinTime(0.1);
 
 BENCHMARK(BM_SpecimenIIIFracture)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
+BENCHMARK(BM_SpecimenIIIFractureShared)
     ->Arg(1)
     ->Arg(2)
     ->Unit(benchmark::kSecond)

@@ -8,6 +8,7 @@
 #include <unordered_map>
 #include <utility>
 
+#include "cohesive.h"
 #include "contact_system.h"
 #include "kernel.h"
 #include "kinematic_platen.h"
@@ -236,11 +237,6 @@ bool SimulationOptions::validate(std::string* error) const {
   if (!contact.validate(error)) return false;
   if (intact_interfaces == data::IntactInterfaces::shared_nodes) {
     if (!shared_nodes.validate(error)) return false;
-    if (fracture && (fracture->fracture_energy_I_J_m2 || fracture->fracture_energy_II_J_m2)) {
-      return fail(
-          "softening (fracture energies) is not implemented with intact_interfaces = "
-          "shared_nodes: breaking is brittle in that mode (docs/solver.md)");
-    }
   }
   return true;
 }
@@ -347,6 +343,14 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
     node_fy.assign(nn, 0.0);
     if (options.fracture) block_stress.assign(3 * static_cast<std::size_t>(nb), 0.0);
   }
+  // Shared-nodes mode with fracture energies: split interfaces soften as extrinsic cohesive
+  // springs at the broken-pair stiffness (cohesive.h).
+  std::unique_ptr<detail::CohesiveSprings> cohesive;
+  if (shared && options.fracture) {
+    cohesive = std::make_unique<detail::CohesiveSprings>(
+        model, *options.fracture, options.shared_nodes.contact_penalty / model.spring_penalty);
+    if (!cohesive->softens()) cohesive.reset();
+  }
   // Platen penalty: the model's in the springs mode, SharedNodesOptions' in the shared one;
   // or kinematic platens (shared mode, kinematic_platen.h).
   const bool kinematic =
@@ -396,12 +400,17 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
         groups->regroup_vertex(model.vertex[a0], fracture.intact.data());
         groups->regroup_vertex(model.vertex[a1], fracture.intact.data());
       }
-      if (contacts) {
-        for (std::size_t k = before; k < r.cracks.size(); ++k) {
+      for (std::size_t k = before; k < r.cracks.size(); ++k) {
+        const int sp = r.cracks[k].spring;
+        if (cohesive) cohesive->start(r.cracks[k], &fracture);
+        if (contacts) {
           // The copies coincide at the split: the new pair holds no energy.
-          contacts->add_broken_spring(r.cracks[k].spring, 0.0f, ux.data(), uy.data());
-          contacts->add_surface_edge(r.cracks[k].spring / 2);
+          contacts->add_broken_spring(sp, weight[sp], ux.data(), uy.data());
+          contacts->add_surface_edge(sp / 2);
         }
+      }
+      if (cohesive) {
+        cohesive->add_forces(ux.data(), uy.data(), &fracture, node_fx.data(), node_fy.data());
       }
     } else if (options.fracture) {
       const std::size_t before = r.cracks.size();
@@ -479,7 +488,10 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
       block_stresses(model, ux.data(), uy.data(), frame.sxx.data(), frame.syy.data(),
                      frame.sxy.data());
       frame.energy.block_strain_J = block_strain_energy(model, ux.data(), uy.data());
-      frame.energy.spring_J = spring_energy(model, weight, ux.data(), uy.data());
+      // Shared nodes: intact springs have exactly zero gaps; only cohesive springs hold energy.
+      frame.energy.spring_J = !shared    ? spring_energy(model, weight, ux.data(), uy.data())
+                              : cohesive ? cohesive->stored_J(ux.data(), uy.data(), fracture)
+                                         : 0.0;
       frame.energy.contact_J = c1.energy + c2.energy + (contacts ? contacts->stored_J() : 0.0);
       frame.energy.friction_J = friction;
       frame.energy.work_body_J = work_body;

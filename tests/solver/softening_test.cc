@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <vector>
 
 #include "kolsky/solver/mesh.h"
@@ -16,18 +17,31 @@ namespace {
 
 constexpr double kFractureEnergyTolerance = 0.10;  // issue 5: G x area within 10 %
 constexpr double kEnergyTolerance = 0.02;          // kinetic + elastic + dissipated
+constexpr double kNotch_m = 1e-3;                  // side notches of the shared-mode strip
 
-// Structured mesh of nx x ny squares of side h, two triangles each, centred on 0.
-Mesh grid(int nx, int ny, double h) {
+// Structured mesh of nx x ny squares of side h, two triangles each, centred on 0; with
+// `notch` > 0 the line x = 0 (nx even) is cut open over `notch` cells from the bottom and from
+// the top (zero-width side notches: the right side's blocks get their own vertices there).
+Mesh grid(int nx, int ny, double h, int notch = 0) {
   Mesh m;
   for (int j = 0; j <= ny; ++j) {
     for (int i = 0; i <= nx; ++i) m.vertices.push_back({(i - 0.5 * nx) * h, (j - 0.5 * ny) * h});
   }
   auto v = [&](int i, int j) { return j * (nx + 1) + i; };
+  std::vector<int> right_copy(ny + 1, -1);  // vertex of column nx / 2 seen from the right
+  for (int j = 0; j <= ny; ++j) {
+    right_copy[j] = v(nx / 2, j);
+    if (j < notch || j > ny - notch) {
+      right_copy[j] = static_cast<int>(m.vertices.size());
+      m.vertices.push_back(m.vertices[v(nx / 2, j)]);
+    }
+  }
+  auto w = [&](int i, int j) { return i == nx / 2 ? right_copy[j] : v(i, j); };
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
-      m.triangles.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1)});
-      m.triangles.push_back({v(i, j), v(i + 1, j + 1), v(i, j + 1)});
+      // The left column of the square right of the line takes the right copies.
+      m.triangles.push_back({w(i, j), v(i + 1, j), v(i + 1, j + 1)});
+      m.triangles.push_back({w(i, j), v(i + 1, j + 1), w(i, j + 1)});
     }
   }
   m.x_min = -0.5 * nx * h;
@@ -46,16 +60,19 @@ struct StripCrack {
   int fully_open_on_line = 0, springs_on_line = 0;
 };
 
-StripCrack strip_crack(double h) {
+StripCrack strip_crack(double h, data::IntactInterfaces interfaces, double notch_m) {
   const double length = 40e-3, height = 4e-3, thickness = 0.01;
   const int nx = static_cast<int>(std::lround(length / h)),
             ny = static_cast<int>(std::lround(height / h));
+  const int notch = static_cast<int>(std::lround(notch_m / h));
   data::Material mat = testing::granite();
   mat.strength = data::LinearPressureStrength{1e9, 0.0};  // shear out of the way
   mat.fracture_energy_I_J_m2 = 50.0;
-  const Model model = build_model(grid(nx, ny, h), mat, testing::mesh_settings(h), thickness);
+  const Model model =
+      build_model(grid(nx, ny, h, notch), mat, testing::mesh_settings(h), thickness);
   const double v0 = 2.0;  // rho c v0 = 24 MPa > f_t = 12.8 MPa
   SimulationOptions opt;
+  opt.intact_interfaces = interfaces;
   opt.end_time_s = 9e-6;  // before the waves from the free ends return to x = 0
   opt.incident.mode = PlatenMode::none;
   opt.transmitted.mode = PlatenMode::none;
@@ -74,7 +91,7 @@ StripCrack strip_crack(double h) {
   const Energy& e0 = r.frames.front().energy;
   const Energy& e1 = r.frames.back().energy;
   out.dissipated_J = e1.fracture_J;
-  out.expected_J = *mat.fracture_energy_I_J_m2 * height * thickness;
+  out.expected_J = *mat.fracture_energy_I_J_m2 * (height - 2.0 * notch * h) * thickness;
   out.balance_error = (e1.balance_J() - e0.balance_J()) / e0.kinetic_J;
   out.cracked = static_cast<int>(r.cracks.size());
   for (int e = 0; e < model.num_edges; ++e) {
@@ -89,11 +106,9 @@ StripCrack strip_crack(double h) {
   return out;
 }
 
-// DISABLED: fails at h = 1 mm (+13.8 % of G A; 0.5 mm: +9.3 %): springs next to the crack line
-// crack too and dissipate (108 cracked for 8 on the line). See docs/fracture.md.
-TEST(Softening, DISABLED_CrackAcrossAStripDissipatesGTimesItsAreaAtTwoElementSizes) {
+void check_strip_crack(data::IntactInterfaces interfaces, double notch_m) {
   for (const double h : {1e-3, 0.5e-3}) {
-    const StripCrack c = strip_crack(h);
+    const StripCrack c = strip_crack(h, interfaces, notch_m);
     std::printf(
         "h = %.2g m: dissipated %.5g J, G A = %.5g J (%+.2f %%), %d springs cracked, "
         "%d of %d on the line fully open, balance %+.3f %%\n",
@@ -104,6 +119,23 @@ TEST(Softening, DISABLED_CrackAcrossAStripDissipatesGTimesItsAreaAtTwoElementSiz
         << "h = " << h;
     EXPECT_LT(std::abs(c.balance_error), kEnergyTolerance) << "h = " << h;
   }
+}
+
+// DISABLED: fails at h = 1 mm (+13.8 % of G A; 0.5 mm: +9.3 %): springs next to the crack line
+// crack too and dissipate (108 cracked for 8 on the line). See docs/fracture.md.
+TEST(Softening, DISABLED_CrackAcrossAStripDissipatesGTimesItsAreaAtTwoElementSizes) {
+  check_strip_crack(data::IntactInterfaces::springs, 0.0);
+}
+
+// The strip with intact interfaces as shared nodes: split edges soften as extrinsic cohesive
+// springs (solver/src/cohesive.h). Set-up: the line x = 0 is notched 1 mm deep from both sides
+// (a 2 mm ligament). Without notches the cohesive traction, which peaks at f_t, leaves the crack
+// as a tension wave of amplitude f_t through the whole section, so any dispersive overshoot of
+// the lattice breaks springs far from the line by themselves (a far field at f_t: measured
+// without notches at 01:33 UTC, 1 mm: -0.58 % of G A, 20 springs cracked; 0.5 mm: +10.6 %, 296
+// cracked); with the notches the far field carries about half of it.
+TEST(Softening, SharedNodesCrackAcrossAStripDissipatesGTimesItsAreaAtTwoElementSizes) {
+  check_strip_crack(data::IntactInterfaces::shared_nodes, kNotch_m);
 }
 
 // Rayleigh wave speed of the plane model: root xi = c_R / c_s of
@@ -122,13 +154,10 @@ double rayleigh_speed(const Model& m) {
   return 0.5 * (lo + hi) * std::sqrt(m.shear_modulus_Pa / m.density_kg_m3);
 }
 
-// DISABLED: fails: the brittle lattice's crack front advances faster than c_R = 2.14 km/s in
-// this set-up (many springs ahead of the tip fail nearly at once; 4288 m/s measured at 23:05
-// UTC on 2026-12-13, 5965 m/s before). See docs/fracture.md.
-TEST(Softening, DISABLED_NoCrackTipRunsFasterThanTheRayleighWave) {
-  // A plate 30 mm wide (x) and 80 mm long (y) with a 6 mm central slot along x, stretched
-  // along y by the uniaxial-stress velocity field (-nu r x, r y): the slot tips crack first
-  // and the cracks run out along x. Brittle (the fastest case).
+// A plate 30 mm wide (x) and 80 mm long (y) with a 6 mm central slot along x, stretched
+// along y by the uniaxial-stress velocity field (-nu r x, r y): the slot tips crack first
+// and the cracks run out along x. Brittle without g_I (the fastest case).
+void check_crack_tip(data::IntactInterfaces interfaces, std::optional<double> g_I) {
   const double h = 1.5e-3;
   data::Specimen spec = testing::rectangle(30e-3, 80e-3, 0.01);
   data::SlotFlaw slot;
@@ -137,12 +166,14 @@ TEST(Softening, DISABLED_NoCrackTipRunsFasterThanTheRayleighWave) {
   spec.flaws.push_back(slot);
   data::Material mat = testing::granite();
   mat.strength = data::LinearPressureStrength{1e9, 0.0};  // mode I only
+  mat.fracture_energy_I_J_m2 = g_I;
   const data::MeshSettings ms = testing::mesh_settings(h);
   const Model model = build_model(mesh_specimen(spec, ms), mat, ms, spec.thickness_m);
   const double E = mat.youngs_modulus_Pa, ft = mat.tensile_strength_Pa;
   const double t_far = 9e-6;  // far-field stress reaches f_t
   const double rate = ft / (E * t_far);
   SimulationOptions opt;
+  opt.intact_interfaces = interfaces;
   opt.end_time_s =
       0.85 * t_far;  // far field below f_t; unloading from y = +-40 mm not yet at the slot
   opt.incident.mode = PlatenMode::none;
@@ -180,6 +211,26 @@ TEST(Softening, DISABLED_NoCrackTipRunsFasterThanTheRayleighWave) {
   EXPECT_GT(reach, 3e-3 + 2.0 * h)
       << "the cracks must grow from the slot tips for the test to mean anything";
   EXPECT_LT(fastest, c_r);
+}
+
+// DISABLED: fails: the brittle lattice's crack front advances faster than c_R = 2.14 km/s in
+// this set-up (many springs ahead of the tip fail nearly at once; 4288 m/s measured at 23:05
+// UTC on 2026-12-13, 5965 m/s before). See docs/fracture.md.
+TEST(Softening, DISABLED_NoCrackTipRunsFasterThanTheRayleighWave) {
+  check_crack_tip(data::IntactInterfaces::springs, std::nullopt);
+}
+
+// DISABLED: fails in the shared-nodes mode too, differently (measured 01:37 UTC on
+// 2026-12-14, with the fully split mesh in the stable step, StableStep::fracture_bound_s;
+// before it the run diverged at 6 us): the speed holds (fastest tip 1632 m/s, brittle and G_I = 50
+// J/m^2, against c_R = 2140 m/s) but the cracks grow slowly from the slot tips, by arrest and
+// re-initiation as the load rises, and reach |x| = 5.62 mm by the end, short of the 6 mm the test
+// demands. With a longer slot (scratch runs, not committed) they run: 10 mm slot, 2374 / 2235 m/s
+// (brittle / softening); 14 mm, 2129 / 2347 m/s: up to 11 % above c_R. See docs/fracture.md.
+TEST(Softening, DISABLED_SharedNodesNoCrackTipRunsFasterThanTheRayleighWave) {
+  for (const std::optional<double> g_I : {std::optional<double>{}, std::optional<double>{50.0}}) {
+    check_crack_tip(data::IntactInterfaces::shared_nodes, g_I);  // brittle, then softening
+  }
 }
 
 }  // namespace

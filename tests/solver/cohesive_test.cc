@@ -1,0 +1,236 @@
+// The extrinsic cohesive law of the shared-nodes mode (solver/src/cohesive.h, issue 5): traction,
+// damage and dissipated energy of one semi-spring against the bilinear law written out by hand.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "../../solver/src/cohesive.h"
+#include "kolsky/solver/mesh.h"
+#include "kolsky/solver/model.h"
+#include "solver_test_util.h"
+
+namespace kolsky::solver {
+namespace {
+
+// The weight is stored as a float: traction to this fraction of the strength.
+constexpr double kTractionTolerance = 1e-6;
+// Dissipation summed over kIncrements damage increments against the integral (first order in
+// the increment).
+constexpr double kDissipationTolerance = 1e-3;
+constexpr int kIncrements = 20000;
+
+constexpr double kH = 1e-3, kThickness = 0.01;
+constexpr double kContactPenalty = 0.25;  // P_c of SharedNodesOptions
+
+// Two 1 mm squares side by side (x in [-h, h]), two triangles each: one vertical edge at x = 0.
+Mesh two_squares() {
+  Mesh m;
+  for (int j = 0; j <= 1; ++j) {
+    for (int i = 0; i <= 2; ++i) m.vertices.push_back({(i - 1) * kH, j * kH});
+  }
+  auto v = [](int i, int j) { return j * 3 + i; };
+  for (int i = 0; i < 2; ++i) {
+    m.triangles.push_back({v(i, 0), v(i + 1, 0), v(i + 1, 1)});
+    m.triangles.push_back({v(i, 0), v(i + 1, 1), v(i, 1)});
+  }
+  m.x_min = -kH;
+  m.x_max = kH;
+  return m;
+}
+
+struct TwoSquares {
+  Model model;
+  int edge = -1;
+};
+
+TwoSquares two_squares_model(const data::Material& mat) {
+  TwoSquares s;
+  s.model = build_model(two_squares(), mat, testing::mesh_settings(kH), kThickness);
+  for (int e = 0; e < s.model.num_edges; ++e) {
+    const int a = s.model.edge_block_a[e], ja = s.model.edge_local_a[e];
+    if (std::abs(s.model.edge_nx[e]) > 0.99 && std::abs(s.model.x0[3 * a + ja]) < 1e-12) s.edge = e;
+  }
+  return s;
+}
+
+// Block b's copies displaced rigidly by `normal` along the edge normal and `slip` along the
+// tangent t = (-n_y, n_x), block a's at rest: every semi-spring of the edge separates so.
+void separate(const Model& m, int e, double normal, double slip, std::vector<double>* ux,
+              std::vector<double>* uy) {
+  ux->assign(m.num_nodes(), 0.0);
+  uy->assign(m.num_nodes(), 0.0);
+  const double nx = m.edge_nx[e], ny = m.edge_ny[e];
+  const int b = m.edge_block_b[e];
+  for (int i = 0; i < 3; ++i) {
+    (*ux)[3 * b + i] = normal * nx - slip * ny;
+    (*uy)[3 * b + i] = normal * ny + slip * nx;
+  }
+}
+
+struct Traction {
+  double normal_Pa, shear_Pa;
+};
+
+// One add_forces call at the given separation; the traction on block b's side (force / area,
+// tension positive).
+Traction step(detail::CohesiveSprings& coh, const Model& m, int e, double normal, double slip,
+              FractureState* st) {
+  std::vector<double> ux, uy;
+  separate(m, e, normal, slip, &ux, &uy);
+  std::vector<double> fx(m.num_nodes(), 0.0), fy(m.num_nodes(), 0.0);
+  coh.add_forces(ux.data(), uy.data(), st, fx.data(), fy.data());
+  double Fx = 0.0, Fy = 0.0;
+  const int b = m.edge_block_b[e];
+  for (int i = 0; i < 3; ++i) {
+    Fx += fx[3 * b + i];
+    Fy += fy[3 * b + i];
+  }
+  const double area = 0.5 * m.thickness_m * m.edge_length[e];
+  const double nx = m.edge_nx[e], ny = m.edge_ny[e];
+  // The force on b pulls it back: traction = -F / A.
+  return {-(Fx * nx + Fy * ny) / area, -(-Fx * ny + Fy * nx) / area};
+}
+
+CrackEvent onset(int spring, FractureMode mode) {
+  CrackEvent ev;
+  ev.spring = spring;
+  ev.mode = mode;
+  ev.pressure_Pa = 0.0;
+  return ev;
+}
+
+TEST(Cohesive, OpeningFollowsTheBilinearLawAndDissipatesGByHand) {
+  data::Material mat = testing::granite();
+  mat.strength = data::LinearPressureStrength{1e9, 0.0};
+  mat.fracture_energy_I_J_m2 = 50.0;
+  const TwoSquares s = two_squares_model(mat);
+  ASSERT_GE(s.edge, 0);
+  const Model& m = s.model;
+  const int e = s.edge, sp = 2 * e;
+  detail::CohesiveSprings coh(m, mat, kContactPenalty / m.spring_penalty);
+  FractureState st(m);
+  st.intact[sp] = 0;
+  coh.start(onset(sp, FractureMode::tension), &st);
+  ASSERT_EQ(st.weight[sp], 1.0f);
+  ASSERT_EQ(st.softening, std::vector<int>{sp});
+
+  // By hand: k_c = P_c M / h (the springs' stiffness per area with P_c for P; plane stress
+  // M = E / (1 - nu^2), h = 1 mm the altitude of both blocks onto the edge).
+  const double M = mat.youngs_modulus_Pa / (1.0 - mat.poisson_ratio * mat.poisson_ratio);
+  const double k = kContactPenalty * M / kH;
+  const double f = mat.tensile_strength_Pa, G = *mat.fracture_energy_I_J_m2;
+  const double d0 = f / k, df = 2.0 * G / f;
+  ASSERT_LT(d0, df);
+  auto law = [&](double delta) {  // traction on the monotonic envelope
+    if (delta <= d0) return k * delta;
+    if (delta >= df) return 0.0;
+    return f * (df - delta) / (df - d0);
+  };
+  auto dissipated = [&](double delta) {  // area under the law minus the secant energy, per area
+    if (delta <= d0) return 0.0;
+    if (delta >= df) return G;
+    const double T = law(delta);
+    return 0.5 * f * d0 + 0.5 * (f + T) * (delta - d0) - 0.5 * T * delta;
+  };
+  const double area = 0.5 * m.thickness_m * m.edge_length[e];
+
+  // Elastic branch: T = k delta, no damage, no dissipation.
+  Traction t = step(coh, m, e, 0.5 * d0, 0.0, &st);
+  EXPECT_NEAR(t.normal_Pa, 0.5 * f, kTractionTolerance * f);
+  EXPECT_EQ(st.weight[sp], 1.0f);
+  EXPECT_EQ(st.dissipated_J, 0.0);
+
+  // Monotonic opening to the middle of the softening branch.
+  const double mid = 0.5 * (d0 + df);
+  for (int i = 1; i <= kIncrements; ++i) t = step(coh, m, e, mid * i / kIncrements, 0.0, &st);
+  EXPECT_NEAR(t.normal_Pa, law(mid), kTractionTolerance * f);
+  EXPECT_NEAR(t.shear_Pa, 0.0, kTractionTolerance * f);
+  const double w_mid = law(mid) / (k * mid);
+  EXPECT_NEAR(st.weight[sp], w_mid, 1e-6);
+  EXPECT_NEAR(st.dissipated_J, dissipated(mid) * area, kDissipationTolerance * G * area);
+
+  // Unloading follows the secant and dissipates nothing; compression: the cohesive spring
+  // keeps w k delta (its contact pair adds the rest, contact_system.h).
+  const double before = st.dissipated_J;
+  t = step(coh, m, e, 0.5 * mid, 0.0, &st);
+  EXPECT_NEAR(t.normal_Pa, w_mid * k * 0.5 * mid, kTractionTolerance * f);
+  t = step(coh, m, e, -0.5 * mid, 0.0, &st);
+  EXPECT_NEAR(t.normal_Pa, -w_mid * k * 0.5 * mid, kTractionTolerance * f);
+  EXPECT_EQ(st.dissipated_J, before);
+
+  // On to full separation: traction 0, weight 0, the spring leaves the list, G A dissipated.
+  for (int i = 1; i <= kIncrements; ++i) {
+    t = step(coh, m, e, mid + (1.1 * df - mid) * i / kIncrements, 0.0, &st);
+  }
+  EXPECT_EQ(t.normal_Pa, 0.0);
+  EXPECT_EQ(st.weight[sp], 0.0f);
+  EXPECT_TRUE(st.softening.empty());
+  EXPECT_NEAR(st.dissipated_J, G * area, kDissipationTolerance * G * area);
+}
+
+TEST(Cohesive, SlipFollowsTheModeTwoLawAtTheOnsetStrengthAndStoresItsEnergy) {
+  data::Material mat = testing::granite();
+  const double tau0 = 5e6;
+  mat.strength = data::LinearPressureStrength{tau0, 0.0};
+  mat.fracture_energy_I_J_m2 = 50.0;
+  mat.fracture_energy_II_J_m2 = 50.0;
+  const TwoSquares s = two_squares_model(mat);
+  ASSERT_GE(s.edge, 0);
+  const Model& m = s.model;
+  const int e = s.edge, sp = 2 * e + 1;
+  detail::CohesiveSprings coh(m, mat, kContactPenalty / m.spring_penalty);
+  FractureState st(m);
+  coh.start(onset(sp, FractureMode::shear), &st);
+  ASSERT_EQ(st.weight[sp], 1.0f);
+  // By hand: k_s = P_c G_shear / h, strength tau0 (Eq. 4 at P = 0).
+  const double Gs = mat.youngs_modulus_Pa / (2.0 * (1.0 + mat.poisson_ratio));
+  const double k = kContactPenalty * Gs / kH;
+  const double d0 = tau0 / k, df = 2.0 * *mat.fracture_energy_II_J_m2 / tau0;
+  ASSERT_LT(d0, df);
+  const double slip = d0 + 0.25 * (df - d0);
+  Traction t{};
+  for (int i = 1; i <= kIncrements; ++i) t = step(coh, m, e, 0.0, slip * i / kIncrements, &st);
+  const double T = tau0 * (df - slip) / (df - d0);
+  EXPECT_NEAR(t.shear_Pa, T, kTractionTolerance * tau0);
+  EXPECT_NEAR(t.normal_Pa, 0.0, kTractionTolerance * tau0);
+  const double area = 0.5 * m.thickness_m * m.edge_length[e];
+  const double expected = 0.5 * tau0 * d0 + 0.5 * (tau0 + T) * (slip - d0) - 0.5 * T * slip;
+  EXPECT_NEAR(st.dissipated_J, expected * area, kDissipationTolerance * expected * area);
+  // Stored: the secant energy w k A slip^2 / 2 = T slip A / 2.
+  std::vector<double> ux, uy;
+  separate(m, e, 0.0, slip, &ux, &uy);
+  EXPECT_NEAR(coh.stored_J(ux.data(), uy.data(), st), 0.5 * T * slip * area,
+              kTractionTolerance * tau0 * slip * area);
+}
+
+TEST(Cohesive, AnOnsetModeWithoutEnoughEnergyBreaksAtOnce) {
+  data::Material mat = testing::granite();
+  mat.strength = data::LinearPressureStrength{5e6, 0.0};
+  mat.fracture_energy_I_J_m2 = 50.0;  // no G_II: shear onsets are brittle
+  const TwoSquares s = two_squares_model(mat);
+  ASSERT_GE(s.edge, 0);
+  const Model& m = s.model;
+  const int sp = 2 * s.edge;
+  {
+    detail::CohesiveSprings coh(m, mat, kContactPenalty / m.spring_penalty);
+    FractureState st(m);
+    coh.start(onset(sp, FractureMode::shear), &st);
+    EXPECT_EQ(st.weight[sp], 0.0f);
+    EXPECT_TRUE(st.softening.empty());
+  }
+  // G_II below the law's elastic energy at the onset (2 G / f <= f / k): brittle too.
+  const double Gs = mat.youngs_modulus_Pa / (2.0 * (1.0 + mat.poisson_ratio));
+  const double k = kContactPenalty * Gs / kH, f = 5e6;
+  mat.fracture_energy_II_J_m2 = 0.4 * f * f / k;  // 2 G / f = 0.8 f / k
+  detail::CohesiveSprings coh(m, mat, kContactPenalty / m.spring_penalty);
+  FractureState st(m);
+  coh.start(onset(sp, FractureMode::shear), &st);
+  EXPECT_EQ(st.weight[sp], 0.0f);
+  // A tension onset of the same material softens.
+  coh.start(onset(sp ^ 1, FractureMode::tension), &st);
+  EXPECT_EQ(st.weight[sp ^ 1], 1.0f);
+}
+
+}  // namespace
+}  // namespace kolsky::solver
