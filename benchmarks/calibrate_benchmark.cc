@@ -1,13 +1,18 @@
 // Calibration cost (issue 7): the elastic twin experiment on a coarse CDEM scene (a 10 mm x
 // 20 mm rectangle at 1.5 mm, about 230 blocks, 110 us), fitting the specimen modulus from a
 // start 30 % off with gauges and DIC. Reports simulations used and wall time, for 1 and 2
-// concurrent forward runs. And the strength twin experiment
-// (tests/calibrate/cdem_strength_test.cc): a 30 mm granite disc at 3 mm (206 blocks) broken by a 20
-// MPa pulse, 66 us, fitting the tensile strength from 25 % below with gauges and DIC. Figures go to
+// concurrent forward runs. The strength twin experiment (tests/calibrate/cdem_strength_test.cc):
+// a 30 mm granite disc at 3 mm (206 blocks) broken by a 20 MPa pulse, 66 us, fitting the
+// tensile strength from 25 % below (BM_StrengthTwin) and from 25 % above, with and without the
+// threshold scan (BM_StrengthTwinFromAbove). The shear twin
+// (tests/calibrate/cdem_shear_twin_test.cc): the same disc under 50 MPa with Eq. (4) shear
+// breaking, tau0 and the tensile strength from 25 % below (BM_ShearTwin). Figures go to
 // docs/performance.md.
 #include <benchmark/benchmark.h>
 
+#include <memory>
 #include <random>
+#include <string>
 
 #include "kolsky/calibrate/calibrator.h"
 #include "kolsky/calibrate/cdem_forward_model.h"
@@ -47,7 +52,7 @@ data::Scenario scene() {
 }
 
 struct Twin {
-  std::unique_ptr<CdemForwardModel> model;
+  std::shared_ptr<const CdemForwardModel> model;
   Measurements data;
   std::vector<Parameter> start;
 };
@@ -59,7 +64,7 @@ const Twin& twin() {
     CdemOptions copt;
     const CdemForwardModel probe(s, copt);
     copt.time_step_s = 0.9 * probe.stable_time_step_s({{"youngs_modulus", 1.6 * kTrueModulus}});
-    w.model = std::make_unique<CdemForwardModel>(s, probe.mesh(), copt);
+    w.model = std::make_shared<CdemForwardModel>(s, probe.mesh(), copt);
     const ForwardResult truth = w.model->run({{"youngs_modulus", kTrueModulus}});
     std::mt19937 rng(5);
     std::normal_distribution<double> gn(0.0, 1e-6), dn(0.0, 0.02);
@@ -109,14 +114,17 @@ const Twin& twin() {
   return t;
 }
 
-// Calibrates `t` from its start on state.range(0) threads; counters: blocks, simulations,
-// iterations, wall time, the relative error of `parameter` against `truth` (as `error_counter`).
-void run_twin(benchmark::State& state, const Twin& t, const char* parameter, double truth,
-              int budget, const char* error_counter) {
-  Options opt;
-  opt.num_threads = static_cast<int>(state.range(0));
-  opt.max_simulations = budget;
-  Summary s;
+Summary& last_summary() {
+  static Summary s;
+  return s;
+}
+
+// Calibrates `t` from its start with `opt`; counters: blocks, simulations, iterations, wall
+// time, the relative error of `parameter` against `truth` (as `error_counter`). The summary is
+// kept in last_summary().
+void run_twin_with(benchmark::State& state, const Twin& t, const char* parameter, double truth,
+                   const Options& opt, const char* error_counter) {
+  Summary& s = last_summary();
   for (auto _ : state) {
     s = kolsky::calibrate::calibrate(*t.model, t.data, t.start, opt);
     benchmark::DoNotOptimize(s.final_cost);
@@ -129,6 +137,15 @@ void run_twin(benchmark::State& state, const Twin& t, const char* parameter, dou
   state.counters["s_per_sim"] = s.wall_time_s / s.simulations;
   state.counters[error_counter] = 100.0 * (value / truth - 1.0);
   state.counters["converged"] = s.converged() ? 1 : 0;
+}
+
+// The same on state.range(0) threads with a budget.
+void run_twin(benchmark::State& state, const Twin& t, const char* parameter, double truth,
+              int budget, const char* error_counter) {
+  Options opt;
+  opt.num_threads = static_cast<int>(state.range(0));
+  opt.max_simulations = budget;
+  run_twin_with(state, t, parameter, truth, opt, error_counter);
 }
 
 void BM_ElasticTwin(benchmark::State& state) {
@@ -163,65 +180,74 @@ data::Scenario disc_scene() {
   return s;
 }
 
+// A fracture twin of scene `s`: breaking on, one fixed step, truth run at the scene's constants,
+// noisy gauges (1e-6) and DIC (0.02 px, 3 mm grid inside the disc, every 2 us) to `window`.
+Twin make_fracture_twin(const data::Scenario& s, double window, unsigned seed) {
+  Twin w;
+  CdemOptions copt;
+  copt.fracture = true;
+  const CdemForwardModel probe(s, copt);
+  copt.time_step_s = 0.9 * probe.stable_time_step_s({});
+  w.model = std::make_shared<CdemForwardModel>(s, probe.mesh(), copt);
+  const ForwardResult truth = w.model->run({});
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> gn(0.0, 1e-6), dn(0.0, 0.02);
+  for (GaugeChannel c : {GaugeChannel::reflected, GaugeChannel::transmitted}) {
+    GaugeSeries g;
+    g.name = channel_name(c);
+    g.channel = c;
+    for (double time = -30e-6; time <= window; time += 0.5e-6) {
+      g.time_s.push_back(time);
+      g.value.push_back(truth.shot->gauge(c, time) + gn(rng));
+    }
+    g.window_end_s = window;
+    g.noise_sd = baseline_noise_sd(g.time_s, g.value, 0.0);
+    w.data.gauges.push_back(g);
+  }
+  DicSeries d;
+  d.centre_px = s.camera.specimen_centre_px;
+  d.pixel_size_m = s.camera.pixel_size_m;
+  for (double x = -12e-3; x <= 12.1e-3; x += 3e-3) {
+    for (double y = -12e-3; y <= 12.1e-3; y += 3e-3) {
+      if (x * x + y * y > 12e-3 * 12e-3) continue;
+      d.x_px.push_back(d.centre_px.x + x / d.pixel_size_m);
+      d.y_px.push_back(d.centre_px.y - y / d.pixel_size_m);
+    }
+  }
+  const int frames = static_cast<int>(window / 2e-6) + 1, n = static_cast<int>(d.x_px.size());
+  d.u_px.resize(frames, n);
+  d.v_px.resize(frames, n);
+  d.valid.setOnes(frames, n);
+  for (int f = 0; f < frames; ++f) {
+    d.frame_time_s.push_back(s.camera.frame_time_s(f));
+    for (int q = 0; q < n; ++q) {
+      double ux = 0, uy = 0;
+      truth.shot->displacement((d.x_px[q] - d.centre_px.x) * d.pixel_size_m,
+                               -(d.y_px[q] - d.centre_px.y) * d.pixel_size_m, d.frame_time_s[f],
+                               &ux, &uy);
+      d.u_px(f, q) = ux / d.pixel_size_m + dn(rng);
+      d.v_px(f, q) = -uy / d.pixel_size_m + dn(rng);
+    }
+  }
+  d.noise_sd_px = dic_noise_sd_px(d);
+  w.data.dic.push_back(d);
+  w.start = default_parameters(s);
+  return w;
+}
+
+// The strength twin with its tensile strength free from `factor` times the truth.
+Twin strength_twin_start(double factor) {
+  static const Twin base = make_fracture_twin(disc_scene(), kStrengthWindow, 17);
+  Twin w = base;
+  for (auto& q : w.start) q.free = q.name == "tensile_strength";
+  find_parameter(w.start, "tensile_strength")->value = factor * kTrueStrength;
+  find_parameter(w.start, "tensile_strength")->lower = 1e6;
+  find_parameter(w.start, "tensile_strength")->upper = 1e8;
+  return w;
+}
+
 const Twin& strength_twin() {
-  static const Twin t = [] {
-    Twin w;
-    const data::Scenario s = disc_scene();
-    CdemOptions copt;
-    copt.fracture = true;
-    const CdemForwardModel probe(s, copt);
-    copt.time_step_s = 0.9 * probe.stable_time_step_s({});
-    w.model = std::make_unique<CdemForwardModel>(s, probe.mesh(), copt);
-    const ForwardResult truth = w.model->run({{"tensile_strength", kTrueStrength}});
-    std::mt19937 rng(17);
-    std::normal_distribution<double> gn(0.0, 1e-6), dn(0.0, 0.02);
-    for (GaugeChannel c : {GaugeChannel::reflected, GaugeChannel::transmitted}) {
-      GaugeSeries g;
-      g.name = channel_name(c);
-      g.channel = c;
-      for (double time = -30e-6; time <= kStrengthWindow; time += 0.5e-6) {
-        g.time_s.push_back(time);
-        g.value.push_back(truth.shot->gauge(c, time) + gn(rng));
-      }
-      g.window_end_s = kStrengthWindow;
-      g.noise_sd = baseline_noise_sd(g.time_s, g.value, 0.0);
-      w.data.gauges.push_back(g);
-    }
-    DicSeries d;
-    d.centre_px = s.camera.specimen_centre_px;
-    d.pixel_size_m = s.camera.pixel_size_m;
-    for (double x = -12e-3; x <= 12.1e-3; x += 3e-3) {
-      for (double y = -12e-3; y <= 12.1e-3; y += 3e-3) {
-        if (x * x + y * y > 12e-3 * 12e-3) continue;
-        d.x_px.push_back(d.centre_px.x + x / d.pixel_size_m);
-        d.y_px.push_back(d.centre_px.y - y / d.pixel_size_m);
-      }
-    }
-    const int frames = static_cast<int>(kStrengthWindow / 2e-6) + 1,
-              n = static_cast<int>(d.x_px.size());
-    d.u_px.resize(frames, n);
-    d.v_px.resize(frames, n);
-    d.valid.setOnes(frames, n);
-    for (int f = 0; f < frames; ++f) {
-      d.frame_time_s.push_back(s.camera.frame_time_s(f));
-      for (int q = 0; q < n; ++q) {
-        double ux = 0, uy = 0;
-        truth.shot->displacement((d.x_px[q] - d.centre_px.x) * d.pixel_size_m,
-                                 -(d.y_px[q] - d.centre_px.y) * d.pixel_size_m, d.frame_time_s[f],
-                                 &ux, &uy);
-        d.u_px(f, q) = ux / d.pixel_size_m + dn(rng);
-        d.v_px(f, q) = -uy / d.pixel_size_m + dn(rng);
-      }
-    }
-    d.noise_sd_px = dic_noise_sd_px(d);
-    w.data.dic.push_back(d);
-    w.start = default_parameters(s);
-    for (auto& q : w.start) q.free = q.name == "tensile_strength";
-    find_parameter(w.start, "tensile_strength")->value = 0.75 * kTrueStrength;
-    find_parameter(w.start, "tensile_strength")->lower = 1e6;
-    find_parameter(w.start, "tensile_strength")->upper = 1e8;
-    return w;
-  }();
+  static const Twin t = strength_twin_start(0.75);
   return t;
 }
 
@@ -229,6 +255,65 @@ void BM_StrengthTwin(benchmark::State& state) {
   run_twin(state, strength_twin(), "tensile_strength", kTrueStrength, 40, "ft_error_pct");
 }
 BENCHMARK(BM_StrengthTwin)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+
+// The strength twin from 25 % above the truth: the threshold scan before Ceres
+// (Options::threshold_scan_points, docs/calibration.md); Arg(0) of the second argument runs the
+// plain fit without it, for comparison.
+void BM_StrengthTwinFromAbove(benchmark::State& state) {
+  Twin t = strength_twin_start(1.25);
+  Options opt;
+  opt.num_threads = static_cast<int>(state.range(0));
+  opt.max_simulations = 40;
+  opt.threshold_scan_points = static_cast<int>(state.range(1));
+  run_twin_with(state, t, "tensile_strength", kTrueStrength, opt, "ft_error_pct");
+}
+BENCHMARK(BM_StrengthTwinFromAbove)
+    ->Args({1, 3})
+    ->Args({2, 3})
+    ->Args({2, 0})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
+
+// The shear twin (tests/calibrate/cdem_shear_twin_test.cc, seed 17): a 30 mm granite disc at
+// 3 mm under a 50 MPa pulse, Eq. (4) tau0 = 30 MPa, alpha = 0.6, f_t = 12.8 MPa, G_I = 50 and
+// G_II = 500 J/m^2, 62 us; tau0 and tensile_strength free from 25 % below, gauges and DIC.
+constexpr double kTrueTau0 = 30e6;
+constexpr double kShearWindow = 62e-6;
+
+const Twin& shear_twin() {
+  static const Twin t = [] {
+    data::Scenario s = disc_scene();
+    s.material.strength = data::LinearPressureStrength{kTrueTau0, 0.6};
+    s.material.fracture_energy_I_J_m2 = 50.0;
+    s.material.fracture_energy_II_J_m2 = 500.0;
+    s.loading.peak_Pa = 50e6;
+    s.output.end_time_s = kShearWindow;
+    Twin w = make_fracture_twin(s, kShearWindow, 17);
+    for (auto& q : w.start) q.free = q.name == "tensile_strength" || q.name == "tau0";
+    for (const char* name : {"tensile_strength", "tau0"}) {
+      Parameter* q = find_parameter(w.start, name);
+      const double truth = name == std::string("tau0") ? kTrueTau0 : kTrueStrength;
+      q->value = 0.75 * truth;
+      q->lower = truth / 10.0;
+      q->upper = truth * 10.0;
+    }
+    return w;
+  }();
+  return t;
+}
+
+void BM_ShearTwin(benchmark::State& state) {
+  const Twin& t = shear_twin();
+  Options opt;
+  opt.num_threads = static_cast<int>(state.range(0));
+  opt.max_simulations = 80;
+  run_twin_with(state, t, "tau0", kTrueTau0, opt, "tau0_error_pct");
+  state.counters["ft_error_pct"] =
+      100.0 *
+      (find_parameter(last_summary().parameters, "tensile_strength")->value / kTrueStrength - 1.0);
+}
+BENCHMARK(BM_ShearTwin)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 // One forward run of the strength twin's scene, with breaking.
 void BM_ForwardRunWithFracture(benchmark::State& state) {
