@@ -139,8 +139,8 @@ Parameter catalogue_parameter(const std::string& name, double value) {
     p.lower = d.lower;
     p.upper = d.upper;
     p.fd_step = d.fd_step;
-    // The breaking thresholds are scanned before the fit (docs/calibration.md "Threshold
-    // scan") at the spacing of their finite-difference step.
+    // The breaking thresholds are scanned before the fit (docs/calibration.md "Strength
+    // fits from above") at the spacing of their finite-difference step.
     if (name == "tensile_strength" || name == "tau0") p.scan_step = d.fd_step;
     return p;
   }

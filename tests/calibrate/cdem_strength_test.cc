@@ -21,7 +21,7 @@ constexpr double kGaugeNoise = 1e-6;  // strain
 constexpr double kTrueStrength = 12.8e6;
 constexpr double kShearCohesion = 1e9;  // Eq. (4) tau0: far above any spring shear stress
 constexpr double kDicNoisePx = 0.02;
-// 25 % below the truth; from above the fit stalls (docs/calibration.md, "Strength twin").
+// 25 % below the truth (from above: TensileStrengthRecoveredWithin5PercentFrom25PercentAbove).
 constexpr double kStartFactor = 0.75;
 constexpr double kStartAboveFactor = 1.25;
 constexpr int kBudget = 40;

@@ -33,7 +33,7 @@ struct Options {
   // Each block is weighted so that its expected share of the cost is the same whatever its
   // sample count (docs/calibration.md); false: plain maximum likelihood.
   bool balance_blocks = true;
-  // Threshold scan before the Ceres fit (docs/calibration.md "Threshold scan"): each free
+  // Threshold scan before the Ceres fit (docs/calibration.md "Strength fits from above"): each free
   // parameter with a scan_step (the breaking thresholds tensile_strength and tau0), in turn, is
   // evaluated at threshold_scan_points steps of scan_step on either side of the current point
   // (one parallel batch per parameter), and the fit starts from the lowest cost found. The
@@ -59,7 +59,7 @@ struct Options {
   // singular value lies below envelope_min_relative_singular_value is not determined by the
   // shot, whatever the finite-difference Jacobian says (whose columns on a breaking staircase
   // carry roughness that looks like information). 1e-2 is reached when the breaks span about
-  // 0.45 P_HEL (granite-like b, k); 0 switches the check off.
+  // 0.4 P_HEL (granite-like b, k); 0 switches the check off.
   double envelope_min_relative_singular_value = 1e-2;
   // Honest standard deviations (docs/calibration.md, "Model error"). The covariance is scaled
   // by the reduced chi-square when it exceeds 1 (never below: the noise levels are measured).

@@ -36,8 +36,8 @@ struct Parameter {
   // Finite-difference step in internal units (docs/calibration.md, "Step sizes").
   double fd_step = 0.02;
   // Breaking thresholds (tensile_strength, tau0): spacing in internal units of the scan that
-  // precedes the Ceres fit (Options::threshold_scan_points, docs/calibration.md "Threshold
-  // scan"); 0: not scanned.
+  // precedes the Ceres fit (Options::threshold_scan_points, docs/calibration.md "Strength
+  // fits from above"); 0: not scanned.
   double scan_step = 0.0;
 
   double to_internal(double p) const;
