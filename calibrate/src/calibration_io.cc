@@ -143,6 +143,12 @@ CalibrationConfig read_calibration_config(const std::filesystem::path& path) {
       c.threads = integer();
     } else if (key == "max_iterations") {
       c.max_iterations = integer();
+    } else if (key == "threshold_scan_points") {
+      auto v = node.value<int64_t>();
+      if (!v || *v < 0) {
+        throw data::InputError(file, line, key, key + " must be a non-negative integer");
+      }
+      c.threshold_scan_points = static_cast<int>(*v);
     } else if (key == "staged" || key == "dic") {
       auto v = node.value<bool>();
       if (!v) throw data::InputError(file, line, key, key + " must be true or false");

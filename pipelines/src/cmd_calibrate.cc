@@ -33,6 +33,7 @@ struct CalibrateArgs {
   int budget = 0;
   int threads = 0;
   int max_iterations = 0;
+  int threshold_scan = -1;  // -1: not given
   bool staged = false;
   bool no_dic = false;
   bool fracture = false;
@@ -82,6 +83,11 @@ void run(const CalibrateArgs& a) {
   if (a.budget > 0) cfg.budget = a.budget;
   if (a.threads > 0) cfg.threads = a.threads;
   if (a.max_iterations > 0) cfg.max_iterations = a.max_iterations;
+  if (a.threshold_scan < -1) {
+    throw data::InputError("--threshold-scan: " + std::to_string(a.threshold_scan) +
+                           " must not be negative");
+  }
+  if (a.threshold_scan >= 0) cfg.threshold_scan_points = a.threshold_scan;
   if (a.staged) cfg.staged = true;
   if (a.pre_fracture_end_us > 0.0) cfg.pre_fracture_end_s = a.pre_fracture_end_us * 1e-6;
   if (a.window_end_us > a.window_start_us) {
@@ -144,6 +150,7 @@ void run(const CalibrateArgs& a) {
   opt.num_threads = cfg.threads.value_or(2);
   opt.max_iterations = cfg.max_iterations.value_or(30);
   opt.staged = cfg.staged.value_or(false);
+  if (cfg.threshold_scan_points) opt.threshold_scan_points = *cfg.threshold_scan_points;
   opt.pre_fracture_end_s = cfg.pre_fracture_end_s.value_or(0.0);
   if (cfg.dic_loss) opt.dic_loss = *cfg.dic_loss;
   // Ctrl-C (the shared InterruptGuard, progress.h) while the fit runs: the calibrator checks the
@@ -255,6 +262,9 @@ void add_calibrate_command(CLI::App& app) {
   c->add_option("--threads", a->threads, "Concurrent forward runs (default 2)");
   c->add_option("--max-iterations", a->max_iterations, "Ceres iterations (default 30)");
   c->add_flag("--staged", a->staged, "Elastic and placement constants first, then all");
+  c->add_option("--threshold-scan", a->threshold_scan,
+                "Steps of 10 % either side at which tensile_strength and tau0 are tried before "
+                "the fit (default 3; 0: no scan)");
   c->add_option("--pre-fracture-end-us", a->pre_fracture_end_us,
                 "End of the pre-fracture window for --staged (us)");
   c->add_option("--window-start-us", a->window_start_us, "Start of the compared gauge window (us)");

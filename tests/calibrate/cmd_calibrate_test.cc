@@ -2,6 +2,8 @@
 // CDEM twin run (truth known), fitted by the command; /calibration read back.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <cmath>
 #include <random>
 
@@ -163,6 +165,19 @@ TEST(CalibrateCommand, BadNamesAndStartsFailWithAClearMessage) {
   r = kolsky::testing::run_kolsky("calibrate " + in.string() + " --fit a");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("not defined by this scenario"), std::string::npos) << r.output;
+  r = kolsky::testing::run_kolsky("calibrate " + in.string() +
+                                  " --fit kn_factor --threshold-scan -2");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--threshold-scan"), std::string::npos) << r.output;
+  const auto toml = dir / "bad-scan.toml";
+  {
+    std::ofstream f(toml);
+    f << "[calibration]\nfit = [\"kn_factor\"]\nthreshold_scan_points = -1\n";
+  }
+  r = kolsky::testing::run_kolsky("calibrate " + in.string() + " --from " + toml.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("threshold_scan_points"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bad-scan.toml"), std::string::npos) << r.output;
 }
 
 }  // namespace

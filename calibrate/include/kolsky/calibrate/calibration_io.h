@@ -35,6 +35,7 @@ struct CalibrationConfig {
   std::optional<std::vector<GaugeChannel>> channels;
   std::optional<bool> use_dic;
   std::optional<RobustLoss> dic_loss;
+  std::optional<int> threshold_scan_points;  // Options::threshold_scan_points
 };
 // Reads the [calibration] table of a TOML file; throws data::InputError naming file, line and
 // key for unknown keys and bad values.
