@@ -97,7 +97,9 @@ double ContactSystem::add_broken_spring(int spring, float weight, const double* 
     // Coulomb limit mu K_n |g_n| / K_t.
     const double limit = settings_.friction_coefficient * kn * (-gn) / kt;
     st.stick_slip_m = std::clamp(gt, -limit, limit);
-    held = 0.5 * kn * gn * gn + 0.5 * kt * st.stick_slip_m * st.stick_slip_m;
+    st.tangential_N = -kt * st.stick_slip_m;
+    st.stick_energy_J = 0.5 * kt * st.stick_slip_m * st.stick_slip_m;
+    held = 0.5 * kn * gn * gn + st.stick_energy_J;
   }
   pair_state_.push_back(st);
   return held;
@@ -273,19 +275,20 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
     const double nx = m.edge_nx[e], ny = m.edge_ny[e];
     const double gn = dx * nx + dy * ny;
     ContactPairState& st = pair_state_[q];
-    if (gn >= 0.0) {
-      st.stick_slip_m = 0.0;
-      continue;
-    }
     const double rvx = p.w0 * (vx[p.b0] - vx[p.a0]) + p.w1 * (vx[p.b1] - vx[p.a1]);
     const double rvy = p.w0 * (vy[p.b0] - vy[p.a0]) + p.w1 * (vy[p.b1] - vy[p.a1]);
     const double ds = dt * (-rvx * ny + rvy * nx);
+    if (gn >= 0.0) {
+      // Open: contact_force closes the friction account of a pair that touched (contact.h).
+      friction += contact_force(ContactLaw{}, gn, ds, &st).step_dissipated_J;
+      continue;
+    }
     const double lost =
         (1.0 - static_cast<double>(weight[spring])) * settings_.pair_stiffness_scale;
     const ContactLaw law{lost * m.spring_kn[e], lost * m.spring_ks[e], mu};
     if (!(law.shear_stiffness_N_m > 0.0)) continue;
     const ContactForce f = contact_force(law, gn, ds, &st);
-    friction += f.dissipated_J;
+    friction += f.step_dissipated_J;
     stored += 0.5 * law.normal_stiffness_N_m * gn * gn +
               0.5 * law.shear_stiffness_N_m * st.stick_slip_m * st.stick_slip_m;
     ++active;
@@ -329,6 +332,15 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
       const double xi = (px * tx + py * ty) / len;
       const double gn = px * nx + py * ny;
       if (gn >= 0.0 || xi < 0.0 || xi >= 1.0 || !penetrates_through(i, be, ux, uy)) {
+        if (c.state.tangential_N != 0.0 || c.state.stick_energy_J != 0.0) {
+          // It touched at the last step: close its friction account (contact.h), with the slip
+          // increment at the nearest point of the edge.
+          const double xc = std::clamp(xi, 0.0, 1.0);
+          const double rvx = vx[i] - ((1.0 - xc) * vx[n0] + xc * vx[n1]);
+          const double rvy = vy[i] - ((1.0 - xc) * vy[n0] + xc * vy[n1]);
+          friction += contact_force(ContactLaw{}, 1.0, dt * (rvx * tx + rvy * ty), &c.state)
+                          .step_dissipated_J;
+        }
         c.state.stick_slip_m = 0.0;
         continue;
       }
@@ -337,7 +349,7 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
       const double ds = dt * (rvx * tx + rvy * ty);
       const ContactLaw law{edge_k_n_[be], edge_k_t_[be], mu};
       const ContactForce f = contact_force(law, gn, ds, &c.state);
-      friction += f.dissipated_J;
+      friction += f.step_dissipated_J;
       stored += 0.5 * law.normal_stiffness_N_m * gn * gn +
                 0.5 * law.shear_stiffness_N_m * c.state.stick_slip_m * c.state.stick_slip_m;
       ++active;
