@@ -4,8 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
+#include <optional>
 #include <random>
+#include <string>
 
 #include "kolsky/calibrate/calibrator.h"
 
@@ -15,6 +18,7 @@ namespace {
 constexpr double kStrengthTolerance = 0.05;  // relative, issue 7
 constexpr double kHel = 4.5e9, kNu = 0.22;
 constexpr double kRamp = 100e-6;
+constexpr int kShearBreaks = 50;
 
 // tau(P) = tau_HEL (a + b exp(-k P / P_HEL)), P_HEL = HEL (1 + nu) / (3 (1 - nu)),
 // tau_HEL = HEL (1 - 2 nu) / (2 (1 - nu)); P rises linearly to p_max over kRamp.
@@ -29,6 +33,16 @@ class EnvelopeShot : public SimulatedShot {
   }
   void displacement(double, double, double, double* ux, double* uy) const override {
     *ux = *uy = 0.0;
+  }
+  // The shot "breaks in shear" at kShearBreaks pressures spread evenly over the ramp, for the
+  // calibrator's Eq. (5) envelope check (Options::envelope_min_relative_singular_value).
+  std::optional<FractureRecord> fracture_record() const override {
+    FractureRecord r;
+    for (int i = 0; i < kShearBreaks; ++i)
+      r.shear_pressures_Pa.push_back(p_ * i / (kShearBreaks - 1));
+    r.shear = kShearBreaks;
+    r.envelope_pressure_scale_Pa = kHel * (1 + kNu) / (3 * (1 - kNu));
+    return r;
   }
 
  private:
@@ -47,7 +61,7 @@ class EnvelopeModel : public ForwardModel {
   double p_;
 };
 
-Summary fit_envelope(double p_max_over_p_hel) {
+Summary fit_envelope(double p_max_over_p_hel, const Options& options = {}) {
   const double p_hel = kHel * (1 + kNu) / (3 * (1 - kNu));
   const EnvelopeModel model(p_max_over_p_hel * p_hel);
   const EnvelopeShot truth(1.15, -1.06, 1.78, p_max_over_p_hel * p_hel);
@@ -75,7 +89,7 @@ Summary fit_envelope(double p_max_over_p_hel) {
     q.free = true;
     p.push_back(q);
   }
-  return calibrate(model, data, p, Options{});
+  return calibrate(model, data, p, options);
 }
 
 TEST(Strength, WidePressureRangeRecoversABAndKWithin5Percent) {
@@ -102,6 +116,34 @@ TEST(Strength, NarrowPressureRangeFlagsTheEnvelopeConstantsAsNotIdentifiable) {
   const double sum =
       find_parameter(s.parameters, "a")->value + find_parameter(s.parameters, "b")->value;
   EXPECT_NEAR(sum, 1.15 - 1.06, 0.01);
+}
+
+// The envelope check on its own (the finite-difference identifiability tests switched off):
+// it flags a, b, k over P <= 0.02 P_HEL, naming Eq. 5, stays silent over P <= 3 P_HEL, and
+// switched off flags nothing.
+TEST(Strength, EnvelopeCheckFlagsANarrowPressureRangeOnItsOwnAndNotAWideOne) {
+  Options opt;
+  opt.min_relative_singular_value = 0.0;
+  opt.max_identifiable_sd = 1e30;
+  const Summary narrow = fit_envelope(0.02, opt);
+  ASSERT_TRUE(narrow.uncertainty.computed) << narrow.uncertainty.message;
+  std::printf("narrow, envelope check alone: %s (%s), %d simulations; %s\n",
+              termination_name(narrow.termination), narrow.message.c_str(), narrow.simulations,
+              narrow.uncertainty.message.c_str());
+  ASSERT_EQ(narrow.uncertainty.unidentified.size(), 1u);
+  const std::string& text = narrow.uncertainty.unidentified[0].description;
+  EXPECT_NE(text.find("Eq. 5"), std::string::npos) << text;
+  for (std::size_t j = 0; j < narrow.free_names.size(); ++j) {
+    EXPECT_FALSE(narrow.uncertainty.identifiable[j]) << narrow.free_names[j] << ": " << text;
+    EXPECT_TRUE(std::isnan(narrow.uncertainty.sd[j]));
+  }
+  const Summary wide = fit_envelope(3.0, opt);
+  ASSERT_TRUE(wide.uncertainty.computed);
+  EXPECT_TRUE(wide.uncertainty.unidentified.empty());
+  opt.envelope_min_relative_singular_value = 0.0;
+  const Summary off = fit_envelope(0.02, opt);
+  ASSERT_TRUE(off.uncertainty.computed);
+  EXPECT_TRUE(off.uncertainty.unidentified.empty());
 }
 
 }  // namespace
