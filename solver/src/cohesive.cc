@@ -11,9 +11,7 @@ CohesiveSprings::CohesiveSprings(const Model& model, const data::Material& mater
       material_(material),
       scale_(stiffness_scale),
       softens_(material.fracture_energy_I_J_m2.has_value() ||
-               material.fracture_energy_II_J_m2.has_value()),
-      last_opening_m_(model.num_springs(), 0.0),
-      last_slip_m_(model.num_springs(), 0.0) {}
+               material.fracture_energy_II_J_m2.has_value()) {}
 
 SofteningLaw CohesiveSprings::law(int spring, FractureMode mode, double shear_strength_Pa) const {
   const int e = spring / 2;
@@ -24,6 +22,37 @@ SofteningLaw CohesiveSprings::law(int spring, FractureMode mode, double shear_st
   }
   return {shear_strength_Pa, scale_ * model_.spring_ks[e] / area,
           material_.fracture_energy_II_J_m2.value_or(0.0)};
+}
+
+CohesiveSprings::ModeLaw CohesiveSprings::mode_law(const SofteningLaw& law, bool has_energy) const {
+  ModeLaw m;
+  m.strength_Pa = law.strength_Pa;
+  m.stiffness_Pa_m = law.stiffness_Pa_m;
+  if (!(law.strength_Pa > 0.0)) {
+    m.kind = ModeLaw::no_strength;
+    return m;
+  }
+  m.onset_m = law.onset_separation_m();
+  m.full_m = law.full_separation_m();
+  m.kind = !has_energy || law.brittle() ? ModeLaw::brittle : ModeLaw::softening;
+  return m;
+}
+
+// The damage of SofteningLaw::damage() (fracture.cc), or brittle: any separation past the onset
+// (or, without strength, any positive one) breaks the mode at once.
+double CohesiveSprings::ModeLaw::damage(double max_separation_m) const {
+  switch (kind) {
+    case no_strength:
+      return max_separation_m > 0.0 ? 1.0 : 0.0;
+    case brittle:
+      return max_separation_m > onset_m ? 1.0 : 0.0;
+    case softening:
+      break;
+  }
+  if (max_separation_m <= onset_m) return 0.0;
+  if (max_separation_m >= full_m) return 1.0;
+  const double traction = strength_Pa * (full_m - max_separation_m) / (full_m - onset_m);
+  return 1.0 - traction / (stiffness_Pa_m * max_separation_m);
 }
 
 void CohesiveSprings::start(const CrackEvent& onset, FractureState* state) {
@@ -40,7 +69,28 @@ void CohesiveSprings::start(const CrackEvent& onset, FractureState* state) {
   }
   state->weight[sp] = 1.0f;
   state->softening.push_back(sp);
-  last_opening_m_[sp] = last_slip_m_[sp] = 0.0;  // the copies coincide at the split
+  const Separation geometry = separation(sp, nullptr, nullptr);
+  const int e = sp / 2;
+  Spring c;
+  c.spring = sp;
+  c.a0 = geometry.a0;
+  c.a1 = geometry.a1;
+  c.b0 = geometry.b0;
+  c.b1 = geometry.b1;
+  c.w0 = geometry.w0;
+  c.w1 = geometry.w1;
+  c.nx = geometry.nx;
+  c.ny = geometry.ny;
+  c.kn = scale_ * model_.spring_kn[e];
+  c.ks = scale_ * model_.spring_ks[e];
+  c.opening =
+      mode_law(law(sp, FractureMode::tension, 0.0), material_.fracture_energy_I_J_m2.has_value());
+  c.slip =
+      mode_law(law(sp, FractureMode::shear, tau_s), material_.fracture_energy_II_J_m2.has_value());
+  c.last_opening_m = c.last_slip_m = 0.0;  // the copies coincide at the split
+  c.max_opening_m = state->max_opening_m[sp];
+  c.max_slip_m = state->max_slip_m[sp];
+  springs_.push_back(c);
 }
 
 CohesiveSprings::Separation CohesiveSprings::separation(int spring, const double* ux,
@@ -57,75 +107,87 @@ CohesiveSprings::Separation CohesiveSprings::separation(int spring, const double
   const double f = m.semi_spring_fraction;
   s.w0 = k == 0 ? 1.0 - f : f;
   s.w1 = 1.0 - s.w0;
-  const double dx = s.w0 * (ux[s.b0] - ux[s.a0]) + s.w1 * (ux[s.b1] - ux[s.a1]);
-  const double dy = s.w0 * (uy[s.b0] - uy[s.a0]) + s.w1 * (uy[s.b1] - uy[s.a1]);
   s.nx = m.edge_nx[e];
   s.ny = m.edge_ny[e];
+  s.opening_m = s.slip_m = 0.0;
+  if (ux == nullptr) return s;  // geometry only
+  const double dx = s.w0 * (ux[s.b0] - ux[s.a0]) + s.w1 * (ux[s.b1] - ux[s.a1]);
+  const double dy = s.w0 * (uy[s.b0] - uy[s.a0]) + s.w1 * (uy[s.b1] - uy[s.a1]);
   s.opening_m = dx * s.nx + dy * s.ny;
   s.slip_m = -dx * s.ny + dy * s.nx;
   return s;
 }
 
-double CohesiveSprings::mode_damage(const SofteningLaw& law, bool has_energy,
-                                    double max_separation_m) const {
-  if (!(law.strength_Pa > 0.0)) return max_separation_m > 0.0 ? 1.0 : 0.0;
-  if (!has_energy || law.brittle()) {
-    return max_separation_m > law.onset_separation_m() ? 1.0 : 0.0;
-  }
-  return law.damage(max_separation_m);
-}
-
 void CohesiveSprings::add_forces(const double* ux, const double* uy, FractureState* state,
-                                 double* fx, double* fy) {
-  const bool g1 = material_.fracture_energy_I_J_m2.has_value();
-  const bool g2 = material_.fracture_energy_II_J_m2.has_value();
-  std::size_t keep = 0;
-  for (const int sp : state->softening) {
-    const int e = sp / 2;
-    const Separation s = separation(sp, ux, uy);
-    const double open_max = std::max(state->max_opening_m[sp], s.opening_m);
-    const double slip_max = std::max(state->max_slip_m[sp], std::abs(s.slip_m));
-    const float w_old = state->weight[sp];
+                                 double* fx, double* fy, int num_threads) {
+  const int count = static_cast<int>(springs_.size());
+  Spring* __restrict list = springs_.data();
+  float* __restrict weight = state->weight.data();
+  double* __restrict max_opening = state->max_opening_m.data();
+  double* __restrict max_slip = state->max_slip_m.data();
+  // 1. Per spring (independent): separation, damage, dissipation and force at the new weight.
+#pragma omp parallel for num_threads(num_threads) schedule(static) if (count > 2048)
+  for (int q = 0; q < count; ++q) {
+    Spring& c = list[q];
+    const int sp = c.spring;
+    const double dx = c.w0 * (ux[c.b0] - ux[c.a0]) + c.w1 * (ux[c.b1] - ux[c.a1]);
+    const double dy = c.w0 * (uy[c.b0] - uy[c.a0]) + c.w1 * (uy[c.b1] - uy[c.a1]);
+    const double opening = dx * c.nx + dy * c.ny;
+    const double slip = -dx * c.ny + dy * c.nx;
+    const double open_max = std::max(c.max_opening_m, opening);
+    const double slip_max = std::max(c.max_slip_m, std::abs(slip));
+    const float w_old = weight[sp];
     float w_new = w_old;
+    c.dissipated_J = 0.0;
     // Damage depends only on the largest separations: unchanged when neither grew.
-    if (open_max > state->max_opening_m[sp] || slip_max > state->max_slip_m[sp]) {
-      state->max_opening_m[sp] = open_max;
-      state->max_slip_m[sp] = slip_max;
-      const double d1 = mode_damage(law(sp, FractureMode::tension, 0.0), g1, open_max);
-      const double d2 = mode_damage(
-          law(sp, FractureMode::shear, state->onset_shear_strength_Pa[sp]), g2, slip_max);
+    if (open_max > c.max_opening_m || slip_max > c.max_slip_m) {
+      c.max_opening_m = max_opening[sp] = open_max;
+      c.max_slip_m = max_slip[sp] = slip_max;
+      const double d1 = c.opening.damage(open_max);
+      const double d2 = c.slip.damage(slip_max);
       // Rounded to the stored float first, so that the dissipation matches the weight kept.
       w_new = std::min(w_old, static_cast<float>(1.0 - std::max(d1, d2)));
     }
-    const double kn = scale_ * model_.spring_kn[e], ks = scale_ * model_.spring_ks[e];
     if (w_new < w_old) {
       // Trapezoid work over the step less the stored change (cohesive.h); in compression the
       // normal part goes to the contact pair.
-      const double open = std::max(s.opening_m, 0.0);
-      const double open_last = std::max(last_opening_m_[sp], 0.0);
-      state->dissipated_J += (static_cast<double>(w_old) - static_cast<double>(w_new)) * 0.5 *
-                             (kn * open_last * open + ks * last_slip_m_[sp] * s.slip_m);
-      state->weight[sp] = w_new;
+      const double open = std::max(opening, 0.0);
+      const double open_last = std::max(c.last_opening_m, 0.0);
+      c.dissipated_J = (static_cast<double>(w_old) - static_cast<double>(w_new)) * 0.5 *
+                       (c.kn * open_last * open + c.ks * c.last_slip_m * slip);
+      weight[sp] = w_new;
     }
-    last_opening_m_[sp] = s.opening_m;
-    last_slip_m_[sp] = s.slip_m;
+    c.last_opening_m = opening;
+    c.last_slip_m = slip;
+    c.weight = w_new;
     // The weight the contact pair sees (float) is the one the spring uses: together they keep
-    // k_c A in compression.
-    const double w = state->weight[sp];
-    if (!(w > 0.0)) continue;  // fully open: leaves the list
-    state->softening[keep++] = sp;
-    // Force on b's point, -w (k_n delta_n n + k_s delta_s t), t = (-n_y, n_x); a gets the opposite.
-    const double fn = -w * kn * s.opening_m, ft = -w * ks * s.slip_m;
-    const double Fx = fn * s.nx - ft * s.ny, Fy = fn * s.ny + ft * s.nx;
-    fx[s.b0] += s.w0 * Fx;
-    fy[s.b0] += s.w0 * Fy;
-    fx[s.b1] += s.w1 * Fx;
-    fy[s.b1] += s.w1 * Fy;
-    fx[s.a0] -= s.w0 * Fx;
-    fy[s.a0] -= s.w0 * Fy;
-    fx[s.a1] -= s.w1 * Fx;
-    fy[s.a1] -= s.w1 * Fy;
+    // k_c A in compression. Force on b's point, -w (k_n delta_n n + k_s delta_s t),
+    // t = (-n_y, n_x); a gets the opposite.
+    const double w = w_new;
+    const double fn = -w * c.kn * opening, ft = -w * c.ks * slip;
+    c.fx = fn * c.nx - ft * c.ny;
+    c.fy = fn * c.ny + ft * c.nx;
   }
+  // 2. Gather in the list's order (serial, fixed): dissipation, forces, and the list kept.
+  int keep = 0;
+  int* __restrict ids = state->softening.data();
+  for (int q = 0; q < count; ++q) {
+    const Spring& c = list[q];
+    state->dissipated_J += c.dissipated_J;
+    if (!(c.weight > 0.0f)) continue;  // fully open: leaves the list
+    fx[c.b0] += c.w0 * c.fx;
+    fy[c.b0] += c.w0 * c.fy;
+    fx[c.b1] += c.w1 * c.fx;
+    fy[c.b1] += c.w1 * c.fy;
+    fx[c.a0] -= c.w0 * c.fx;
+    fy[c.a0] -= c.w0 * c.fy;
+    fx[c.a1] -= c.w1 * c.fx;
+    fy[c.a1] -= c.w1 * c.fy;
+    if (keep != q) list[keep] = c;
+    ids[keep] = c.spring;
+    ++keep;
+  }
+  springs_.resize(keep);
   state->softening.resize(keep);
 }
 

@@ -26,6 +26,7 @@
 // A spring whose onset mode has no fracture energy (or one too small for k_c: 2 G / f <= f / k_c,
 // SofteningLaw::brittle) breaks brittle at once (weight 0), as the brittle shared mode does; the
 // other mode of a cohesive spring without G is brittle past its onset separation f / k_c.
+#include <cstdint>
 #include <vector>
 
 #include "kolsky/data/material.h"
@@ -50,8 +51,12 @@ class CohesiveSprings {
 
   // At u_n: advances the damage of every spring in state->softening (dissipation into
   // state->dissipated_J; fully open springs, w = 0, leave the list) and adds the cohesive forces
-  // at the new weights to (fx, fy). Serial, in the list's order: independent of threads.
-  void add_forces(const double* ux, const double* uy, FractureState* state, double* fx, double* fy);
+  // at the new weights to (fx, fy). The per-spring work (separation, damage, force) runs on
+  // `num_threads`; the forces and the dissipation are then gathered serially in the list's
+  // order, so the result is bit-identical for any thread count. state->softening is owned by
+  // this object between start() and add_forces() (it mirrors the compact list below).
+  void add_forces(const double* ux, const double* uy, FractureState* state, double* fx, double* fy,
+                  int num_threads = 1);
 
   // Elastic energy held by the cohesive springs at u: sum w k_c A (delta_n^2 + delta_s^2) / 2.
   double stored_J(const double* ux, const double* uy, const FractureState& state) const;
@@ -61,20 +66,42 @@ class CohesiveSprings {
   SofteningLaw law(int spring, FractureMode mode, double shear_strength_Pa) const;
 
  private:
-  struct Separation {
+  // One mode of a cohesive spring's law, precomputed at the onset (the values SofteningLaw
+  // gives, computed the same way, so the damage is bit-identical to law().damage()).
+  struct ModeLaw {
+    enum Kind : std::uint8_t { no_strength, brittle, softening } kind = brittle;
+    double strength_Pa = 0.0, stiffness_Pa_m = 0.0, onset_m = 0.0, full_m = 0.0;
+    double damage(double max_separation_m) const;
+  };
+  // A cohesive spring in the compact list (same order as state->softening): its copies and
+  // geometry, scaled stiffnesses, laws, and the state the step loop reads and writes.
+  struct Spring {
+    int spring;
     int a0, a1, b0, b1;  // copies: a0 / b0 at the edge's first vertex, a1 / b1 at the second
     double w0, w1;       // weights of the semi-spring point on the two vertices
     double nx, ny;       // unit normal out of block a
+    double kn, ks;       // k_c A: stiffness_scale * K_n, K_s (N/m)
+    ModeLaw opening, slip;
+    double last_opening_m = 0.0, last_slip_m = 0.0;  // separations at the previous step
+    double max_opening_m = 0.0, max_slip_m = 0.0;    // largest so far (mirrors FractureState)
+    // Results of the parallel pass, gathered serially.
+    double fx = 0.0, fy = 0.0, dissipated_J = 0.0;
+    float weight = 1.0f;
+  };
+  struct Separation {
+    int a0, a1, b0, b1;
+    double w0, w1;
+    double nx, ny;
     double opening_m, slip_m;
   };
   Separation separation(int spring, const double* ux, const double* uy) const;
-  double mode_damage(const SofteningLaw& law, bool has_energy, double max_separation_m) const;
+  ModeLaw mode_law(const SofteningLaw& law, bool has_energy) const;
 
   const Model& model_;
   const data::Material& material_;
   double scale_;
   bool softens_;
-  std::vector<double> last_opening_m_, last_slip_m_;  // per semi-spring, at the previous step
+  std::vector<Spring> springs_;  // the compact list, parallel to FractureState::softening
 };
 
 }  // namespace kolsky::solver::detail

@@ -81,16 +81,27 @@ ContactSystem::ContactSystem(const Model& model, const ContactSettings& settings
 double ContactSystem::add_broken_spring(int spring, float weight, const double* ux,
                                         const double* uy) {
   if (!settings_.broken_pairs) return 0.0;
-  pair_springs_.push_back(spring);
-  ContactPairState st;
+  Pair pair;
+  pair.spring = spring;
   const int e = spring / 2;
   const PairNodes p = pair_nodes(model_, spring);
+  pair.a0 = p.a0;
+  pair.a1 = p.a1;
+  pair.b0 = p.b0;
+  pair.b1 = p.b1;
+  pair.w0 = p.w0;
+  pair.w1 = p.w1;
+  pair.nx = model_.edge_nx[e];
+  pair.ny = model_.edge_ny[e];
+  pair.kn = model_.spring_kn[e];
+  pair.ks = model_.spring_ks[e];
+  ContactPairState& st = pair.state;
   const double dx = p.w0 * (ux[p.b0] - ux[p.a0]) + p.w1 * (ux[p.b1] - ux[p.a1]);
   const double dy = p.w0 * (uy[p.b0] - uy[p.a0]) + p.w1 * (uy[p.b1] - uy[p.a1]);
-  const double nx = model_.edge_nx[e], ny = model_.edge_ny[e];
+  const double nx = pair.nx, ny = pair.ny;
   const double gn = dx * nx + dy * ny, gt = -dx * ny + dy * nx;
   const double lost = (1.0 - static_cast<double>(weight)) * settings_.pair_stiffness_scale;
-  const double kn = lost * model_.spring_kn[e], kt = lost * model_.spring_ks[e];
+  const double kn = lost * pair.kn, kt = lost * pair.ks;
   double held = 0.0;
   if (gn < 0.0 && kt > 0.0) {
     // The pair takes over the compression at once; the stick spring keeps the slip up to the
@@ -101,7 +112,7 @@ double ContactSystem::add_broken_spring(int spring, float weight, const double* 
     st.stick_energy_J = 0.5 * kt * st.stick_slip_m * st.stick_slip_m;
     held = 0.5 * kn * gn * gn + st.stick_energy_J;
   }
-  pair_state_.push_back(st);
+  pairs_.push_back(pair);
   return held;
 }
 
@@ -245,8 +256,10 @@ bool ContactSystem::penetrates_through(int node, int block_edge, const double* u
   return best_edge == block_edge;
 }
 
-void ContactSystem::add_force(int node, double fx, double fy, double* ax, double* ay,
-                              std::vector<int>* touched) {
+// Inlined: four calls per active broken pair and three per face contact, every step.
+__attribute__((always_inline)) inline void ContactSystem::add_force(int node, double fx, double fy,
+                                                                    double* ax, double* ay,
+                                                                    std::vector<int>* touched) {
   if (!touched_flag_[node]) {
     touched_flag_[node] = 1;
     touched->push_back(node);
@@ -265,36 +278,48 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
   int active = 0;
   const double mu = settings_.friction_coefficient;
 
-  // 1. Broken pairs.
-  for (std::size_t q = 0; q < pair_springs_.size(); ++q) {
-    const int spring = pair_springs_[q];
-    const int e = spring / 2;
-    const PairNodes p = pair_nodes(m, spring);
+  // 1. Broken pairs: each pair's force in parallel (a pair writes only its own entry), then
+  // gathered serially in the pairs' order.
+  const int num_pairs = static_cast<int>(pairs_.size());
+  Pair* __restrict pairs = pairs_.data();
+  const double scale = settings_.pair_stiffness_scale;
+#pragma omp parallel for num_threads(settings_.num_threads) schedule(static) if (num_pairs > 2048)
+  for (int q = 0; q < num_pairs; ++q) {
+    Pair& p = pairs[q];
+    p.active = false;
+    p.friction_J = 0.0;
     const double dx = p.w0 * (ux[p.b0] - ux[p.a0]) + p.w1 * (ux[p.b1] - ux[p.a1]);
     const double dy = p.w0 * (uy[p.b0] - uy[p.a0]) + p.w1 * (uy[p.b1] - uy[p.a1]);
-    const double nx = m.edge_nx[e], ny = m.edge_ny[e];
+    const double nx = p.nx, ny = p.ny;
     const double gn = dx * nx + dy * ny;
-    ContactPairState& st = pair_state_[q];
+    ContactPairState& st = p.state;
     const double rvx = p.w0 * (vx[p.b0] - vx[p.a0]) + p.w1 * (vx[p.b1] - vx[p.a1]);
     const double rvy = p.w0 * (vy[p.b0] - vy[p.a0]) + p.w1 * (vy[p.b1] - vy[p.a1]);
     const double ds = dt * (-rvx * ny + rvy * nx);
     if (gn >= 0.0) {
       // Open: contact_force closes the friction account of a pair that touched (contact.h).
-      friction += contact_force(ContactLaw{}, gn, ds, &st).step_dissipated_J;
+      p.friction_J = contact_force(ContactLaw{}, gn, ds, &st).step_dissipated_J;
       continue;
     }
-    const double lost =
-        (1.0 - static_cast<double>(weight[spring])) * settings_.pair_stiffness_scale;
-    const ContactLaw law{lost * m.spring_kn[e], lost * m.spring_ks[e], mu};
+    const double lost = (1.0 - static_cast<double>(weight[p.spring])) * scale;
+    const ContactLaw law{lost * p.kn, lost * p.ks, mu};
     if (!(law.shear_stiffness_N_m > 0.0)) continue;
     const ContactForce f = contact_force(law, gn, ds, &st);
-    friction += f.step_dissipated_J;
-    stored += 0.5 * law.normal_stiffness_N_m * gn * gn +
-              0.5 * law.shear_stiffness_N_m * st.stick_slip_m * st.stick_slip_m;
-    ++active;
+    p.active = true;
+    p.friction_J = f.step_dissipated_J;
+    p.stored_J = 0.5 * law.normal_stiffness_N_m * gn * gn +
+                 0.5 * law.shear_stiffness_N_m * st.stick_slip_m * st.stick_slip_m;
     // Force on b's point: normal along n, tangential along t = (-n_y, n_x).
-    const double Fx = f.normal_N * nx - f.tangential_N * ny;
-    const double Fy = f.normal_N * ny + f.tangential_N * nx;
+    p.fx = f.normal_N * nx - f.tangential_N * ny;
+    p.fy = f.normal_N * ny + f.tangential_N * nx;
+  }
+  for (int q = 0; q < num_pairs; ++q) {
+    const Pair& p = pairs[q];
+    friction += p.friction_J;  // also of pairs that just opened
+    if (!p.active) continue;
+    stored += p.stored_J;
+    ++active;
+    const double Fx = p.fx, Fy = p.fy;
     add_force(p.b0, p.w0 * Fx, p.w0 * Fy, fx, fy, touched);
     add_force(p.b1, p.w1 * Fx, p.w1 * Fy, fx, fy, touched);
     add_force(p.a0, -p.w0 * Fx, -p.w0 * Fy, fx, fy, touched);

@@ -11,8 +11,9 @@
 //      has moved more than half the search margin since the last build, or when new edges
 //      became surface (at most every `rebuild_interval` steps); candidates are (node, edge)
 //      pairs closer than the margin at the build, so no contact is missed between builds.
-// Deterministic: forces are computed pair by pair in a fixed order and accumulated serially,
-// so the result does not depend on the thread count.
+// Deterministic: forces are computed pair by pair (broken pairs in parallel, each pair writing
+// only its own entry) and accumulated serially in a fixed order, so the result does not depend
+// on the thread count.
 #include <cstdint>
 #include <vector>
 
@@ -33,6 +34,9 @@ struct ContactSettings {
   // Factor on the broken-pair stiffness (1 - w) K: 1 in the springs mode; the shared-nodes
   // mode (simulate.h, IntactInterfaces) uses its own contact penalty over the model's.
   double pair_stiffness_scale = 1.0;
+  // Threads of the broken-pair pass (forces per pair in parallel, gathered serially in the
+  // pairs' order: the result does not depend on it).
+  int num_threads = 1;
 };
 
 class ContactSystem {
@@ -72,8 +76,19 @@ class ContactSystem {
   const Model& model_;
   ContactSettings settings_;
   double penalty_ = 0.0;
-  std::vector<int> pair_springs_;              // broken-pair springs, in order of breaking
-  std::vector<ContactPairState> pair_state_;   // per entry of pair_springs_
+  // A broken pair in the compact list (in order of breaking): its copies and geometry, the
+  // intact spring's K_n, K_s, its stick state, and the results of the parallel pass.
+  struct Pair {
+    int spring;
+    int a0, a1, b0, b1;  // a0 / b0 at the edge's first vertex, a1 / b1 at the second
+    double w0, w1;       // weights of the semi-spring point on the two vertices
+    double nx, ny;       // unit normal out of block a
+    double kn, ks;       // the model's K_n, K_s of the spring (N/m)
+    ContactPairState state;
+    double fx = 0.0, fy = 0.0, friction_J = 0.0, stored_J = 0.0;
+    bool active = false;
+  };
+  std::vector<Pair> pairs_;
   std::vector<std::uint8_t> edge_is_surface_;  // per block edge
   std::vector<int> surface_edges_;             // block edges 3 b + j
   std::vector<int> surface_nodes_;             // their nodes

@@ -1,8 +1,10 @@
 #include "shared_nodes.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <utility>
+#include <variant>
 
 namespace kolsky::solver::detail {
 
@@ -132,6 +134,24 @@ EdgeTraction edge_traction(const Model& m, const double* stress, int e) {
 
 }  // namespace
 
+ShearStrengthBound::ShearStrengthBound(const data::Material& material) {
+  const auto* emc = std::get_if<data::ExtendedMohrCoulombStrength>(&material.strength);
+  if (emc == nullptr) return;
+  const double p_hel = data::hel_pressure_Pa(emc->hel_Pa, material.poisson_ratio);
+  if (!(p_hel > 0.0) || !std::isfinite(p_hel)) return;
+  // Rock under SHPB loading sits well inside [-P_HEL / 4, 3 P_HEL / 4] (P_HEL = 2.35 GPa for
+  // the study's granite): steps of P_HEL / 1024, 2.3 MPa there.
+  first_Pa_ = -0.25 * p_hel;
+  step_Pa_ = p_hel / kIntervals;
+  double left = spring_shear_strength_Pa(material, first_Pa_);
+  for (int i = 0; i < kIntervals; ++i) {
+    const double right = spring_shear_strength_Pa(material, first_Pa_ + (i + 1) * step_Pa_);
+    bound_Pa_[i] = std::min(left, right) * (1.0 - 1e-9);
+    left = right;
+  }
+  enabled_ = true;
+}
+
 std::vector<int> break_shared_edges(const Model& model, const data::Material& material,
                                     double time_s, const double* block_stress, FractureState* state,
                                     std::vector<std::uint8_t>* scratch,
@@ -141,11 +161,15 @@ std::vector<int> break_shared_edges(const Model& model, const data::Material& ma
   mode.resize(ne);
   const std::uint8_t* intact = state->intact.data();
   int failing = 0;
+  const ShearStrengthBound bound(material);
+  const double tensile_Pa = material.tensile_strength_Pa;
 #pragma omp parallel for num_threads(num_threads) schedule(static) reduction(+ : failing)
   for (int e = 0; e < ne; ++e) {
     mode[e] = 0;
     if (!intact[2 * e]) continue;  // both semi-springs of an edge break together here
     const EdgeTraction t = edge_traction(model, block_stress, e);
+    // breaking_mode() judges tension first; below the bound it cannot find shear failure.
+    if (!(t.normal_Pa > tensile_Pa) && std::abs(t.shear_Pa) <= bound.at(t.pressure_Pa)) continue;
     mode[e] =
         static_cast<std::uint8_t>(breaking_mode(material, t.normal_Pa, t.shear_Pa, t.pressure_Pa));
     failing += mode[e] != 0 ? 1 : 0;

@@ -44,6 +44,31 @@ class NodeGroups {
 // conserved): initial velocities given per node may differ between copies of a group.
 void unify_group_velocities(const NodeGroups& groups, const Model& model, double* vx, double* vy);
 
+// A conservative lower bound of the shear strength max(0, tau_s(P)) of Eq. (5) (the extended
+// Mohr-Coulomb model, whose exp() is the costly part of the breaking check), so that the check
+// of an edge far from shear failure skips the exact evaluation with the same verdict.
+// tau_s(P) is monotonic in P, so on each interval [P_i, P_i+1] of a table over
+// [-P_HEL / 4, 3 P_HEL / 4] (steps of P_HEL / 1024) it is no lower than the smaller end value; the
+// bound is that less a relative 1e-9 (many ulps: exp() need not be exactly monotonic in floating
+// point). Outside the table, and for Eq. (4) (no exp()), the bound is 0 (the exact check runs).
+class ShearStrengthBound {
+ public:
+  explicit ShearStrengthBound(const data::Material& material);
+  // A value no larger than spring_shear_strength_Pa(material, P) (0: no bound known).
+  double at(double pressure_Pa) const {
+    if (!enabled_) return 0.0;
+    const double x = (pressure_Pa - first_Pa_) / step_Pa_;
+    if (!(x >= 0.0 && x < kIntervals)) return 0.0;
+    return bound_Pa_[static_cast<int>(x)];
+  }
+
+ private:
+  static constexpr int kIntervals = 1024;
+  bool enabled_ = false;
+  double first_Pa_ = 0.0, step_Pa_ = 1.0;
+  double bound_Pa_[kIntervals] = {};
+};
+
 // The brittle breaking check of intact interfaces in the shared-nodes mode (docs/solver.md):
 // the traction on edge e is T = sigma_avg n with sigma_avg the mean of the two blocks' CST
 // stresses and n the normal out of block a; sigma_n = T.n, tau = T.t (t = (-n_y, n_x)) and the
@@ -51,7 +76,8 @@ void unify_group_velocities(const NodeGroups& groups, const Model& model, double
 // breaking_mode() (Eqs. 3-5, fracture.h). A failing edge breaks as a whole: both semi-springs'
 // flags and weights drop to 0 and one CrackEvent per semi-spring is appended (position of the
 // semi-spring, the edge's stresses; energy_J = 0: nothing is released at the split, the copies
-// keep their displacement and velocity). Returns the broken edges, in edge order.
+// keep their displacement and velocity). Returns the broken edges, in edge order. Edges below
+// ShearStrengthBound and the tensile strength skip breaking_mode() (same verdict, no exp()).
 // `block_stress` holds the block stresses at u_n (Pa; xx, yy, xy at 3 b + 0..2), `scratch` is
 // work space.
 std::vector<int> break_shared_edges(const Model& model, const data::Material& material,

@@ -313,6 +313,7 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
     cs.face_penalty_fraction = options.contact.face_penalty_fraction;
     cs.margin_fraction = options.contact.margin_fraction;
     cs.rebuild_interval = options.contact.rebuild_interval_steps;
+    cs.num_threads = options.num_threads;
     if (shared) {
       // Contacts of the shared-nodes mode at their own penalty (SharedNodesOptions).
       cs.pair_stiffness_scale = options.shared_nodes.contact_penalty / model.spring_penalty;
@@ -410,7 +411,8 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
         }
       }
       if (cohesive) {
-        cohesive->add_forces(ux.data(), uy.data(), &fracture, node_fx.data(), node_fy.data());
+        cohesive->add_forces(ux.data(), uy.data(), &fracture, node_fx.data(), node_fy.data(),
+                             options.num_threads);
       }
     } else if (options.fracture) {
       const std::size_t before = r.cracks.size();

@@ -4,15 +4,19 @@
 // central differences assembled here, independently) to round-off; the bar wave in a strip;
 // energy over 20,000 steps; the stable step (measured by running just below and above it,
 // refused above it, at least 0.3 h / c); the SHPB modulus; 1 and 2 threads; brittle tension
-// breaking at the tensile strength.
+// breaking at the tensile strength; the breaking check's strength bound (never above Eq. 5,
+// and the check's verdicts equal to Eqs. 3-6 evaluated here by hand).
 #include <gtest/gtest.h>
 
 #include <Eigen/Sparse>
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <map>
 #include <vector>
 
+#include "../../solver/src/shared_nodes.h"
 #include "kolsky/data/scenario.h"
 #include "kolsky/solver/case_output.h"
 #include "kolsky/solver/simulate.h"
@@ -328,6 +332,105 @@ TEST(SharedNodes, TheScenarioKeyReachesTheSimulationOptions) {
   sc.intact_interfaces = data::IntactInterfaces::shared_nodes;
   EXPECT_EQ(scenario_simulation_options(sc).intact_interfaces,
             data::IntactInterfaces::shared_nodes);
+}
+
+// Eq. (5) by hand (PAPER.md): tau = tau_HEL (a + b exp(-k P / P_HEL)), floored at 0, with
+// P_HEL = HEL (1 + nu) / (3 (1 - nu)) and tau_HEL = HEL (1 - 2 nu) / (2 (1 - nu)).
+double eq5_by_hand(const data::ExtendedMohrCoulombStrength& s, double nu, double p) {
+  const double p_hel = s.hel_Pa * (1.0 + nu) / (3.0 * (1.0 - nu));
+  const double tau_hel = s.hel_Pa * (1.0 - 2.0 * nu) / (2.0 * (1.0 - nu));
+  return std::max(0.0, tau_hel * (s.a + s.b * std::exp(-s.k * p / p_hel)));
+}
+
+TEST(SharedNodes, TheShearStrengthBoundNeverExceedsEq5AndIsTightUnderCompression) {
+  // Relative agreement of the by-hand Eq. 5 with the library's (different operation order).
+  constexpr double kByHandTolerance = 1e-12;
+  // Useful: from P = 0 to P_HEL / 2 the bound is within 3 % of the strength (the study's law
+  // rises by 21 % per P_HEL / 10 at P = 0; the table has steps of P_HEL / 1024).
+  constexpr double kTightness = 0.03;
+  data::Material mat = testing::granite();
+  for (const data::ExtendedMohrCoulombStrength law :
+       {data::ExtendedMohrCoulombStrength{1.15, -1.06, 1.78, 4.5e9},  // study: rising with P
+        data::ExtendedMohrCoulombStrength{0.3, 0.9, 2.5, 3.0e9}}) {   // falling with P
+    mat.strength = law;
+    const detail::ShearStrengthBound bound(mat);
+    const double p_hel = law.hel_Pa * (1.0 + mat.poisson_ratio) / (3.0 * (1.0 - mat.poisson_ratio));
+    int tight = 0, compressive = 0;
+    for (int i = 0; i <= 200000; ++i) {
+      const double p = p_hel * (-2.0 + 8.0 * i / 200000.0);  // -2 P_HEL .. 6 P_HEL
+      const double exact = eq5_by_hand(law, mat.poisson_ratio, p);
+      const double b = bound.at(p);
+      ASSERT_LE(b, exact * (1.0 - kByHandTolerance) + 1e-300) << "P = " << p;
+      ASSERT_LE(b, spring_shear_strength_Pa(mat, p)) << "P = " << p;
+      ASSERT_GE(b, 0.0);
+      if (p >= 0.0 && p <= 0.5 * p_hel) {
+        ++compressive;
+        tight += b >= (1.0 - kTightness) * exact ? 1 : 0;
+      }
+    }
+    EXPECT_EQ(tight, compressive);
+  }
+  // Eq. (4): no bound (its check has no exp()).
+  mat.strength = data::LinearPressureStrength{30e6, 0.6};
+  EXPECT_EQ(detail::ShearStrengthBound(mat).at(10e6), 0.0);
+}
+
+TEST(SharedNodes, TheBreakingCheckFindsTheEdgesThatEqs3To6FindByHand) {
+  data::Material mat = testing::granite();
+  const data::ExtendedMohrCoulombStrength law{1.15, -1.06, 1.78, 4.5e9};
+  mat.strength = law;
+  const Model m = rectangle_model(0.02, 0.01, 0.002);
+  // Block stresses pseudo-random around states near failure: a compressive mean of 0 to
+  // 400 MPa (Eq. 5 gives 146 to 590 MPa there), normal deviations up to +-3.9 f_t and shear up
+  // to +-300 MPa, so that edges fail in tension, in shear, and many do not.
+  std::vector<double> stress(3 * static_cast<std::size_t>(m.num_blocks));
+  std::uint64_t seed = 12345;
+  auto uniform = [&]() {  // in [0, 1)
+    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(seed >> 11) / 9007199254740992.0;
+  };
+  for (int b = 0; b < m.num_blocks; ++b) {
+    const double mean = -400e6 * uniform();
+    stress[3 * b + 0] = mean + 1.3 * mat.tensile_strength_Pa * (2.0 * uniform() - 1.0) * 3.0;
+    stress[3 * b + 1] = mean + 1.3 * mat.tensile_strength_Pa * (2.0 * uniform() - 1.0) * 3.0;
+    stress[3 * b + 2] = 300e6 * (2.0 * uniform() - 1.0);
+  }
+  std::vector<int> expected;
+  int tension = 0, shear = 0;
+  for (int e = 0; e < m.num_edges; ++e) {
+    const int a = m.edge_block_a[e], b = m.edge_block_b[e];
+    double s[3];
+    for (int c = 0; c < 3; ++c) s[c] = 0.5 * (stress[3 * a + c] + stress[3 * b + c]);
+    const double nx = m.edge_nx[e], ny = m.edge_ny[e];
+    const double tx = s[0] * nx + s[2] * ny, ty = s[2] * nx + s[1] * ny;
+    const double sigma_n = tx * nx + ty * ny, tau = -tx * ny + ty * nx;
+    // Eq. (6) pressure of each block, -(s_xx + s_yy + s_zz) / 3 with s_zz = nu (s_xx + s_yy) in
+    // plane strain and 0 in plane stress, averaged over the two blocks.
+    const double zz = m.plane == data::PlaneModel::plane_strain ? m.poisson_ratio : 0.0;
+    const double p = 0.5 * (-(1.0 + zz) * (stress[3 * a] + stress[3 * a + 1]) / 3.0 -
+                            (1.0 + zz) * (stress[3 * b] + stress[3 * b + 1]) / 3.0);
+    if (sigma_n > mat.tensile_strength_Pa) {
+      expected.push_back(e);
+      ++tension;
+    } else if (std::abs(tau) > eq5_by_hand(law, mat.poisson_ratio, p)) {
+      expected.push_back(e);
+      ++shear;
+    }
+  }
+  ASSERT_GT(tension, 0);
+  ASSERT_GT(shear, 0);
+  ASSERT_LT(static_cast<int>(expected.size()), m.num_edges);
+  std::printf("breaking check: %d edges, %d fail in tension, %d in shear (by hand)\n", m.num_edges,
+              tension, shear);
+  for (const int threads : {1, 2}) {
+    FractureState state(m);
+    std::vector<std::uint8_t> scratch;
+    std::vector<CrackEvent> events;
+    const std::vector<int> broken =
+        detail::break_shared_edges(m, mat, 0.0, stress.data(), &state, &scratch, &events, threads);
+    EXPECT_EQ(broken, expected) << threads << " threads";
+    EXPECT_EQ(events.size(), 2 * expected.size());
+  }
 }
 
 }  // namespace
