@@ -46,6 +46,7 @@ struct StudyArgs {
   double end_time_us = 400.0;
   int threads = 1;
   bool case_files = false;
+  std::string intact_interfaces;  // empty: the scenarios'
 };
 
 // The nine scenes of the study, in the order of the summary.
@@ -129,8 +130,12 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene,
     throw data::InputError(file.string(), 0, "--scenarios", "the scene file does not exist");
   }
   data::Scenario s = data::load_scenario(file);
-  s = data::override_scenario(
-      s, {{"mesh.max_element_size_mm", a.element_size_mm}, {"output.end_time_us", a.end_time_us}});
+  std::vector<data::ScenarioOverride> overrides = {{"mesh.max_element_size_mm", a.element_size_mm},
+                                                   {"output.end_time_us", a.end_time_us}};
+  if (!a.intact_interfaces.empty()) {
+    overrides.push_back({"mesh.intact_interfaces", a.intact_interfaces});
+  }
+  s = data::override_scenario(s, overrides);
   const solver::CrackRegionGeometry regions = solver::crack_region_geometry(s.specimen);
   const solver::Mesh mesh = solver::mesh_specimen(s.specimen, s.mesh);
   const solver::Model model = solver::build_model(mesh, s.material, s.mesh, s.specimen.thickness_m);
@@ -369,6 +374,10 @@ void add_study_command(CLI::App& app) {
   cmd->add_option("--element-size-mm", args->element_size_mm, "Element size (mm), default 1");
   cmd->add_option("--end-time-us", args->end_time_us, "End time (us), default 400");
   cmd->add_option("--threads", args->threads, "OpenMP threads per simulation (default 1)");
+  cmd->add_option("--intact-interfaces", args->intact_interfaces,
+                  "springs or shared_nodes, replacing the scenarios' mesh.intact_interfaces "
+                  "(docs/solver.md \"Shared nodes\")")
+      ->check(CLI::IsMember({"springs", "shared_nodes"}));
   cmd->add_flag("--case-files", args->case_files,
                 "Also write one case file per scene (large: every frame of the run)");
   cmd->callback([args] { run_study(*args); });

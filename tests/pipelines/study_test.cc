@@ -101,17 +101,28 @@ TEST(Study, OneCoarseSceneGivesAStructuredAndSaneSummary) {
 }
 
 // Failed (disabled) while face contact blew the scene up (42 % tension, 58 % shear breaks);
-// tension dominates since the face-contact fix (docs/study.md, docs/fracture.md).
+// tension dominates since the face-contact fix (docs/study.md, docs/fracture.md). Both interface
+// treatments (`--intact-interfaces`: the 400 us study of docs/study.md runs shared nodes).
 TEST(Study, TensileCrackingDominatesAsInThePaper) {
-  kolsky::testing::ScratchDir dir("study-tension");
-  const auto result = kolsky::testing::run_kolsky(
-      "study --scene specimen-III-150MPa --element-size-mm 3 --end-time-us 60 --out " +
-      dir.path().string());
-  ASSERT_EQ(result.exit_code, 0) << result.output;
-  const auto rows = read_csv(dir / "summary.csv");
-  ASSERT_EQ(rows.size(), 1u);
-  EXPECT_GT(std::stod(rows[0].at("broken_tension_fraction")),
-            std::stod(rows[0].at("broken_shear_fraction")));
+  for (const std::string mode : {"springs", "shared_nodes"}) {
+    kolsky::testing::ScratchDir dir("study-tension-" + mode);
+    const auto result = kolsky::testing::run_kolsky(
+        "study --scene specimen-III-150MPa --element-size-mm 3 --end-time-us 60 "
+        "--intact-interfaces " +
+        mode + " --out " + dir.path().string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    const auto rows = read_csv(dir / "summary.csv");
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_EQ(rows[0].at("status"), "finished") << mode;
+    EXPECT_GT(std::stod(rows[0].at("broken_tension_fraction")),
+              std::stod(rows[0].at("broken_shear_fraction")))
+        << mode;
+  }
+  kolsky::testing::ScratchDir dir("study-bad-mode");
+  const auto bad = kolsky::testing::run_kolsky(
+      "study --scene specimen-III-150MPa --intact-interfaces glued --out " + dir.path().string());
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--intact-interfaces"), std::string::npos) << bad.output;
 }
 
 TEST(Study, UnknownSceneExitsWithStatus2) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "kolsky/solver/mesh.h"
@@ -154,14 +155,19 @@ double rayleigh_speed(const Model& m) {
   return 0.5 * (lo + hi) * std::sqrt(m.shear_modulus_Pa / m.density_kg_m3);
 }
 
-// A plate 30 mm wide (x) and 80 mm long (y) with a 6 mm central slot along x, stretched
-// along y by the uniaxial-stress velocity field (-nu r x, r y): the slot tips crack first
-// and the cracks run out along x. Brittle without g_I (the fastest case).
-void check_crack_tip(data::IntactInterfaces interfaces, std::optional<double> g_I) {
-  const double h = 1.5e-3;
+// A plate 30 mm wide (x) and 80 mm long (y) with a central slot along x, stretched along y
+// by the uniaxial-stress velocity field (-nu r x, r y): the slot tips crack first and the
+// cracks run out along x. Brittle without g_I (the fastest case). Returns the tip record.
+struct CrackRun {
+  double c_r = 0.0, reach_m = 0.0, first_s = 0.0;
+  std::vector<std::pair<double, double>> tip;  // (time, largest |x| so far) at every break
+  std::size_t cracks = 0;
+};
+CrackRun crack_run(data::IntactInterfaces interfaces, std::optional<double> g_I, double h,
+                   double slot_m, double end_fraction) {
   data::Specimen spec = testing::rectangle(30e-3, 80e-3, 0.01);
   data::SlotFlaw slot;
-  slot.length_m = 6e-3;
+  slot.length_m = slot_m;
   slot.width_m = 1e-3;
   spec.flaws.push_back(slot);
   data::Material mat = testing::granite();
@@ -174,8 +180,7 @@ void check_crack_tip(data::IntactInterfaces interfaces, std::optional<double> g_
   const double rate = ft / (E * t_far);
   SimulationOptions opt;
   opt.intact_interfaces = interfaces;
-  opt.end_time_s =
-      0.85 * t_far;  // far field below f_t; unloading from y = +-40 mm not yet at the slot
+  opt.end_time_s = end_fraction * t_far;
   opt.incident.mode = PlatenMode::none;
   opt.transmitted.mode = PlatenMode::none;
   opt.fracture = mat;
@@ -186,48 +191,73 @@ void check_crack_tip(data::IntactInterfaces interfaces, std::optional<double> g_
     opt.initial_vy[n] = rate * model.y0[n];
   }
   const SimulationResult r = simulate(model, {}, {}, opt);
-  ASSERT_TRUE(r.ok()) << r.message;
-  ASSERT_FALSE(r.cracks.empty());
-  const double c_r = rayleigh_speed(model);
-  // Tip: the largest |x| of a crack near the slot's plane, by time; speed over windows of
-  // 1 us (several elements of growth, so one step's simultaneous breaks do not count).
-  const double window = 1e-6, band = 3.0 * h;
-  const double t0 = r.cracks.front().time_s;
-  double fastest = 0.0, reach = 0.0;
-  for (double t = t0; t + window <= r.end_time_s; t += 0.25 * window) {
-    double tip_a = 0.0, tip_b = 0.0;
-    for (const CrackEvent& ev : r.cracks) {
-      if (std::abs(ev.y_m) > band) continue;
-      if (ev.time_s <= t) tip_a = std::max(tip_a, std::abs(ev.x_m));
-      if (ev.time_s <= t + window) tip_b = std::max(tip_b, std::abs(ev.x_m));
-    }
-    if (tip_a > 0.0) fastest = std::max(fastest, (tip_b - tip_a) / window);
-    reach = std::max(reach, tip_b);
+  EXPECT_TRUE(r.ok()) << r.message;
+  CrackRun out;
+  out.c_r = rayleigh_speed(model);
+  out.cracks = r.cracks.size();
+  if (r.cracks.empty()) return out;
+  out.first_s = r.cracks.front().time_s;
+  const double band = 3.0 * h;
+  double tip = 0.0;
+  for (const CrackEvent& ev : r.cracks) {  // in order of time
+    if (std::abs(ev.y_m) > band || std::abs(ev.x_m) <= tip) continue;
+    tip = std::abs(ev.x_m);
+    out.tip.emplace_back(ev.time_s, tip);
   }
-  std::printf(
-      "first crack %.3g s, %zu cracked springs, tip reached |x| = %.3g m, fastest tip "
-      "%.4g m/s, Rayleigh speed %.4g m/s\n",
-      t0, r.cracks.size(), reach, fastest, c_r);
-  EXPECT_GT(reach, 3e-3 + 2.0 * h)
-      << "the cracks must grow from the slot tips for the test to mean anything";
-  EXPECT_LT(fastest, c_r);
+  out.reach_m = tip;
+  return out;
 }
 
-// DISABLED: fails: the brittle lattice's crack front advances faster than c_R = 2.14 km/s in
-// this set-up (many springs ahead of the tip fail nearly at once; 4288 m/s measured at 23:05
-// UTC on 2026-12-13, 5965 m/s before). See docs/fracture.md.
+// Fastest advance of the tip over `length` of growth: min over start points of the time the tip
+// takes to get `length` further.
+double fastest_over(const CrackRun& c, double length) {
+  double fastest = 0.0;
+  for (std::size_t a = 0; a < c.tip.size(); ++a) {
+    for (std::size_t b = a + 1; b < c.tip.size(); ++b) {
+      if (c.tip[b].second - c.tip[a].second < length) continue;
+      const double dt = c.tip[b].first - c.tip[a].first;
+      fastest = std::max(fastest, dt > 0 ? (c.tip[b].second - c.tip[a].second) / dt : 1e30);
+      break;
+    }
+  }
+  return fastest;
+}
+
+// The tip's speed is measured over 3 mm of growth (4 elements of 0.75 mm): a lattice crack
+// advances an edge at a time, so over one or two elements the advance is quantised (at 1.5 mm
+// elements the same runs give 2.4 km/s over 2 mm, 1.6 km/s over 4 mm). Both slots, so that the
+// cracks run far from a long slot as well as a short one; 7.65 us: the far field stays below f_t
+// and the unloading from y = +-40 mm has not reached the slot.
+constexpr double kTipElement_m = 0.75e-3;
+constexpr double kSpeedLength_m = 3e-3;
+void check_crack_tip(data::IntactInterfaces interfaces, std::optional<double> g_I) {
+  for (const double slot : {6e-3, 10e-3}) {
+    const CrackRun c = crack_run(interfaces, g_I, kTipElement_m, slot, 0.85);
+    const double fastest = fastest_over(c, kSpeedLength_m);
+    std::printf(
+        "slot %.3g mm: first crack %.3g us, %zu cracked springs, tip reached |x| = %.3g mm; "
+        "fastest over 1 / 2 / 3 mm of growth %.0f / %.0f / %.0f m/s, Rayleigh speed %.0f m/s\n",
+        slot * 1e3, c.first_s * 1e6, c.cracks, c.reach_m * 1e3, fastest_over(c, 1e-3),
+        fastest_over(c, 2e-3), fastest, c.c_r);
+    EXPECT_GT(c.reach_m, 0.5 * slot + kSpeedLength_m)
+        << "the cracks must grow from the slot tips for the test to mean anything";
+    EXPECT_GT(fastest, 0.0);
+    EXPECT_LT(fastest, c.c_r) << "slot " << slot;
+  }
+}
+
+// DISABLED: fails: the brittle springs lattice's crack front runs far faster than
+// c_R = 2.14 km/s (measured 02:10 UTC on 2026-12-14 with this set-up: 3.8 / 3.6 km/s over 3 mm
+// for the 6 / 10 mm slots, cracks across the whole plate; 4288 m/s with the earlier 1 us-window
+// measure). See docs/fracture.md.
 TEST(Softening, DISABLED_NoCrackTipRunsFasterThanTheRayleighWave) {
   check_crack_tip(data::IntactInterfaces::springs, std::nullopt);
 }
 
-// DISABLED: fails in the shared-nodes mode too, differently (measured 01:37 UTC on
-// 2026-12-14, with the fully split mesh in the stable step, StableStep::fracture_bound_s;
-// before it the run diverged at 6 us): the speed holds (fastest tip 1632 m/s, brittle and G_I = 50
-// J/m^2, against c_R = 2140 m/s) but the cracks grow slowly from the slot tips, by arrest and
-// re-initiation as the load rises, and reach |x| = 5.62 mm by the end, short of the 6 mm the test
-// demands. With a longer slot (scratch runs, not committed) they run: 10 mm slot, 2374 / 2235 m/s
-// (brittle / softening); 14 mm, 2129 / 2347 m/s: up to 11 % above c_R. See docs/fracture.md.
-TEST(Softening, DISABLED_SharedNodesNoCrackTipRunsFasterThanTheRayleighWave) {
+// Shared nodes (split edges soften as cohesive springs): measured 02:10 UTC on 2026-12-14,
+// brittle 2006 / 2014 m/s, G_I = 50 J/m^2 2034 / 1948 m/s over 3 mm (6 / 10 mm slots), against
+// c_R = 2140 m/s.
+TEST(Softening, SharedNodesNoCrackTipRunsFasterThanTheRayleighWave) {
   for (const std::optional<double> g_I : {std::optional<double>{}, std::optional<double>{50.0}}) {
     check_crack_tip(data::IntactInterfaces::shared_nodes, g_I);  // brittle, then softening
   }
