@@ -35,6 +35,7 @@ struct SimulateArgs {
   double damping_per_us = 0.0;
   bool fracture = false;
   std::string intact_interfaces;  // empty: the scenario's
+  bool no_face_contact = false;
 };
 
 void write_gauges_csv(const std::string& path, const solver::SimulationResult& r) {
@@ -75,7 +76,15 @@ void run_simulate(const SimulateArgs& a) {
   opt.num_threads = a.threads;
   opt.time_step_s = a.time_step_ns * 1e-9;
   opt.mass_damping_1_s = a.damping_per_us * 1e6;
-  if (a.fracture) opt.fracture = s.material;  // brittle breaking by the scenario's strengths
+  if (a.fracture) {
+    // Breaking by the scenario's strengths (softening with its fracture energies), with general
+    // contact of faces never joined and of broken edges besides the broken pairs
+    // (docs/fracture.md "Contact in the loop").
+    opt.fracture = s.material;
+    opt.contact.faces = !a.no_face_contact;
+  } else if (a.no_face_contact) {
+    throw data::InputError("", 0, "--no-face-contact", "applies only with --fracture");
+  }
   // Ctrl-C: the run stops at the next step and what it computed so far is written (below);
   // a second Ctrl-C ends the process at once.
   const InterruptGuard interrupt;
@@ -145,7 +154,10 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--damping-per-us", args->damping_per_us,
                   "Mass-proportional damping alpha (1/us), default 0");
   cmd->add_flag("--fracture", args->fracture,
-                "Break springs by the material's tensile and shear strength (docs/fracture.md)");
+                "Break interfaces by the material's tensile and shear strength, softening with its "
+                "fracture energies, with broken-pair and face contact (docs/fracture.md)");
+  cmd->add_flag("--no-face-contact", args->no_face_contact,
+                "With --fracture: contact of broken pairs only, no node-to-face contact");
   cmd->add_option("--intact-interfaces", args->intact_interfaces,
                   "springs or shared_nodes, replacing mesh.intact_interfaces (docs/solver.md "
                   "\"Shared nodes\")")

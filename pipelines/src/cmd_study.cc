@@ -47,6 +47,7 @@ struct StudyArgs {
   int threads = 1;
   bool case_files = false;
   std::string intact_interfaces;  // empty: the scenarios'
+  bool no_face_contact = false;
 };
 
 // The nine scenes of the study, in the order of the summary.
@@ -142,6 +143,9 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene,
   solver::SimulationOptions opt = solver::scenario_simulation_options(s);
   opt.num_threads = a.threads;
   opt.fracture = s.material;
+  // General contact of faces never joined and of broken edges (docs/fracture.md "Contact in
+  // the loop", item 2) besides the broken pairs.
+  opt.contact.faces = !a.no_face_contact;
   opt.interrupt = interrupt;  // Ctrl-C stops the run; its row is kept, marked interrupted
   const auto start = std::chrono::steady_clock::now();
   ProgressOptions po;
@@ -378,6 +382,9 @@ void add_study_command(CLI::App& app) {
                   "springs or shared_nodes, replacing the scenarios' mesh.intact_interfaces "
                   "(docs/solver.md \"Shared nodes\")")
       ->check(CLI::IsMember({"springs", "shared_nodes"}));
+  cmd->add_flag("--no-face-contact", args->no_face_contact,
+                "Contact of broken pairs only: no node-to-face contact of flaw faces, the outline "
+                "and broken edges (on by default)");
   cmd->add_flag("--case-files", args->case_files,
                 "Also write one case file per scene (large: every frame of the run)");
   cmd->callback([args] { run_study(*args); });
