@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -271,6 +272,37 @@ Mesh mesh_specimen(const data::Specimen& specimen, const data::MeshSettings& set
     const auto& c = mesh.vertices[t[2]];
     if ((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y) < 0.0) std::swap(t[1], t[2]);
     mesh.triangles.push_back(t);
+  }
+
+  // Spatial order: vertices by x (then y), triangles by their smallest new vertex number, so
+  // that a block range and a vertex range of the same fraction cover about the same part of
+  // the specimen (a thread of the block loop then mostly writes what the same thread of the
+  // vertex loop reads, docs/solver.md "Threads"). Deterministic: same input, same order.
+  {
+    const int nv = static_cast<int>(mesh.vertices.size());
+    std::vector<int> by_x(nv);
+    std::iota(by_x.begin(), by_x.end(), 0);
+    std::stable_sort(by_x.begin(), by_x.end(), [&](int a, int b) {
+      const auto& pa = mesh.vertices[a];
+      const auto& pb = mesh.vertices[b];
+      return pa.x != pb.x ? pa.x < pb.x : pa.y < pb.y;
+    });
+    std::vector<int> renumber(nv);
+    std::vector<data::Point2> sorted(nv);
+    for (int k = 0; k < nv; ++k) {
+      renumber[by_x[k]] = k;
+      sorted[k] = mesh.vertices[by_x[k]];
+    }
+    mesh.vertices = std::move(sorted);
+    for (auto& t : mesh.triangles) {
+      for (int& v : t) v = renumber[v];
+    }
+    std::stable_sort(mesh.triangles.begin(), mesh.triangles.end(),
+                     [](const std::array<int, 3>& a, const std::array<int, 3>& b) {
+                       const int ma = std::min({a[0], a[1], a[2]});
+                       const int mb = std::min({b[0], b[1], b[2]});
+                       return ma < mb;
+                     });
   }
 
   // Boundary edges: used by one triangle only (kept with the triangle's orientation).

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <random>
 
+#include "disc_twin.h"
 #include "kolsky/calibrate/calibrator.h"
 #include "kolsky/calibrate/cdem_forward_model.h"
 
@@ -66,64 +67,10 @@ data::Scenario disc_scene() {
   return s;
 }
 
-// The model on the disc's mesh, breaking springs, one fixed time step for every run.
-CdemForwardModel disc_model() {
-  const data::Scenario scene = disc_scene();
-  CdemOptions copt;
-  copt.fracture = true;
-  CdemForwardModel probe(scene, copt);
-  copt.time_step_s = 0.9 * probe.stable_time_step_s({});
-  return CdemForwardModel(scene, probe.mesh(), copt);
-}
+CdemForwardModel disc_model() { return testing::breaking_disc_model(disc_scene()); }
 
-// Noisy reflected and transmitted face waves, and DIC on a 3 mm grid inside the disc every
-// 2 us, of a truth run.
 Measurements twin_data(const data::Scenario& scene, const SimulatedShot& truth, unsigned seed) {
-  std::mt19937 rng(seed);
-  const double t_end = kWindowEnd;
-  std::normal_distribution<double> gauge_noise(0.0, kGaugeNoise), dic_noise(0.0, kDicNoisePx);
-  Measurements data;
-  for (GaugeChannel c : {GaugeChannel::reflected, GaugeChannel::transmitted}) {
-    GaugeSeries g;
-    g.name = channel_name(c);
-    g.channel = c;
-    for (double t = -30e-6; t <= t_end; t += 0.5e-6) {
-      g.time_s.push_back(t);
-      g.value.push_back(truth.gauge(c, t) + gauge_noise(rng));
-    }
-    g.window_start_s = 0.0;
-    g.window_end_s = t_end;
-    g.noise_sd = baseline_noise_sd(g.time_s, g.value, 0.0);
-    data.gauges.push_back(g);
-  }
-  DicSeries d;
-  d.centre_px = scene.camera.specimen_centre_px;
-  d.pixel_size_m = scene.camera.pixel_size_m;
-  for (double x = -12e-3; x <= 12.1e-3; x += 3e-3) {
-    for (double y = -12e-3; y <= 12.1e-3; y += 3e-3) {
-      if (x * x + y * y > 12e-3 * 12e-3) continue;
-      d.x_px.push_back(d.centre_px.x + x / d.pixel_size_m);
-      d.y_px.push_back(d.centre_px.y - y / d.pixel_size_m);
-    }
-  }
-  const int frames = static_cast<int>(t_end / 2e-6) + 1, points = static_cast<int>(d.x_px.size());
-  d.u_px.resize(frames, points);
-  d.v_px.resize(frames, points);
-  d.valid.setOnes(frames, points);
-  for (int f = 0; f < frames; ++f) {
-    d.frame_time_s.push_back(scene.camera.frame_time_s(f));
-    for (int q = 0; q < points; ++q) {
-      double ux = 0.0, uy = 0.0;
-      truth.displacement((d.x_px[q] - d.centre_px.x) * d.pixel_size_m,
-                         -(d.y_px[q] - d.centre_px.y) * d.pixel_size_m, d.frame_time_s[f], &ux,
-                         &uy);
-      d.u_px(f, q) = ux / d.pixel_size_m + dic_noise(rng);
-      d.v_px(f, q) = -uy / d.pixel_size_m + dic_noise(rng);
-    }
-  }
-  d.noise_sd_px = dic_noise_sd_px(d);
-  data.dic.push_back(d);
-  return data;
+  return testing::disc_twin_data(scene, truth, seed, kWindowEnd, kGaugeNoise, kDicNoisePx);
 }
 
 std::vector<Parameter> strength_parameters(const data::Scenario& scene, bool with_tau0) {

@@ -382,7 +382,8 @@ TEST(SharedNodes, TheBreakingCheckFindsTheEdgesThatEqs3To6FindByHand) {
   const Model m = rectangle_model(0.02, 0.01, 0.002);
   // Block stresses pseudo-random around states near failure: a compressive mean of 0 to
   // 400 MPa (Eq. 5 gives 146 to 590 MPa there), normal deviations up to +-3.9 f_t and shear up
-  // to +-300 MPa, so that edges fail in tension, in shear, and many do not.
+  // to +-600 MPa, so that edges fail in tension, in shear, and many do not (with +-300 MPa one
+  // edge of 177 failed in shear, and none once the mesh was renumbered).
   std::vector<double> stress(3 * static_cast<std::size_t>(m.num_blocks));
   std::uint64_t seed = 12345;
   auto uniform = [&]() {  // in [0, 1)
@@ -393,7 +394,7 @@ TEST(SharedNodes, TheBreakingCheckFindsTheEdgesThatEqs3To6FindByHand) {
     const double mean = -400e6 * uniform();
     stress[3 * b + 0] = mean + 1.3 * mat.tensile_strength_Pa * (2.0 * uniform() - 1.0) * 3.0;
     stress[3 * b + 1] = mean + 1.3 * mat.tensile_strength_Pa * (2.0 * uniform() - 1.0) * 3.0;
-    stress[3 * b + 2] = 300e6 * (2.0 * uniform() - 1.0);
+    stress[3 * b + 2] = 600e6 * (2.0 * uniform() - 1.0);
   }
   std::vector<int> expected;
   int tension = 0, shear = 0;
