@@ -129,8 +129,8 @@ TEST(KinematicPlaten, NoContactCopyEverLiesBehindItsFace) {
       worst = std::max(worst, s.model.x0[i] + f.ux[i] - f.transmitted_platen_m);
     }
   }
-  std::printf("kinematic platen: worst penetration %.3g h, %d copy-frames on the face\n",
-              worst / h, on_face);
+  std::printf("kinematic platen: worst penetration %.3g h, %d copy-frames on the face\n", worst / h,
+              on_face);
   EXPECT_LT(worst, kPenetrationTolerance * h);
   EXPECT_GT(on_face, 0);
 }
@@ -146,8 +146,7 @@ TEST(KinematicPlaten, FractureRunsTakeTheSplitMeshBound) {
   const StableStep split = stable_time_step(s.model, opt);
   const double c = std::sqrt(s.model.youngs_modulus_Pa / s.model.density_kg_m3);
   std::printf("stable limit: intact %.4g h / c, fracture bound %.4g h / c, used %.4g h / c\n",
-              intact.limit_s / (h / c), split.fracture_bound_s / (h / c),
-              split.limit_s / (h / c));
+              intact.limit_s / (h / c), split.fracture_bound_s / (h / c), split.limit_s / (h / c));
   EXPECT_EQ(intact.fracture_bound_s, 0.0);
   EXPECT_GT(split.fracture_bound_s, 0.0);
   EXPECT_DOUBLE_EQ(split.limit_s, std::min(intact.limit_s, split.fracture_bound_s));
