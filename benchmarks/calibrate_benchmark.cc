@@ -14,6 +14,7 @@
 #include <random>
 #include <string>
 
+#include "../tests/calibrate/disc_twin.h"  // the twins' measurements, shared with the tests
 #include "kolsky/calibrate/calibrator.h"
 #include "kolsky/calibrate/cdem_forward_model.h"
 
@@ -190,47 +191,7 @@ Twin make_fracture_twin(const data::Scenario& s, double window, unsigned seed) {
   copt.time_step_s = 0.9 * probe.stable_time_step_s({});
   w.model = std::make_shared<CdemForwardModel>(s, probe.mesh(), copt);
   const ForwardResult truth = w.model->run({});
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> gn(0.0, 1e-6), dn(0.0, 0.02);
-  for (GaugeChannel c : {GaugeChannel::reflected, GaugeChannel::transmitted}) {
-    GaugeSeries g;
-    g.name = channel_name(c);
-    g.channel = c;
-    for (double time = -30e-6; time <= window; time += 0.5e-6) {
-      g.time_s.push_back(time);
-      g.value.push_back(truth.shot->gauge(c, time) + gn(rng));
-    }
-    g.window_end_s = window;
-    g.noise_sd = baseline_noise_sd(g.time_s, g.value, 0.0);
-    w.data.gauges.push_back(g);
-  }
-  DicSeries d;
-  d.centre_px = s.camera.specimen_centre_px;
-  d.pixel_size_m = s.camera.pixel_size_m;
-  for (double x = -12e-3; x <= 12.1e-3; x += 3e-3) {
-    for (double y = -12e-3; y <= 12.1e-3; y += 3e-3) {
-      if (x * x + y * y > 12e-3 * 12e-3) continue;
-      d.x_px.push_back(d.centre_px.x + x / d.pixel_size_m);
-      d.y_px.push_back(d.centre_px.y - y / d.pixel_size_m);
-    }
-  }
-  const int frames = static_cast<int>(window / 2e-6) + 1, n = static_cast<int>(d.x_px.size());
-  d.u_px.resize(frames, n);
-  d.v_px.resize(frames, n);
-  d.valid.setOnes(frames, n);
-  for (int f = 0; f < frames; ++f) {
-    d.frame_time_s.push_back(s.camera.frame_time_s(f));
-    for (int q = 0; q < n; ++q) {
-      double ux = 0, uy = 0;
-      truth.shot->displacement((d.x_px[q] - d.centre_px.x) * d.pixel_size_m,
-                               -(d.y_px[q] - d.centre_px.y) * d.pixel_size_m, d.frame_time_s[f],
-                               &ux, &uy);
-      d.u_px(f, q) = ux / d.pixel_size_m + dn(rng);
-      d.v_px(f, q) = -uy / d.pixel_size_m + dn(rng);
-    }
-  }
-  d.noise_sd_px = dic_noise_sd_px(d);
-  w.data.dic.push_back(d);
+  w.data = testing::disc_twin_data(s, *truth.shot, seed, window, 1e-6, 0.02);
   w.start = default_parameters(s);
   return w;
 }
