@@ -174,7 +174,9 @@ void demo(const fs::path& out, bool quick, int threads) {
     f << file.text;
     if (!f) throw data::CaseFileError("cannot write " + (out / "scenario" / file.name).string());
   }
-  const fs::path scenario = out / "scenario" / "specimen-III-100MPa.toml";
+  // specimen-III.toml: Specimen III at 100 MPa with the default intact interfaces (springs);
+  // the study's specimen-III-100MPa.toml, the same scene, selects shared nodes (docs/study.md).
+  const fs::path scenario = out / "scenario" / "specimen-III.toml";
   const fs::path case_file = out / "case.h5";
   const fs::path truth = out / "truth.h5";
   const fs::path frames = out / "frames";

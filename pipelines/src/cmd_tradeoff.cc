@@ -34,7 +34,8 @@ void run(const TradeoffArgs& a) {
       f << file.text;
       if (!f) throw data::CaseFileError("cannot write " + (out / "scenario" / file.name).string());
     }
-    scenario_path = out / "scenario" / "specimen-III-100MPa.toml";
+    // specimen-III.toml: springs, as the demo (specimen-III-100MPa.toml selects shared nodes).
+    scenario_path = out / "scenario" / "specimen-III.toml";
   }
   const data::Scenario s = data::load_scenario(scenario_path);
   TradeoffOptions o = a.quick ? TradeoffOptions::quick() : TradeoffOptions{};

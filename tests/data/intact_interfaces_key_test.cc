@@ -12,7 +12,7 @@ namespace {
 using ::testing::HasSubstr;
 
 std::string with_mesh_line(const std::string& line) {
-  return "base = \"specimen-III-100MPa.toml\"\n\n[mesh]\nmax_element_size_mm = 1.0\n" + line + "\n";
+  return "base = \"specimen-III.toml\"\n\n[mesh]\nmax_element_size_mm = 1.0\n" + line + "\n";
 }
 
 Scenario parse(const std::string& text) {

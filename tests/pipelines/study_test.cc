@@ -7,8 +7,11 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "kolsky/data/case_file.h"
+#include "kolsky/data/scenario.h"
 #include "test_support.h"
 
 namespace kolsky {
@@ -40,6 +43,42 @@ std::vector<std::map<std::string, std::string>> read_csv(const std::filesystem::
 
 constexpr double kEndTimeUs = 60.0;
 constexpr int kPathPoints = 11;
+// A step at 3 mm is below the intact shared-nodes limit 0.62 h / c = 0.51 us (c = 3683 m/s).
+constexpr double kOneStepAt3mmUs = 0.6;
+// The shared-nodes step with fracture on is about 0.38 h / c, the springs step about
+// 0.034 h / c (docs/solver.md): a run in shared nodes steps at least this many times longer.
+constexpr double kSharedOverSpringsStepAtLeast = 5.0;
+
+const std::vector<std::string>& nine_scenes() {
+  static const std::vector<std::string> scenes = [] {
+    std::vector<std::string> v;
+    for (const char* specimen : {"I", "II", "III"}) {
+      for (const char* load : {"050", "100", "150"}) {
+        v.push_back(std::string("specimen-") + specimen + "-" + load + "MPa");
+      }
+    }
+    return v;
+  }();
+  return scenes;
+}
+
+// The value of `key` in a case file's /setup/resolved table, and where it came from.
+std::pair<std::string, std::string> resolved_value(const std::filesystem::path& case_path,
+                                                   const std::string& key) {
+  const data::CaseReader reader(case_path);
+  const auto keys = reader.read_strings("/setup/resolved/key");
+  const auto values = reader.read_strings("/setup/resolved/file_value");
+  const auto sources = reader.read_strings("/setup/resolved/source");
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if (keys[i] == key) return {values[i], sources[i]};
+  }
+  ADD_FAILURE() << key << " not in /setup/resolved of " << case_path;
+  return {};
+}
+
+double time_step_s(const std::filesystem::path& case_path) {
+  return data::CaseReader(case_path).attribute_double("/simulation", "time_step_s");
+}
 
 TEST(Study, OneCoarseSceneGivesAStructuredAndSaneSummary) {
   kolsky::testing::ScratchDir dir("study");
@@ -56,7 +95,9 @@ TEST(Study, OneCoarseSceneGivesAStructuredAndSaneSummary) {
   EXPECT_EQ(r.at("scene"), "specimen-III-150MPa");
   EXPECT_EQ(r.at("status"), "finished");
   EXPECT_DOUBLE_EQ(std::stod(r.at("peak_MPa")), 150.0);
-  EXPECT_DOUBLE_EQ(std::stod(r.at("end_time_us")), kEndTimeUs);
+  // The run ends at the first step at or past the end time: within one step of it.
+  EXPECT_GE(std::stod(r.at("end_time_us")), kEndTimeUs);
+  EXPECT_LT(std::stod(r.at("end_time_us")), kEndTimeUs + kOneStepAt3mmUs);
   const double springs = std::stod(r.at("semi_springs"));
   const double ft = std::stod(r.at("broken_tension_fraction"));
   const double fs = std::stod(r.at("broken_shear_fraction"));
@@ -123,6 +164,57 @@ TEST(Study, TensileCrackingDominatesAsInThePaper) {
       "study --scene specimen-III-150MPa --intact-interfaces glued --out " + dir.path().string());
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("--intact-interfaces"), std::string::npos) << bad.output;
+}
+
+// Issue 5: each scene runs with one command from the shipped scenarios, in the mode that meets
+// the stable-step bar. The nine scene files select shared nodes; the specimen files they build
+// on (and that the demo and the tradeoff chart run) keep the default, springs.
+TEST(Study, ShippedSceneScenariosSelectSharedNodesAndTheSpecimenFilesSprings) {
+  const auto dir = kolsky::testing::scenario_dir() / "study";
+  for (const auto& scene : nine_scenes()) {
+    EXPECT_EQ(data::load_scenario(dir / (scene + ".toml")).intact_interfaces,
+              data::IntactInterfaces::shared_nodes)
+        << scene;
+  }
+  for (const char* base : {"specimen-I.toml", "specimen-II.toml", "specimen-III.toml"}) {
+    EXPECT_EQ(data::load_scenario(dir / base).intact_interfaces, data::IntactInterfaces::springs)
+        << base;
+  }
+}
+
+// `kolsky study` and `kolsky simulate --fracture` on a shipped scene run shared nodes with no
+// flag (stored in /setup, and the solver steps at the shared-nodes step); `--intact-interfaces
+// springs` overrides it on both commands.
+TEST(Study, ShippedScenesRunSharedNodesWithoutAFlagAndTheFlagOverrides) {
+  kolsky::testing::ScratchDir dir("study-shipped-mode");
+  const std::string scene = "specimen-III-100MPa";
+  const std::string common = " --element-size-mm 3 --end-time-us 5";
+  double study_step[2] = {0.0, 0.0}, simulate_step[2] = {0.0, 0.0};
+  for (int flag = 0; flag < 2; ++flag) {
+    SCOPED_TRACE(flag ? "--intact-interfaces springs" : "no flag");
+    const std::string mode_flag = flag ? " --intact-interfaces springs" : "";
+    const auto out = dir / ("study-" + std::to_string(flag));
+    const auto study = kolsky::testing::run_kolsky(
+        "study --scene " + scene + common + " --case-files" + mode_flag + " --out " + out.string());
+    ASSERT_EQ(study.exit_code, 0) << study.output;
+    const auto case_path = out / (scene + ".h5");
+    const std::string study_mode = resolved_value(case_path, "mesh.intact_interfaces").first;
+    EXPECT_EQ(study_mode, flag ? "springs" : "shared_nodes");
+    study_step[flag] = time_step_s(case_path);
+
+    const auto sim_path = dir / ("simulate-" + std::to_string(flag) + ".h5");
+    const auto simulate = kolsky::testing::run_kolsky(
+        "simulate " + (kolsky::testing::scenario_dir() / "study" / (scene + ".toml")).string() +
+        " --fracture" + common + mode_flag + " --out " + sim_path.string());
+    ASSERT_EQ(simulate.exit_code, 0) << simulate.output;
+    EXPECT_EQ(resolved_value(sim_path, "mesh.intact_interfaces").first,
+              flag ? "springs" : "shared_nodes");
+    simulate_step[flag] = time_step_s(sim_path);
+  }
+  EXPECT_GT(study_step[0], kSharedOverSpringsStepAtLeast * study_step[1])
+      << study_step[0] << " s against " << study_step[1] << " s";
+  EXPECT_GT(simulate_step[0], kSharedOverSpringsStepAtLeast * simulate_step[1])
+      << simulate_step[0] << " s against " << simulate_step[1] << " s";
 }
 
 TEST(Study, UnknownSceneExitsWithStatus2) {

@@ -54,7 +54,7 @@ TEST(Tradeoff, OptionsAreValidated) {
   EXPECT_FALSE(o.validate(&error));
   EXPECT_THAT(error, HasSubstr("200 px"));
   const data::Scenario s =
-      data::load_scenario(testing::scenario_dir() / "study" / "specimen-III-100MPa.toml");
+      data::load_scenario(testing::scenario_dir() / "study" / "specimen-III.toml");
   o.num_threads = 0;
   EXPECT_THROW(run_tradeoff(s, o), data::InputError);
 }
@@ -62,7 +62,7 @@ TEST(Tradeoff, OptionsAreValidated) {
 TEST(Tradeoff, QuickPlanWritesThePageAndCsvAndFinerMeshesAreCloser) {
   testing::ScratchDir dir("tradeoff");
   const data::Scenario s =
-      data::load_scenario(testing::scenario_dir() / "study" / "specimen-III-100MPa.toml");
+      data::load_scenario(testing::scenario_dir() / "study" / "specimen-III.toml");
   TradeoffOptions o = TradeoffOptions::quick();
   const TradeoffResult r = run_tradeoff(s, o);
   ASSERT_EQ(r.termination, TradeoffTermination::success) << r.message;

@@ -22,8 +22,8 @@ constexpr double kEnergyTolerance = 0.02;
 constexpr double kSmallWorkFraction = 0.05;
 
 TEST(FractureScene, SpecimenIIIWithBreakingAndContactBalancesItsEnergy) {
-  const data::Scenario sc = data::load_scenario(std::string(KOLSKY_SOURCE_DIR) +
-                                                "/data/scenarios/study/specimen-III-100MPa.toml");
+  const data::Scenario sc = data::load_scenario(
+      std::string(KOLSKY_SOURCE_DIR) + "/data/scenarios/study/specimen-III.toml");  // springs
   data::MeshSettings ms = sc.mesh;
   ms.max_element_size_m = 3e-3;  // coarse: the test must be quick
   const Model model =

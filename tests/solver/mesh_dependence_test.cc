@@ -37,7 +37,9 @@ struct MeshRun {
 
 MeshRun run(const data::Scenario& base, double size_mm) {
   const data::Scenario s = data::override_scenario(
-      base, {{"mesh.max_element_size_mm", size_mm}, {"output.end_time_us", kEndTimeUs}});
+      base, {{"mesh.max_element_size_mm", size_mm},
+             {"output.end_time_us", kEndTimeUs},
+             {"mesh.intact_interfaces", std::string("springs")}});  // as measured in docs/study.md
   const Mesh mesh = mesh_specimen(s.specimen, s.mesh);
   const Model model = build_model(mesh, s.material, s.mesh, s.specimen.thickness_m);
   SimulationOptions opt = scenario_simulation_options(s);

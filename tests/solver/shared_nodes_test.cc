@@ -327,7 +327,7 @@ TEST(SharedNodes, FreeVibrationConservesEnergyOver20000Steps) {
 
 TEST(SharedNodes, TheScenarioKeyReachesTheSimulationOptions) {
   data::Scenario sc = data::load_scenario(std::string(KOLSKY_SOURCE_DIR) +
-                                          "/data/scenarios/study/specimen-III-100MPa.toml");
+                                          "/data/scenarios/study/specimen-III.toml");
   EXPECT_EQ(scenario_simulation_options(sc).intact_interfaces, data::IntactInterfaces::springs);
   sc.intact_interfaces = data::IntactInterfaces::shared_nodes;
   EXPECT_EQ(scenario_simulation_options(sc).intact_interfaces,
