@@ -61,37 +61,36 @@ std::vector<std::string> study_scenes() {
   return names;
 }
 
-// Peak of one path over all frames, and the point of the profile's maximum at one frame.
+// One path's peaks over the whole run and over its pre-failure window (docs/study.md "Stress
+// paths before failure"), and the point of the profile's maximum in the last frame before the
+// first crack in the disc.
 struct PathPeak {
   std::string name;
-  double principal_MPa = 0.0, principal_us = 0.0;
-  int principal_point = 0;  // 1..N
-  double shear_MPa = 0.0, shear_us = 0.0;
-  int shear_point = 0;
+  solver::StressPathPeak run;              // all frames
+  double prefailure_distance_m = 0.0;      // a crack this close to the path ends the window
+  double prefailure_end_s = 0.0;           // first such crack; +inf: none, the window is the run
+  solver::StressPathPeak prefailure;       // frames before prefailure_end_s
   int principal_point_at_first_crack = 0;  // 0: no crack
-  double ratio_shear_to_principal = 0.0;   // peak tau_max / peak sigma_1
 };
 
-PathPeak path_peak(const solver::StressPathSeries& s, double first_crack_s) {
+// The pre-failure window of a path ends at the first crack within the flaw's reach
+// (solver::stress_path_flaw_reach_m: for the study's paths the flaw's far face, 1.5 mm) plus one
+// element size of the path: a crack at either face or at a tip of the flaw the path follows, or
+// one that arrives there.
+PathPeak path_peak(const solver::StressPathSeries& s, const data::StressPathSpec& spec,
+                   const data::Scenario& scenario, const std::vector<solver::CrackEvent>& cracks) {
   PathPeak p;
   p.name = s.name;
-  p.principal_MPa = -std::numeric_limits<double>::infinity();
-  p.shear_MPa = -std::numeric_limits<double>::infinity();
+  p.run = solver::stress_path_peak(s, std::numeric_limits<double>::infinity());
+  p.prefailure_distance_m =
+      solver::stress_path_flaw_reach_m(spec, scenario.specimen) + scenario.mesh.max_element_size_m;
+  p.prefailure_end_s = solver::first_crack_near_path(s, cracks, p.prefailure_distance_m);
+  p.prefailure = solver::stress_path_peak(s, p.prefailure_end_s);
+  const double first_crack_s =
+      cracks.empty() ? std::numeric_limits<double>::quiet_NaN() : cracks.front().time_s;
   int crack_frame = -1;
   for (int f = 0; f < s.num_frames(); ++f) {
     if (std::isfinite(first_crack_s) && s.frame_time_s[f] <= first_crack_s) crack_frame = f;
-    for (int k = 0; k < s.num_points(); ++k) {
-      if (s.max_principal(f, k) * 1e-6 > p.principal_MPa) {
-        p.principal_MPa = s.max_principal(f, k) * 1e-6;
-        p.principal_point = k + 1;
-        p.principal_us = s.frame_time_s[f] * 1e6;
-      }
-      if (s.max_shear(f, k) * 1e-6 > p.shear_MPa) {
-        p.shear_MPa = s.max_shear(f, k) * 1e-6;
-        p.shear_point = k + 1;
-        p.shear_us = s.frame_time_s[f] * 1e6;
-      }
-    }
   }
   if (crack_frame >= 0) {
     double best = -std::numeric_limits<double>::infinity();
@@ -102,7 +101,6 @@ PathPeak path_peak(const solver::StressPathSeries& s, double first_crack_s) {
       }
     }
   }
-  p.ratio_shear_to_principal = p.principal_MPa > 0.0 ? p.shear_MPa / p.principal_MPa : 0.0;
   return p;
 }
 
@@ -178,9 +176,8 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene,
   }
   row.regions = solver::count_crack_regions(regions, r.cracks);
   const auto series = solver::scenario_stress_paths(s.stress_paths, s.specimen, model, r.frames);
-  for (const auto& p : series) {
-    row.paths.push_back(path_peak(
-        p, r.cracks.empty() ? std::numeric_limits<double>::quiet_NaN() : r.cracks.front().time_s));
+  for (std::size_t i = 0; i < series.size(); ++i) {  // series[i] samples s.stress_paths[i]
+    row.paths.push_back(path_peak(series[i], s.stress_paths[i], s, r.cracks));
   }
 
   const fs::path dir = fs::path(a.out) / scene;
@@ -252,13 +249,28 @@ std::vector<Column> summary_columns(const std::vector<SceneRow>& rows) {
         return std::string();
       });
     };
-    field("peak_principal_MPa", [](const PathPeak& p) { return num(p.principal_MPa); });
-    field("peak_principal_point",
-          [](const PathPeak& p) { return std::to_string(p.principal_point); });
-    field("peak_principal_us", [](const PathPeak& p) { return num(p.principal_us); });
-    field("peak_shear_MPa", [](const PathPeak& p) { return num(p.shear_MPa); });
-    field("peak_shear_point", [](const PathPeak& p) { return std::to_string(p.shear_point); });
-    field("peak_shear_us", [](const PathPeak& p) { return num(p.shear_us); });
+    // A window without frames has no peak: empty cells.
+    auto peak_fields = [&](const std::string& prefix, solver::StressPathPeak PathPeak::*which) {
+      field(prefix + "principal_MPa",
+            [which](const PathPeak& p) { return num((p.*which).max_principal_Pa * 1e-6); });
+      field(prefix + "principal_point", [which](const PathPeak& p) {
+        return (p.*which).frames > 0 ? std::to_string((p.*which).principal_point) : std::string();
+      });
+      field(prefix + "principal_us",
+            [which](const PathPeak& p) { return num((p.*which).principal_time_s * 1e6); });
+      field(prefix + "shear_MPa",
+            [which](const PathPeak& p) { return num((p.*which).max_shear_Pa * 1e-6); });
+      field(prefix + "shear_point", [which](const PathPeak& p) {
+        return (p.*which).frames > 0 ? std::to_string((p.*which).shear_point) : std::string();
+      });
+      field(prefix + "shear_us",
+            [which](const PathPeak& p) { return num((p.*which).shear_time_s * 1e6); });
+    };
+    peak_fields("peak_", &PathPeak::run);
+    field("prefailure_distance_mm",
+          [](const PathPeak& p) { return num(p.prefailure_distance_m * 1e3); });
+    field("prefailure_end_us", [](const PathPeak& p) { return num(p.prefailure_end_s * 1e6); });
+    peak_fields("prefailure_peak_", &PathPeak::prefailure);
     field("principal_point_at_first_crack", [](const PathPeak& p) {
       return p.principal_point_at_first_crack > 0 ? std::to_string(p.principal_point_at_first_crack)
                                                   : std::string();

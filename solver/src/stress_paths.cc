@@ -1,5 +1,6 @@
 #include "kolsky/solver/stress_paths.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -148,6 +149,71 @@ std::vector<StressPathSeries> scenario_stress_paths(const std::vector<data::Stre
     paths.push_back(locate_path(model, spec.name, stress_path_points(spec, specimen)));
   }
   return sample_stress_paths(paths, frames);
+}
+
+StressPathPeak stress_path_peak(const StressPathSeries& series, double before_s) {
+  StressPathPeak p;
+  p.max_principal_Pa = p.max_shear_Pa = std::numeric_limits<double>::quiet_NaN();
+  p.principal_time_s = p.shear_time_s = std::numeric_limits<double>::quiet_NaN();
+  for (int f = 0; f < series.num_frames(); ++f) {
+    const double t = series.frame_time_s[f];
+    if (!(t < before_s)) continue;
+    const bool first = p.frames == 0;
+    ++p.frames;
+    for (int k = 0; k < series.num_points(); ++k) {
+      const double principal = series.max_principal(f, k), shear = series.max_shear(f, k);
+      if ((first && k == 0) || principal > p.max_principal_Pa) {
+        p.max_principal_Pa = principal;
+        p.principal_point = k + 1;
+        p.principal_time_s = t;
+      }
+      if ((first && k == 0) || shear > p.max_shear_Pa) {
+        p.max_shear_Pa = shear;
+        p.shear_point = k + 1;
+        p.shear_time_s = t;
+      }
+    }
+  }
+  return p;
+}
+
+double distance_to_path(const StressPathSeries& series, data::Point2 q) {
+  const auto& pts = series.points;
+  if (pts.empty()) return std::numeric_limits<double>::infinity();
+  double best = std::hypot(q.x - pts[0].x, q.y - pts[0].y);
+  for (std::size_t i = 1; i < pts.size(); ++i) {
+    const double ex = pts[i].x - pts[i - 1].x, ey = pts[i].y - pts[i - 1].y;
+    const double len2 = ex * ex + ey * ey;
+    const double w =
+        len2 > 0.0
+            ? std::clamp(((q.x - pts[i - 1].x) * ex + (q.y - pts[i - 1].y) * ey) / len2, 0.0, 1.0)
+            : 0.0;
+    best = std::min(best, std::hypot(q.x - pts[i - 1].x - w * ex, q.y - pts[i - 1].y - w * ey));
+  }
+  return best;
+}
+
+double first_crack_near_path(const StressPathSeries& series, const std::vector<CrackEvent>& cracks,
+                             double distance_m) {
+  double first = std::numeric_limits<double>::infinity();
+  for (const CrackEvent& c : cracks) {
+    if (c.time_s < first && distance_to_path(series, {c.x_m, c.y_m}) <= distance_m) {
+      first = c.time_s;
+    }
+  }
+  return first;
+}
+
+double stress_path_flaw_reach_m(const data::StressPathSpec& spec, const data::Specimen& specimen) {
+  if (spec.from_flaw.empty()) return 0.0;
+  for (const auto& f : specimen.flaws) {
+    const auto* slot = std::get_if<data::SlotFlaw>(&f);
+    if (slot != nullptr && slot->name == spec.from_flaw) {
+      return std::abs(spec.offset_m) + 0.5 * slot->width_m;
+    }
+  }
+  throw data::InputError("", 0, "stress_path.from_flaw",
+                         "stress path '" + spec.name + "': no slot named '" + spec.from_flaw + "'");
 }
 
 void write_stress_paths_case(const std::filesystem::path& case_path,

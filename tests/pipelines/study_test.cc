@@ -2,8 +2,10 @@
 // (CSV, markdown, HTML, per-scene crack and path files) and its physical sanity.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <string>
@@ -60,6 +62,22 @@ const std::vector<std::string>& nine_scenes() {
     return v;
   }();
   return scenes;
+}
+
+// The study paths follow their flaw 1 mm from its axis; the slot is 1 mm wide: the far face is
+// 1.5 mm from the path (docs/study.md "Stress paths before failure").
+constexpr double kFlawReachMm = 1.5;
+constexpr double kElementSizeMm = 3.0;  // the coarse scene below
+
+double distance_to_polyline(const std::vector<std::pair<double, double>>& pts, double x, double y) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+    const double ax = pts[i].first, ay = pts[i].second;
+    const double ex = pts[i + 1].first - ax, ey = pts[i + 1].second - ay;
+    const double w = std::clamp(((x - ax) * ex + (y - ay) * ey) / (ex * ex + ey * ey), 0.0, 1.0);
+    best = std::min(best, std::hypot(x - ax - w * ex, y - ay - w * ey));
+  }
+  return best;
 }
 
 // The value of `key` in a case file's /setup/resolved table, and where it came from.
@@ -138,6 +156,55 @@ TEST(Study, OneCoarseSceneGivesAStructuredAndSaneSummary) {
     for (const auto& s : samples) peak = std::max(peak, std::stod(s.at("max_principal_MPa")));
     EXPECT_NEAR(peak, std::stod(r.at(p + "_peak_principal_MPa")),
                 1e-3 * std::abs(peak));  // summary printed with 4 digits
+
+    // The pre-failure window, recomputed from the written files: it ends at the first crack in
+    // cracks.csv within the flaw's reach plus one element of the polyline through the path's
+    // points, and its peaks are the largest samples of the frames before that.
+    const double distance_mm = std::stod(r.at(p + "_prefailure_distance_mm"));
+    EXPECT_NEAR(distance_mm, kFlawReachMm + kElementSizeMm, 1e-9);
+    std::vector<std::pair<double, double>> polyline;  // mm, the points of the first frame
+    for (const auto& sample : samples) {
+      if (sample.at("time_s") != samples.front().at("time_s")) break;
+      polyline.push_back({std::stod(sample.at("x_mm")), std::stod(sample.at("y_mm"))});
+    }
+    ASSERT_EQ(polyline.size(), static_cast<std::size_t>(kPathPoints));
+    double end_us = std::numeric_limits<double>::infinity();
+    for (const auto& c : cracks) {
+      const double d =
+          distance_to_polyline(polyline, std::stod(c.at("x_mm")), std::stod(c.at("y_mm")));
+      if (d <= distance_mm) end_us = std::min(end_us, std::stod(c.at("time_us")));
+    }
+    if (std::isfinite(end_us)) {
+      EXPECT_NEAR(std::stod(r.at(p + "_prefailure_end_us")), end_us, 1e-3 * end_us);
+    } else {
+      EXPECT_EQ(r.at(p + "_prefailure_end_us"), "");  // no crack there: the window is the run
+    }
+    double pre_principal = -1e300, pre_shear = -1e300, pre_principal_us = 0.0;
+    int pre_principal_point = 0, pre_shear_point = 0;
+    for (const auto& sample : samples) {
+      const double t_us = std::stod(sample.at("time_s")) * 1e6;
+      if (!(t_us < end_us)) continue;
+      const double principal = std::stod(sample.at("max_principal_MPa"));
+      const double shear = std::stod(sample.at("max_shear_MPa"));
+      if (principal > pre_principal) {
+        pre_principal = principal;
+        pre_principal_point = std::stoi(sample.at("point"));
+        pre_principal_us = t_us;
+      }
+      if (shear > pre_shear) {
+        pre_shear = shear;
+        pre_shear_point = std::stoi(sample.at("point"));
+      }
+    }
+    ASSERT_GT(pre_principal_point, 0) << "no frame before the window's end";
+    EXPECT_NEAR(std::stod(r.at(p + "_prefailure_peak_principal_MPa")), pre_principal,
+                1e-3 * std::abs(pre_principal));
+    EXPECT_EQ(std::stoi(r.at(p + "_prefailure_peak_principal_point")), pre_principal_point);
+    EXPECT_NEAR(std::stod(r.at(p + "_prefailure_peak_principal_us")), pre_principal_us, 1e-6);
+    EXPECT_NEAR(std::stod(r.at(p + "_prefailure_peak_shear_MPa")), pre_shear,
+                1e-3 * std::abs(pre_shear));
+    EXPECT_EQ(std::stoi(r.at(p + "_prefailure_peak_shear_point")), pre_shear_point);
+    EXPECT_LE(pre_principal, peak);  // a window of the run
   }
 }
 

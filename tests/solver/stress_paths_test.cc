@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -268,6 +269,116 @@ TEST(StressPaths, FlawPathRunsTipToTipWithItsOffset) {
               kGeometryTolerance);  // Point 6 abreast of the centre
   spec.from_flaw = "no_such_flaw";
   EXPECT_THROW(stress_path_points(spec, specimen), data::InputError);
+}
+
+// A synthetic path history with a known answer: 11 points, frames every 2 us from 0 to 10 us.
+// Up to 4 us the sigma_1 profile is a bump 10 MPa * (f + 1) high at Point 5 and tau_max a bump
+// 4 MPa * (f + 1) at Point 1; from 6 us on (after a "crack") sigma_1 jumps to 90 MPa at Point 9
+// and tau_max to 70 MPa at Point 11. Baseline 1 MPa everywhere else.
+StressPathSeries synthetic_history() {
+  StressPathSeries s;
+  s.name = "synthetic";
+  for (int k = 0; k < 11; ++k) s.points.push_back({1e-3 * k, 0.0});
+  s.block.assign(11, 0);
+  for (int f = 0; f < 6; ++f) {
+    s.frame_time_s.push_back(2e-6 * f);
+    for (int k = 0; k < 11; ++k) {
+      const int point = k + 1;
+      double principal = 1e6, shear = 1e6;
+      if (f <= 2) {
+        if (point == 5) principal = 10e6 * (f + 1);
+        if (point == 1) shear = 4e6 * (f + 1);
+      } else {
+        if (point == 9) principal = 90e6;
+        if (point == 11) shear = 70e6;
+      }
+      s.max_principal_Pa.push_back(principal);
+      s.max_shear_Pa.push_back(shear);
+    }
+  }
+  return s;
+}
+
+TEST(StressPaths, PeakBeforeATimeTakesOnlyTheEarlierFramesAndSaysWhereItSits) {
+  const StressPathSeries s = synthetic_history();
+  const StressPathPeak all = stress_path_peak(s, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(all.frames, 6);
+  EXPECT_DOUBLE_EQ(all.max_principal_Pa, 90e6);
+  EXPECT_EQ(all.principal_point, 9);
+  EXPECT_DOUBLE_EQ(all.principal_time_s, 6e-6);  // the first of the equal frames
+  EXPECT_DOUBLE_EQ(all.max_shear_Pa, 70e6);
+  EXPECT_EQ(all.shear_point, 11);
+  EXPECT_DOUBLE_EQ(all.shear_time_s, 6e-6);
+  // Before 5 us: frames 0, 2 and 4 us; the peaks of the bump at 4 us.
+  const StressPathPeak pre = stress_path_peak(s, 5e-6);
+  EXPECT_EQ(pre.frames, 3);
+  EXPECT_DOUBLE_EQ(pre.max_principal_Pa, 30e6);
+  EXPECT_EQ(pre.principal_point, 5);
+  EXPECT_DOUBLE_EQ(pre.principal_time_s, 4e-6);
+  EXPECT_DOUBLE_EQ(pre.max_shear_Pa, 12e6);
+  EXPECT_EQ(pre.shear_point, 1);
+  EXPECT_DOUBLE_EQ(pre.shear_time_s, 4e-6);
+  // "Before" is strict: a window ending at 4 us holds the frames at 0 and 2 us only.
+  const StressPathPeak strict = stress_path_peak(s, 4e-6);
+  EXPECT_EQ(strict.frames, 2);
+  EXPECT_DOUBLE_EQ(strict.max_principal_Pa, 20e6);
+  EXPECT_DOUBLE_EQ(strict.principal_time_s, 2e-6);
+  // No frame before t = 0: no peak.
+  const StressPathPeak none = stress_path_peak(s, 0.0);
+  EXPECT_EQ(none.frames, 0);
+  EXPECT_EQ(none.principal_point, 0);
+  EXPECT_TRUE(std::isnan(none.max_principal_Pa));
+  EXPECT_TRUE(std::isnan(none.max_shear_Pa));
+}
+
+CrackEvent crack_at(double time_s, double x_m, double y_m) {
+  CrackEvent c;
+  c.time_s = time_s;
+  c.x_m = x_m;
+  c.y_m = y_m;
+  c.mode = FractureMode::tension;
+  return c;
+}
+
+TEST(StressPaths, FirstCrackNearThePathIsTheEarliestWithinTheDistance) {
+  StressPathSeries s;  // a bent path: (0, 0) -> (10, 0) -> (10, 10) mm, as 3 points
+  s.points = {{0.0, 0.0}, {0.01, 0.0}, {0.01, 0.01}};
+  EXPECT_NEAR(distance_to_path(s, {0.005, 0.003}), 0.003, kGeometryTolerance);    // first leg
+  EXPECT_NEAR(distance_to_path(s, {0.013, 0.004}), 0.003, kGeometryTolerance);    // second leg
+  EXPECT_NEAR(distance_to_path(s, {-0.003, -0.004}), 0.005, kGeometryTolerance);  // past Point 1
+  EXPECT_NEAR(distance_to_path(s, {0.012, -0.002}), std::sqrt(8e-6), kGeometryTolerance);
+  // Cracks (not in time order): far at 1 us, 2.83 mm off the corner at 2 us, 1.9 mm off the
+  // first leg at 3 us, on the path at 5 us.
+  const std::vector<CrackEvent> cracks = {crack_at(5e-6, 0.01, 0.005), crack_at(1e-6, 0.03, 0.03),
+                                          crack_at(3e-6, 0.004, -0.0019),
+                                          crack_at(2e-6, 0.012, -0.002)};
+  EXPECT_DOUBLE_EQ(first_crack_near_path(s, cracks, 0.0018), 5e-6);
+  EXPECT_DOUBLE_EQ(first_crack_near_path(s, cracks, 0.002), 3e-6);
+  EXPECT_DOUBLE_EQ(first_crack_near_path(s, cracks, 0.003), 2e-6);
+  EXPECT_DOUBLE_EQ(first_crack_near_path(s, cracks, 0.1), 1e-6);
+  EXPECT_TRUE(std::isinf(first_crack_near_path(s, {crack_at(1e-6, 0.03, 0.03)}, 0.002)));
+}
+
+TEST(StressPaths, FlawReachIsTheOffsetPlusTheSlotsHalfWidth) {
+  data::Specimen specimen = testing::disc(0.075, 0.025);
+  data::SlotFlaw slot;
+  slot.name = "perpendicular_flaw";
+  slot.centre_m = {-0.018, 0.0};
+  slot.length_m = 0.015;
+  slot.width_m = 0.001;
+  slot.angle_rad = std::acos(-1.0) / 2.0;
+  specimen.flaws.push_back(slot);
+  data::StressPathSpec spec;
+  spec.name = "perpendicular";
+  spec.from_flaw = "perpendicular_flaw";
+  spec.offset_m = -0.001;
+  EXPECT_NEAR(stress_path_flaw_reach_m(spec, specimen), 0.0015, kGeometryTolerance);
+  data::StressPathSpec line;
+  line.name = "line";
+  line.polyline_m = {{0.0, 0.0}, {0.01, 0.0}};
+  EXPECT_EQ(stress_path_flaw_reach_m(line, specimen), 0.0);
+  spec.from_flaw = "no_such_flaw";
+  EXPECT_THROW(stress_path_flaw_reach_m(spec, specimen), data::InputError);
 }
 
 }  // namespace

@@ -84,6 +84,34 @@ std::vector<StressPathSeries> scenario_stress_paths(const std::vector<data::Stre
                                                     const Model& model,
                                                     const std::vector<Frame>& frames);
 
+// The largest sigma_1 and the largest tau_max of one path over the frames whose time is before
+// `before_s` (all frames for +inf), and where each sits: the point (1..N, as the study numbers
+// them, Point 1 at the path's first vertex) and the frame time. Ties go to the earlier frame,
+// then the lower point. With no frame in the window, `frames` is 0, the points 0 and the values
+// NaN.
+struct StressPathPeak {
+  int frames = 0;  // frames in the window
+  double max_principal_Pa = 0.0, principal_time_s = 0.0;
+  int principal_point = 0;
+  double max_shear_Pa = 0.0, shear_time_s = 0.0;
+  int shear_point = 0;
+};
+StressPathPeak stress_path_peak(const StressPathSeries& series, double before_s);
+
+// Distance from q to the polyline through the path's points (m).
+double distance_to_path(const StressPathSeries& series, data::Point2 q);
+
+// The time of the first crack whose reference position lies within `distance_m` of the path
+// (distance_to_path), +inf when none does. The window before it is the path's pre-failure
+// window (docs/study.md "Stress paths before failure").
+double first_crack_near_path(const StressPathSeries& series, const std::vector<CrackEvent>& cracks,
+                             double distance_m);
+
+// How far the rock on the far side of a path's flaw lies from the path: for a `from_flaw`
+// path, |offset| plus the slot's half width (its far face); 0 for a polyline. Throws
+// data::InputError for an unknown slot.
+double stress_path_flaw_reach_m(const data::StressPathSpec& spec, const data::Specimen& specimen);
+
 // Writes /simulation/stress_paths/<name>/{points_m, frame_time_s, max_principal_stress_Pa,
 // max_shear_stress_Pa} (docs/case-file.md) into an existing case file, after
 // write_simulation_case (which replaces /simulation). Nothing is written for no paths.
