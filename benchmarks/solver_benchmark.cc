@@ -141,27 +141,32 @@ void BM_SpecimenIIIShared(benchmark::State& state) {
 // The whole fracture scene: 400 us with breaking and contact (the 60 s bar), with
 // the scenario's softening; intact interfaces as springs (default) or shared nodes (extrinsic
 // cohesive springs, solver/src/cohesive.h).
-void run_fracture(benchmark::State& state, Scene& scene, data::IntactInterfaces mode) {
+void run_fracture(benchmark::State& state, Scene& scene, data::IntactInterfaces mode,
+                  bool face_contact = false) {
   const int threads = static_cast<int>(state.range(0));
   solver::SimulationOptions opt = scene.options;
   opt.num_threads = threads;
   opt.intact_interfaces = mode;
+  opt.contact.faces = face_contact;
   opt.fracture = scene.material;
   opt.end_time_s = 400e-6;
   long steps = 0;
   std::size_t cracks = 0;
   double dt = 0.0;
+  int builds = 0;
   for (auto _ : state) {
     const solver::SimulationResult r = solver::simulate(scene.model, scene.bars, scene.pulse, opt);
     if (!r.ok()) state.SkipWithError(r.message.c_str());
     steps = r.steps;
     cracks = r.cracks.size();
     dt = r.time_step_s;
+    builds = r.contact_builds;
   }
   const solver::Model& m = scene.model;
   state.counters["blocks"] = m.num_blocks;
   state.counters["steps"] = static_cast<double>(steps);
   state.counters["cracked_springs"] = static_cast<double>(cracks);
+  state.counters["contact_builds"] = builds;
   state.counters["dt_over_h_c"] = dt / (scene.h / std::sqrt(m.youngs_modulus_Pa / m.density_kg_m3));
   state.counters["block_steps_per_s"] =
       benchmark::Counter(static_cast<double>(m.num_blocks) * static_cast<double>(steps),
@@ -175,6 +180,11 @@ void BM_SpecimenIIIFracture(benchmark::State& state) {
 void BM_SpecimenIIIFractureShared(benchmark::State& state) {
   static std::unique_ptr<Scene> scene = specimen_iii();
   run_fracture(state, *scene, data::IntactInterfaces::shared_nodes);
+}
+// As kolsky simulate --fracture and kolsky study run it: face contact on as well.
+void BM_SpecimenIIIFractureSharedFaces(benchmark::State& state) {
+  static std::unique_ptr<Scene> scene = specimen_iii();
+  run_fracture(state, *scene, data::IntactInterfaces::shared_nodes, true);
 }
 
 BENCHMARK(BM_Strip)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(0.1);
@@ -205,6 +215,12 @@ BENCHMARK(BM_SpecimenIIIFracture)
     ->UseRealTime()
     ->Iterations(1);
 BENCHMARK(BM_SpecimenIIIFractureShared)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
+BENCHMARK(BM_SpecimenIIIFractureSharedFaces)
     ->Arg(1)
     ->Arg(2)
     ->Unit(benchmark::kSecond)

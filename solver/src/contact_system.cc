@@ -49,6 +49,7 @@ ContactSystem::ContactSystem(const Model& model, const ContactSettings& settings
                       (dx * dx + dy * dy) / (4.0 * area);
     edge_k_n_[be] = kn;
     edge_k_t_[be] = kn * G / M;
+    max_edge_ = std::max(max_edge_, std::sqrt(dx * dx + dy * dy));
   }
   if (settings_.faces) {
     double sum = 0.0;
@@ -74,7 +75,6 @@ ContactSystem::ContactSystem(const Model& model, const ContactSettings& settings
     }
     mean_edge_ = sum / count;
     margin_ = settings_.margin_fraction * mean_edge_;
-    pending_surface_ = true;
   }
 }
 
@@ -130,18 +130,73 @@ void ContactSystem::add_surface_edge(int edge) {
         surface_nodes_.push_back(node);
       }
     }
-    pending_surface_ = true;
+    new_edges_.push_back(be);
   }
+}
+
+void ContactSystem::insert_in_grid(int k, double x, double y) {
+  const int ix = std::clamp(static_cast<int>(std::floor((x - grid_x0_) / cell_)), 0, grid_nx_ - 1);
+  const int iy = std::clamp(static_cast<int>(std::floor((y - grid_y0_) / cell_)), 0, grid_ny_ - 1);
+  const int c = iy * grid_nx_ + ix;
+  node_next_[k] = cell_head_[c];
+  cell_head_[c] = k;
+}
+
+template <typename F>
+void ContactSystem::for_nodes_in_box(double x0, double y0, double x1, double y1, F f) const {
+  // Cells are clamped at the grid's border on insertion and here alike.
+  const int ix0 =
+      std::clamp(static_cast<int>(std::floor((x0 - grid_x0_) / cell_)), 0, grid_nx_ - 1);
+  const int iy0 =
+      std::clamp(static_cast<int>(std::floor((y0 - grid_y0_) / cell_)), 0, grid_ny_ - 1);
+  const int ix1 =
+      std::clamp(static_cast<int>(std::floor((x1 - grid_x0_) / cell_)), 0, grid_nx_ - 1);
+  const int iy1 =
+      std::clamp(static_cast<int>(std::floor((y1 - grid_y0_) / cell_)), 0, grid_ny_ - 1);
+  for (int iy = iy0; iy <= iy1; ++iy) {
+    for (int ix = ix0; ix <= ix1; ++ix) {
+      for (int k = cell_head_[iy * grid_nx_ + ix]; k >= 0; k = node_next_[k]) f(k);
+    }
+  }
+}
+
+bool ContactSystem::pair_within(int i, int be, double radius, const double* ux,
+                                const double* uy) const {
+  const Model& m = model_;
+  const int b = be / 3, j = be % 3;
+  const int n0 = 3 * b + j, n1 = 3 * b + (j + 1) % 3;
+  // The block's three mesh vertices: a copy of any of them (another block's node at that
+  // vertex) is never a face contact of this block. Copies of the edge's own vertices belong
+  // to the springs or the broken pairs; a copy of the opposite vertex v2 sits on the block's
+  // boundary by construction (g = 0 behind the two edges through v2), so the test in forces()
+  // found it "inside" and pushed it out through this edge from the depth of the block's whole
+  // altitude: the blow-up of the Specimen III scene (docs/fracture.md, issue 5).
+  const int vi = m.vertex[i];
+  if (i / 3 == b || vi == m.vertex[n0] || vi == m.vertex[n1] ||
+      vi == m.vertex[3 * b + (j + 2) % 3]) {
+    return false;
+  }
+  const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];
+  const double ex = m.x0[n1] + ux[n1] - x0, ey = m.y0[n1] + uy[n1] - y0;
+  const double px = m.x0[i] + ux[i] - x0, py = m.y0[i] + uy[i] - y0;
+  const double xi = std::clamp((px * ex + py * ey) / (ex * ex + ey * ey), 0.0, 1.0);
+  const double dx = px - xi * ex, dy = py - xi * ey;
+  return dx * dx + dy * dy < radius * radius;
 }
 
 void ContactSystem::build(const double* ux, const double* uy, int step) {
   const Model& m = model_;
   last_build_ = step;
-  pending_surface_ = false;
   ++builds_;
+  new_edges_.clear();
   const int ns = static_cast<int>(surface_nodes_.size());
+  admitted_nodes_ = surface_nodes_.size();
   build_x_.resize(ns);
   build_y_.resize(ns);
+  std::vector<Candidate> old;
+  old.swap(candidates_);
+  candidate_keys_.clear();
+  if (ns == 0) return;
   double xmin = std::numeric_limits<double>::infinity(), ymin = xmin, xmax = -xmin, ymax = -xmin;
   for (int k = 0; k < ns; ++k) {
     const int i = surface_nodes_[k];
@@ -153,38 +208,20 @@ void ContactSystem::build(const double* ux, const double* uy, int step) {
     ymin = std::min(ymin, y);
     ymax = std::max(ymax, y);
   }
-  std::vector<Candidate> old;
-  old.swap(candidates_);
-  if (ns == 0) return;
-  double max_len = 0.0;
-  for (const int be : surface_edges_) {
-    const int b = be / 3, j = be % 3, j1 = (j + 1) % 3;
-    max_len = std::max(max_len, std::hypot(m.x0[3 * b + j1] - m.x0[3 * b + j],
-                                           m.y0[3 * b + j1] - m.y0[3 * b + j]));
-  }
-  // Uniform grid of cells no smaller than the longest surface edge plus the margin, at most
-  // about 4 cells per surface node.
-  double cell = max_len + margin_;
-  const double span_x = xmax - xmin + cell, span_y = ymax - ymin + cell;
-  while ((span_x / cell) * (span_y / cell) > 4.0 * ns + 16.0) cell *= 1.5;
-  const int cx = static_cast<int>(span_x / cell) + 1, cy = static_cast<int>(span_y / cell) + 1;
-  auto cell_of = [&](double x, double y, int* ix, int* iy) {
-    *ix = std::clamp(static_cast<int>((x - xmin) / cell), 0, cx - 1);
-    *iy = std::clamp(static_cast<int>((y - ymin) / cell), 0, cy - 1);
-  };
-  std::vector<int> start(static_cast<std::size_t>(cx) * cy + 1, 0), order(ns);
-  std::vector<int> node_cell(ns);
-  for (int k = 0; k < ns; ++k) {
+  // Cells of the mean surface edge (a handful of nodes each), at most about 4 per node of the
+  // model (every node may become surface).
+  cell_ = std::max(mean_edge_, 1e-12);
+  const double span_x = xmax - xmin + cell_, span_y = ymax - ymin + cell_;
+  while ((span_x / cell_) * (span_y / cell_) > 4.0 * m.num_nodes() + 16.0) cell_ *= 1.5;
+  grid_x0_ = xmin - 0.5 * cell_;
+  grid_y0_ = ymin - 0.5 * cell_;
+  grid_nx_ = static_cast<int>(span_x / cell_) + 1;
+  grid_ny_ = static_cast<int>(span_y / cell_) + 1;
+  cell_head_.assign(static_cast<std::size_t>(grid_nx_) * grid_ny_, -1);
+  node_next_.assign(ns, -1);
+  for (int k = ns - 1; k >= 0; --k) {
     const int i = surface_nodes_[k];
-    int ix, iy;
-    cell_of(m.x0[i] + ux[i], m.y0[i] + uy[i], &ix, &iy);
-    node_cell[k] = iy * cx + ix;
-    ++start[node_cell[k] + 1];
-  }
-  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (int k = 0; k < ns; ++k) order[fill[node_cell[k]]++] = surface_nodes_[k];
+    insert_in_grid(k, m.x0[i] + ux[i], m.y0[i] + uy[i]);
   }
   const std::int64_t nn = m.num_nodes();
   for (const int be : surface_edges_) {
@@ -192,42 +229,84 @@ void ContactSystem::build(const double* ux, const double* uy, int step) {
     const int n0 = 3 * b + j, n1 = 3 * b + (j + 1) % 3;
     const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];
     const double x1 = m.x0[n1] + ux[n1], y1 = m.y0[n1] + uy[n1];
-    const double ex = x1 - x0, ey = y1 - y0, len2 = ex * ex + ey * ey;
-    int ix0, iy0, ix1, iy1;
-    cell_of(std::min(x0, x1) - margin_, std::min(y0, y1) - margin_, &ix0, &iy0);
-    cell_of(std::max(x0, x1) + margin_, std::max(y0, y1) + margin_, &ix1, &iy1);
-    // The block's three mesh vertices: a copy of any of them (another block's node at that
-    // vertex) is never a face contact of this block. Copies of the edge's own vertices belong
-    // to the springs or the broken pairs; a copy of the opposite vertex v2 sits on the block's
-    // boundary by construction (g = 0 behind the two edges through v2), so the test below
-    // found it "inside" and pushed it out through this edge from the depth of the block's
-    // whole altitude: the blow-up of the Specimen III scene (docs/fracture.md, issue 5).
-    const int v0 = m.vertex[n0], v1 = m.vertex[n1], v2 = m.vertex[3 * b + (j + 2) % 3];
-    for (int iy = iy0; iy <= iy1; ++iy) {
-      for (int ix = ix0; ix <= ix1; ++ix) {
-        const int c = iy * cx + ix;
-        for (int q = start[c]; q < start[c + 1]; ++q) {
-          const int i = order[q];
-          // Not against its own block, nor copies of its vertices (see above).
-          const int vi = m.vertex[i];
-          if (i / 3 == b || vi == v0 || vi == v1 || vi == v2) continue;
-          const double px = m.x0[i] + ux[i] - x0, py = m.y0[i] + uy[i] - y0;
-          const double xi = std::clamp((px * ex + py * ey) / len2, 0.0, 1.0);
-          const double dx = px - xi * ex, dy = py - xi * ey;
-          if (dx * dx + dy * dy >= margin_ * margin_) continue;
-          candidates_.push_back({static_cast<std::int64_t>(i) * nn + be, {}});
-        }
-      }
-    }
+    for_nodes_in_box(std::min(x0, x1) - margin_, std::min(y0, y1) - margin_,
+                     std::max(x0, x1) + margin_, std::max(y0, y1) + margin_, [&](int k) {
+                       const int i = surface_nodes_[k];
+                       if (pair_within(i, be, margin_, ux, uy)) {
+                         candidates_.push_back({i, be, {}});
+                       }
+                     });
   }
-  std::sort(candidates_.begin(), candidates_.end(),
-            [](const Candidate& l, const Candidate& r) { return l.key < r.key; });
+  std::sort(candidates_.begin(), candidates_.end(), [nn](const Candidate& l, const Candidate& r) {
+    return key(l.node, l.block_edge, nn) < key(r.node, r.block_edge, nn);
+  });
   // Carry the stick state of pairs that stay candidates.
+  std::sort(old.begin(), old.end(), [nn](const Candidate& l, const Candidate& r) {
+    return key(l.node, l.block_edge, nn) < key(r.node, r.block_edge, nn);
+  });
   std::size_t o = 0;
+  candidate_keys_.reserve(2 * candidates_.size());
   for (Candidate& c : candidates_) {
-    while (o < old.size() && old[o].key < c.key) ++o;
-    if (o < old.size() && old[o].key == c.key) c.state = old[o].state;
+    const std::int64_t kc = key(c.node, c.block_edge, nn);
+    while (o < old.size() && key(old[o].node, old[o].block_edge, nn) < kc) ++o;
+    if (o < old.size() && key(old[o].node, old[o].block_edge, nn) == kc) c.state = old[o].state;
+    candidate_keys_.insert(kc);
   }
+}
+
+void ContactSystem::admit_new_surface(const double* ux, const double* uy) {
+  const Model& m = model_;
+  const std::int64_t nn = m.num_nodes();
+  const std::size_t ns = surface_nodes_.size();
+  if (admitted_nodes_ == ns && new_edges_.empty()) return;
+  // New nodes join the grid at their current position, their reference from now on.
+  build_x_.resize(ns);
+  build_y_.resize(ns);
+  node_next_.resize(ns, -1);
+  const std::size_t first_new = admitted_nodes_;
+  for (std::size_t k = first_new; k < ns; ++k) {
+    const int i = surface_nodes_[k];
+    build_x_[k] = ux[i];
+    build_y_[k] = uy[i];
+    insert_in_grid(static_cast<int>(k), m.x0[i] + ux[i], m.y0[i] + uy[i]);
+  }
+  admitted_nodes_ = ns;
+  // Older nodes lie within m / 2 of their grid position; a pair with a new member that is
+  // 3 m / 2 apart now cannot close before the next build (docs/fracture.md "Broad phase").
+  const double radius = 1.5 * margin_, slack = 0.5 * margin_;
+  std::vector<Candidate> added;
+  auto consider = [&](int i, int be) {
+    if (!edge_is_surface_[be] || candidate_keys_.count(key(i, be, nn)) != 0) return;
+    if (!pair_within(i, be, radius, ux, uy)) return;
+    candidate_keys_.insert(key(i, be, nn));
+    added.push_back({i, be, {}});
+  };
+  for (const int be : new_edges_) {
+    const int b = be / 3, j = be % 3;
+    const int n0 = 3 * b + j, n1 = 3 * b + (j + 1) % 3;
+    const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];
+    const double x1 = m.x0[n1] + ux[n1], y1 = m.y0[n1] + uy[n1];
+    const double r = radius + slack;
+    for_nodes_in_box(std::min(x0, x1) - r, std::min(y0, y1) - r, std::max(x0, x1) + r,
+                     std::max(y0, y1) + r, [&](int k) { consider(surface_nodes_[k], be); });
+  }
+  // A surface edge within the radius of a new node has an end within radius + L / 2 of it
+  // (L at most 1.5 times the mesh's longest edge).
+  const double reach = radius + 0.75 * max_edge_ + slack;
+  for (std::size_t k = first_new; k < ns; ++k) {
+    const int i = surface_nodes_[k];
+    const double x = m.x0[i] + ux[i], y = m.y0[i] + uy[i];
+    for_nodes_in_box(x - reach, y - reach, x + reach, y + reach, [&](int q) {
+      const int end = surface_nodes_[q], b = end / 3, j = end % 3;
+      consider(i, 3 * b + j);            // the block edge that starts at `end`
+      consider(i, 3 * b + (j + 2) % 3);  // the one that ends there
+    });
+  }
+  new_edges_.clear();
+  std::sort(added.begin(), added.end(), [nn](const Candidate& l, const Candidate& r) {
+    return key(l.node, l.block_edge, nn) < key(r.node, r.block_edge, nn);
+  });
+  candidates_.insert(candidates_.end(), added.begin(), added.end());
 }
 
 bool ContactSystem::penetrates_through(int node, int block_edge, const double* ux,
@@ -293,6 +372,11 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
     const double nx = p.nx, ny = p.ny;
     const double gn = dx * nx + dy * ny;
     ContactPairState& st = p.state;
+    // Open with its friction account closed: contact_force would return 0 and leave the state
+    // as it is, so the velocities are not read.
+    if (gn >= 0.0 && st.stick_slip_m == 0.0 && st.tangential_N == 0.0 && st.stick_energy_J == 0.0) {
+      continue;
+    }
     const double rvx = p.w0 * (vx[p.b0] - vx[p.a0]) + p.w1 * (vx[p.b1] - vx[p.a1]);
     const double rvy = p.w0 * (vy[p.b0] - vy[p.a0]) + p.w1 * (vy[p.b1] - vy[p.a1]);
     const double ds = dt * (-rvx * ny + rvy * nx);
@@ -328,12 +412,11 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
 
   // 2. Faces: node-to-edge.
   if (settings_.faces) {
-    bool rebuild =
-        last_build_ < 0 || (pending_surface_ && step - last_build_ >= settings_.rebuild_interval);
+    bool rebuild = last_build_ < 0;
     if (!rebuild) {
       const double limit2 = 0.25 * margin_ * margin_;
-      const int built = static_cast<int>(build_x_.size());
-      for (int k = 0; k < built; ++k) {
+      const int admitted = static_cast<int>(admitted_nodes_);
+      for (int k = 0; k < admitted; ++k) {
         const int i = surface_nodes_[k];
         const double ddx = ux[i] - build_x_[k], ddy = uy[i] - build_y_[k];
         if (ddx * ddx + ddy * ddy > limit2) {
@@ -342,10 +425,13 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
         }
       }
     }
-    if (rebuild) build(ux, uy, step);
+    if (rebuild) {
+      build(ux, uy, step);
+    } else {
+      admit_new_surface(ux, uy);
+    }
     for (Candidate& c : candidates_) {
-      const int i = static_cast<int>(c.key / m.num_nodes());
-      const int be = static_cast<int>(c.key % m.num_nodes());
+      const int i = c.node, be = c.block_edge;
       const int b = be / 3, j = be % 3;
       const int n0 = 3 * b + j, n1 = 3 * b + (j + 1) % 3;
       const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];

@@ -7,14 +7,19 @@
 //      as the intact one, and the stable step of the intact mesh still holds.
 //   2. face contact: node-to-edge penalty between faces never joined (boundary edges: flaw
 //      faces, outline) and edges whose springs broke, compression only, same friction. Broad
-//      phase on a uniform grid over the surface nodes and edges, rebuilt when a surface node
-//      has moved more than half the search margin since the last build, or when new edges
-//      became surface (at most every `rebuild_interval` steps); candidates are (node, edge)
-//      pairs closer than the margin at the build, so no contact is missed between builds.
+//      phase on a uniform grid of the surface nodes at their reference positions (the position
+//      at the last full build, or when the node became surface). Candidates are (node, edge)
+//      pairs closer than the margin m at a full build, and pairs with a new surface node or
+//      edge closer than 3 m / 2 when it became surface (admitted the step it appears). A full
+//      build happens when some surface node has moved more than m / 2 from its reference. Then
+//      no pair outside the list can touch before the next build (docs/fracture.md "Broad
+//      phase" gives the bound).
 // Deterministic: forces are computed pair by pair (broken pairs in parallel, each pair writing
 // only its own entry) and accumulated serially in a fixed order, so the result does not depend
 // on the thread count.
 #include <cstdint>
+#include <unordered_set>
+#include <utility>
 #include <vector>
 
 #include "kolsky/solver/contact.h"
@@ -30,7 +35,6 @@ struct ContactSettings {
   // block of area A (half a semi-spring of that edge when fraction = 1 / 2).
   double face_penalty_fraction = 0.5;
   double margin_fraction = 0.5;  // search margin, fraction of the mean surface edge length
-  int rebuild_interval = 16;     // steps between builds forced by new surface edges
   // Factor on the broken-pair stiffness (1 - w) K: 1 in the springs mode; the shared-nodes
   // mode (simulate.h, IntactInterfaces) uses its own contact penalty over the model's.
   double pair_stiffness_scale = 1.0;
@@ -62,14 +66,36 @@ class ContactSystem {
   // Elastic energy held by the contacts (penalty plus stick springs) after the last forces().
   double stored_J() const { return stored_J_; }
   int builds() const { return builds_; }
+  // The face-contact candidates as (node, block edge), in the list's order (for tests).
+  std::vector<std::pair<int, int>> candidate_pairs() const {
+    std::vector<std::pair<int, int>> out;
+    for (const Candidate& c : candidates_) out.emplace_back(c.node, c.block_edge);
+    return out;
+  }
   int active_pairs() const { return active_; }
 
  private:
   struct Candidate {
-    std::int64_t key;  // node * (3 num_blocks) + block edge
+    int node;
+    int block_edge;  // 3 block + local edge
     ContactPairState state;
   };
+  static std::int64_t key(int node, int block_edge, std::int64_t num_nodes) {
+    return static_cast<std::int64_t>(node) * num_nodes + block_edge;
+  }
+  // Full build: the grid from every surface node's current position (its new reference) and
+  // the candidates within the margin, sorted by (node, edge), stick states carried over.
   void build(const double* ux, const double* uy, int step);
+  // Surface nodes and edges added since the last build or admission: their pairs within
+  // 3 m / 2 join the list (sorted among themselves, after the others).
+  void admit_new_surface(const double* ux, const double* uy);
+  void insert_in_grid(int k, double x, double y);
+  // Calls f(k) for every surface node k whose grid cell meets [x0, x1] x [y0, y1].
+  template <typename F>
+  void for_nodes_in_box(double x0, double y0, double x1, double y1, F f) const;
+  // Node i and block edge be qualify as a pair (not the edge's own block, not a copy of one of
+  // its block's three vertices) and lie closer than `radius` at (ux, uy).
+  bool pair_within(int i, int be, double radius, const double* ux, const double* uy) const;
   bool penetrates_through(int node, int block_edge, const double* ux, const double* uy) const;
   void add_force(int node, double fx, double fy, double* ax, double* ay, std::vector<int>* touched);
 
@@ -91,15 +117,22 @@ class ContactSystem {
   std::vector<Pair> pairs_;
   std::vector<std::uint8_t> edge_is_surface_;  // per block edge
   std::vector<int> surface_edges_;             // block edges 3 b + j
-  std::vector<int> surface_nodes_;             // their nodes
+  std::vector<int> surface_nodes_;             // their nodes, index k
   std::vector<std::uint8_t> node_is_surface_;  // per node
-  std::vector<double> build_x_, build_y_;      // surface node displacement at the build
-  std::vector<Candidate> candidates_;          // sorted by key
-  std::vector<double> edge_k_n_, edge_k_t_;    // per block edge: face penalty stiffness
-  std::vector<std::uint8_t> touched_flag_;     // per node
+  std::vector<double> build_x_, build_y_;      // per k: displacement at the reference
+  std::vector<Candidate> candidates_;          // build's sorted by key, then admissions
+  std::unordered_set<std::int64_t> candidate_keys_;
+  std::vector<double> edge_k_n_, edge_k_t_;  // per block edge: face penalty stiffness
+  std::vector<std::uint8_t> touched_flag_;   // per node
+  // Grid over the reference positions: cell_head_ per cell, node_next_ per k (-1 ends).
+  double grid_x0_ = 0.0, grid_y0_ = 0.0, cell_ = 1.0;
+  int grid_nx_ = 0, grid_ny_ = 0;
+  std::vector<int> cell_head_, node_next_;
+  std::vector<int> new_edges_;      // surface edges not yet admitted
+  std::size_t admitted_nodes_ = 0;  // surface_nodes_[k] for k >= this: not in the grid yet
   double margin_ = 0.0;
   double mean_edge_ = 0.0;
-  bool pending_surface_ = false;
+  double max_edge_ = 0.0;  // longest block edge of the reference mesh
   int last_build_ = -1;
   int builds_ = 0;
   int active_ = 0;

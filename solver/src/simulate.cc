@@ -181,10 +181,6 @@ bool ContactOptions::validate(std::string* error) const {
     *error = "ContactOptions::margin_fraction must be positive";
     return false;
   }
-  if (rebuild_interval_steps < 1) {
-    *error = "ContactOptions::rebuild_interval_steps must be at least 1";
-    return false;
-  }
   return true;
 }
 
@@ -312,7 +308,6 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
     cs.faces = options.contact.faces;
     cs.face_penalty_fraction = options.contact.face_penalty_fraction;
     cs.margin_fraction = options.contact.margin_fraction;
-    cs.rebuild_interval = options.contact.rebuild_interval_steps;
     cs.num_threads = options.num_threads;
     if (shared) {
       // Contacts of the shared-nodes mode at their own penalty (SharedNodesOptions).

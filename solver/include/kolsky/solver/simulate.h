@@ -67,11 +67,9 @@ struct ContactOptions {
   // Node-to-edge stiffness: fraction * P * M * t * L^2 / (4 A), L the edge, A its block's
   // area (a semi-spring of that edge when the fraction is 1 / 2... see docs/fracture.md).
   double face_penalty_fraction = 0.5;
-  // Search margin as a fraction of the mean surface edge length; the grid is rebuilt when a
-  // surface node has moved half of it, and (for new broken edges) at most every
-  // rebuild_interval_steps.
+  // Search margin as a fraction of the mean surface edge length: the grid is rebuilt when a
+  // surface node has moved half of it; new surface (broken edges) is admitted at once.
   double margin_fraction = 0.5;
-  int rebuild_interval_steps = 16;
 
   bool validate(std::string* error) const;
 };
