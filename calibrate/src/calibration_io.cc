@@ -266,6 +266,12 @@ void write_calibration(data::GroupWriter& g, const Summary& s, const Options& op
   ug.write("covariance", cov, "see unit");
   ug.write("correlation", cor, "1");
   ug.write("singular_values", s.uncertainty.singular_values, "1");
+  const int nv = static_cast<int>(s.uncertainty.singular_vectors.size());
+  data::RowMatrixXd vectors(nv, nv);
+  for (int i = 0; i < nv; ++i) {
+    for (int k = 0; k < nv; ++k) vectors(i, k) = s.uncertainty.singular_vectors[i][k];
+  }
+  ug.write("singular_vectors", vectors, "1");
   std::vector<std::string> dirs;
   std::vector<double> dir_sv;
   for (const auto& d : s.uncertainty.unidentified) {
@@ -274,6 +280,36 @@ void write_calibration(data::GroupWriter& g, const Summary& s, const Options& op
   }
   ug.write_strings("unidentified_directions", dirs);
   ug.write("unidentified_singular_values", dir_sv, "1");
+
+  // Shear envelope quantities the shot determines (DerivedQuantity), empty when no strength
+  // parameter of Eq. (4) or (5) is free.
+  data::GroupWriter dg = g.subgroup("derived");
+  dg.set_attribute("representative_shear_pressure_Pa",
+                   s.uncertainty.representative_shear_pressure_Pa);
+  dg.set_attribute("shear_breaks", static_cast<std::int64_t>(s.uncertainty.shear_breaks));
+  std::vector<std::string> dname, dunit, ddesc;
+  std::vector<double> dvalue, dsd, dcomp, dratio, dscale;
+  std::vector<std::int64_t> ddet;
+  for (const auto& d : s.uncertainty.derived) {
+    dname.push_back(d.name);
+    dunit.push_back(d.unit);
+    ddesc.push_back(d.description);
+    dvalue.push_back(d.value);
+    dsd.push_back(d.sd);
+    dcomp.push_back(d.undetermined_component);
+    dratio.push_back(d.secant_curvature_ratio);
+    dscale.push_back(d.secant_scale);
+    ddet.push_back(d.determined ? 1 : 0);
+  }
+  dg.write_strings("name", dname);
+  dg.write_strings("unit", dunit);
+  dg.write_strings("description", ddesc);
+  dg.write("value", dvalue, "see unit");
+  dg.write("sd", dsd, "see unit");
+  dg.write("determined", ddet, "1");
+  dg.write("undetermined_component", dcomp, "1");
+  dg.write("secant_curvature_ratio", dratio, "1");
+  dg.write("secant_scale", dscale, "1");
 
   data::GroupWriter ig = g.subgroup("iterations");
   std::vector<std::int64_t> stage, iteration, sims, accepted;

@@ -104,6 +104,81 @@ std::unique_ptr<ceres::LossFunction> make_loss(RobustLoss loss, double scale) {
   return nullptr;
 }
 
+bool has_free_envelope(const std::vector<Parameter>& parameters) {
+  for (const auto& p : parameters) {
+    if (p.free && (p.name == "a" || p.name == "b" || p.name == "k" || p.name == "tau0" ||
+                   p.name == "alpha")) {
+      return true;
+    }
+  }
+  return false;
+}
+
+int count_free(const std::vector<Parameter>& parameters) {
+  int n = 0;
+  for (const auto& p : parameters) n += p.free ? 1 : 0;
+  return n;
+}
+
+// Secant check of the derived quantities (Options::derived_secant_check_sd): the cost at
+// z +- t * step (step: one sd of the quantity along its least-cost direction), one parallel
+// batch; (c+ + c-) / 2 - c0 against the Gauss-Newton 0.5 t^2 step^T H step. Both sides'
+// average cancels the linear term, so a gradient left by a fit stopped on its budget does not
+// count as curvature.
+void secant_check(detail::Problem* problem, const std::vector<double>& z,
+                  const std::vector<Eigen::VectorXd>& steps, const Eigen::MatrixXd& hessian,
+                  const Options& options, Uncertainty* u) {
+  const double t = options.derived_secant_check_sd;
+  const int n = problem->num_free();
+  std::vector<std::vector<double>> points;
+  std::vector<int> which;
+  for (std::size_t i = 0; i < steps.size() && i < u->derived.size(); ++i) {
+    if (steps[i].size() != n) continue;
+    bool inside = true;
+    std::vector<double> lo = z, hi = z;
+    for (int j = 0; j < n; ++j) {
+      const Parameter& q = problem->parameters()[problem->free_indices()[j]];
+      lo[j] -= t * steps[i](j);
+      hi[j] += t * steps[i](j);
+      inside = inside && lo[j] >= q.internal_lower() && lo[j] <= q.internal_upper() &&
+               hi[j] >= q.internal_lower() && hi[j] <= q.internal_upper();
+    }
+    if (!inside) continue;
+    points.push_back(lo);
+    points.push_back(hi);
+    which.push_back(static_cast<int>(i));
+  }
+  if (points.empty()) return;
+  // Within the reserve, or as many quantities as it allows (the first ones: tau_s at P* first).
+  while (!points.empty() &&
+         problem->simulations() + static_cast<int>(points.size()) > problem->budget()) {
+    points.resize(points.size() - 2);
+    which.pop_back();
+  }
+  if (points.empty() || !problem->prefetch(points)) return;
+  if (!problem->evaluate(z.data(), false)) return;
+  const double c0 = problem->cost(problem->residuals());
+  for (std::size_t m = 0; m < which.size(); ++m) {
+    if (!problem->evaluate(points[2 * m].data(), false)) continue;
+    const double c_lo = problem->cost(problem->residuals());
+    if (!problem->evaluate(points[2 * m + 1].data(), false)) continue;
+    const double c_hi = problem->cost(problem->residuals());
+    const Eigen::VectorXd& d = steps[static_cast<std::size_t>(which[m])];
+    const double predicted = 0.5 * t * t * d.dot(hessian * d);
+    const double actual = 0.5 * (c_lo + c_hi) - c0;
+    DerivedQuantity& q = u->derived[static_cast<std::size_t>(which[m])];
+    q.secant_curvature_ratio = actual > 0.0 ? predicted / actual : INFINITY;
+    if (!(actual > 0.0)) {  // the cost does not rise at all: not determined to that sd
+      q.determined = false;
+      q.sd = NAN;
+      q.description += "; the cost does not rise over the secant check";
+      continue;
+    }
+    q.secant_scale = std::sqrt(std::max(1.0, q.secant_curvature_ratio));
+    q.sd *= q.secant_scale;
+  }
+}
+
 struct StageOutcome {
   Termination termination = Termination::failed;
   std::string message;
@@ -178,8 +253,12 @@ StageOutcome run_stage(const ForwardModel& model, const Measurements& data,
   out.parameters = parameters;
   auto gauge_loss = make_loss(options.gauge_loss, options.loss_scale);
   auto dic_loss = make_loss(options.dic_loss, options.loss_scale);
-  detail::Problem problem(model, data, parameters, options, max_time_s, budget, gauge_loss.get(),
-                          dic_loss.get());
+  // Runs reserved for the secant check of the derived envelope quantities (at most three).
+  const int secant_reserve = options.derived_secant_check_sd > 0.0 && has_free_envelope(parameters)
+                                 ? std::min(6, std::max(0, budget - 1 - 2 * count_free(parameters)))
+                                 : 0;
+  detail::Problem problem(model, data, parameters, options, max_time_s, budget - secant_reserve,
+                          gauge_loss.get(), dic_loss.get());
   out.num_residuals = problem.num_residuals();
   auto finish = [&](Termination t, const std::string& msg) {
     out.termination = t;
@@ -270,11 +349,17 @@ StageOutcome run_stage(const ForwardModel& model, const Measurements& data,
   }
 
   // Uncertainty and block report at the result; the Jacobian there is usually cached.
+  std::vector<Eigen::VectorXd> steps;
+  Eigen::MatrixXd hessian;
+  std::vector<double> zu;  // where the uncertainty was computed
   if (problem.evaluate(zf.data(), true)) {
-    out.uncertainty = detail::compute_uncertainty(problem, zf.data(), options);
+    out.uncertainty = detail::compute_uncertainty(problem, zf.data(), options, &steps, &hessian);
+    zu = zf;
   } else if (const std::vector<double> zj = problem.restore_jacobian_point(); !zj.empty()) {
     // No Jacobian at the result within the budget: the last iterate that has one.
-    out.uncertainty = detail::compute_uncertainty(problem, zj.data(), options);
+    out.uncertainty =
+        detail::compute_uncertainty(problem, zj.data(), options, &steps, &hessian, zf.data());
+    zu = zf;  // the secant check about the result
     out.uncertainty.message +=
         " (at the last iterate with a Jacobian, not the final point: " + problem.error() + ")";
     problem.evaluate(zf.data(), false);
@@ -282,6 +367,11 @@ StageOutcome run_stage(const ForwardModel& model, const Measurements& data,
     out.uncertainty.message = "uncertainty not computed: " + problem.error();
     problem.evaluate(zf.data(), false);
   }
+  if (!zu.empty() && secant_reserve > 0) {
+    problem.add_budget(secant_reserve);
+    secant_check(&problem, zu, steps, hessian, options, &out.uncertainty);
+  }
+  problem.evaluate(zf.data(), false);  // cached
   out.final_cost = problem.cost(problem.residuals());
   const Eigen::VectorXd final_u = problem.unweighted(problem.residuals());
   for (const auto& b : problem.blocks()) {

@@ -90,6 +90,8 @@ class CdemShot : public SimulatedShot {
     if (const auto* emc = std::get_if<data::ExtendedMohrCoulombStrength>(&s.material.strength)) {
       record_.envelope_pressure_scale_Pa =
           data::hel_pressure_Pa(emc->hel_Pa, s.material.poisson_ratio);
+      record_.envelope_stress_scale_Pa =
+          data::hel_shear_stress_Pa(emc->hel_Pa, s.material.poisson_ratio);
     }
     for (const auto& c : r.cracks) {
       if (c.mode == solver::FractureMode::tension) {

@@ -139,19 +139,24 @@ ParameterValues Problem::values_of_key(const Key& key) const {
 }
 
 bool Problem::run_all(const std::vector<Key>& keys) {
-  if (cache_.size() > 64) {  // runs of earlier iterations are not reused
-    for (auto it = cache_.begin(); it != cache_.end();) {
-      it = std::find(keys.begin(), keys.end(), it->first) == keys.end() ? cache_.erase(it)
-                                                                        : std::next(it);
-    }
-  }
   std::vector<Key> todo;
   for (const Key& k : keys) {
     if (!cache_.count(k) && std::find(todo.begin(), todo.end(), k) == todo.end()) {
       todo.push_back(k);
     }
   }
-  if (todo.empty()) return true;
+  if (todo.empty()) return true;  // all cached: nothing is evicted either
+  if (cache_.size() > 64) {       // runs of earlier iterations are not reused
+    // Except the runs of the last Jacobian's point and of the best point: the uncertainty may be
+    // computed at either, and the Eq. (5) envelope check reads that run's fracture record.
+    std::vector<Key> keep = keys;
+    if (!z_j_.empty()) keep.push_back(key_of(parameters_at(z_j_.data())));
+    if (!best_z_.empty()) keep.push_back(key_of(parameters_at(best_z_.data())));
+    for (auto it = cache_.begin(); it != cache_.end();) {
+      it = std::find(keep.begin(), keep.end(), it->first) == keep.end() ? cache_.erase(it)
+                                                                        : std::next(it);
+    }
+  }
   if (options_.interrupt && options_.interrupt->load()) {
     interrupted_ = true;
     error_ = "interrupted";

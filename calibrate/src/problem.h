@@ -63,6 +63,12 @@ class Problem {
   // interrupt (as evaluate).
   bool prefetch(const std::vector<std::vector<double>>& points);
   int budget() const { return budget_; }
+  // Raises the budget by `runs` (the calibrator's reserve for the secant check of derived
+  // quantities, Options::derived_secant_check) and clears the budget-hit flag.
+  void add_budget(int runs) {
+    budget_ += runs;
+    budget_hit_ = false;
+  }
   // The simulated shot of the forward run at z if it is cached and succeeded, else nullptr.
   const SimulatedShot* shot_at(const double* z) const;
   const Eigen::VectorXd& residuals() const { return r_; }

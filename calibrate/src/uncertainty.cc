@@ -2,6 +2,7 @@
 
 #include <ceres/loss_function.h>
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
@@ -34,27 +35,40 @@ double chi_square_quantile(int k, double p_value) {
 
 // The Eq. (5) envelope check (Options::envelope_min_relative_singular_value): directions of
 // the free a, b, k (internal coordinates) that tau_s at the shot's shear-break pressures does
-// not determine. Each is added to u->unidentified and its parameters lose their sd.
-void check_envelope(const Problem& problem, const double* z, const Options& options,
-                    Uncertainty* u) {
-  if (!(options.envelope_min_relative_singular_value > 0.0)) return;
+// not determine.
+struct EnvelopeNulls {
+  std::vector<UnidentifiedDirection> directions;
+  Eigen::MatrixXd z;  // [n x directions]: each direction as a unit vector in internal coordinates
+  // For DerivedQuantity::determined: the column normalisation of d tau_s / dz (free index ->
+  // norm, 0 where not an envelope column) and each null direction in normalised units.
+  Eigen::VectorXd norms;
+  Eigen::MatrixXd normalised;  // [n x directions]
+};
+
+EnvelopeNulls envelope_nulls(const Problem& problem, const double* z, const Options& options) {
+  EnvelopeNulls out;
+  const int n = problem.num_free();
+  out.z.resize(n, 0);
+  out.normalised.resize(n, 0);
+  out.norms = Eigen::VectorXd::Zero(n);
+  if (!(options.envelope_min_relative_singular_value > 0.0)) return out;
   const SimulatedShot* shot = problem.shot_at(z);
   const auto record = shot ? shot->fracture_record() : std::nullopt;
   if (!record || record->shear_pressures_Pa.empty() ||
       !(record->envelope_pressure_scale_Pa > 0.0)) {
-    return;
+    return out;
   }
   const auto p = problem.parameters_at(z);
   const auto& free = problem.free_indices();
   const Parameter* b = find_parameter(p, "b");
   const Parameter* k = find_parameter(p, "k");
-  if (!b || !k) return;
+  if (!b || !k) return out;
   std::vector<int> cols;  // free indices j of a, b, k
-  for (int j = 0; j < problem.num_free(); ++j) {
+  for (int j = 0; j < n; ++j) {
     const std::string& name = p[free[j]].name;
     if (name == "a" || name == "b" || name == "k") cols.push_back(j);
   }
-  if (cols.size() < 2) return;
+  if (cols.size() < 2) return out;
   // d tau_s / d(a, b, k) at each shear break, over tau_HEL, times dp/dz.
   const auto& pressures = record->shear_pressures_Pa;
   Eigen::MatrixXd e(static_cast<Eigen::Index>(pressures.size()),
@@ -76,26 +90,32 @@ void check_envelope(const Problem& problem, const double* z, const Options& opti
   for (Eigen::Index c = 0; c < e.cols(); ++c) {
     norms(c) = e.col(c).norm();
     if (norms(c) > 0.0) e.col(c) /= norms(c);
+    out.norms(cols[static_cast<std::size_t>(c)]) = norms(c);
   }
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(e, Eigen::ComputeThinV);
   const Eigen::VectorXd sv = svd.singularValues();
   const Eigen::MatrixXd v = svd.matrixV();
-  if (sv.size() == 0 || !(sv(0) > 0.0)) return;
+  if (sv.size() == 0 || !(sv(0) > 0.0)) return out;
   for (Eigen::Index kk = 0; kk < sv.size(); ++kk) {
     if (sv(kk) >= options.envelope_min_relative_singular_value * sv(0)) continue;
     UnidentifiedDirection dir;
     dir.singular_value = sv(kk);
     dir.sd_internal = INFINITY;
-    // Components as relative changes dp / |p|: a + b is small against a and b, so in internal
-    // units a move along the direction hides the k it carries.
+    // The direction in internal coordinates (v is in normalised units) and as relative changes
+    // dp / p: a + b is small against a and b, so in internal units a move along the direction
+    // hides the k it carries.
+    Eigen::VectorXd dz = Eigen::VectorXd::Zero(n), vn = Eigen::VectorXd::Zero(n);
     Eigen::VectorXd rel(v.rows());
     for (Eigen::Index c = 0; c < v.rows(); ++c) {
-      const Parameter& q = p[free[cols[static_cast<std::size_t>(c)]]];
+      const int j = cols[static_cast<std::size_t>(c)];
+      const Parameter& q = p[free[j]];
       const double dpdz = q.scale == Scale::log ? q.value : q.typical;
-      const double dz = norms(c) > 0.0 ? v(c, kk) / norms(c) : 0.0;  // v is in normalised units
-      rel(c) = dz * dpdz / std::max(std::abs(q.value), 1e-300);
+      dz(j) = norms(c) > 0.0 ? v(c, kk) / norms(c) : 0.0;
+      vn(j) = v(c, kk);
+      rel(c) = dz(j) * dpdz / (q.value != 0.0 ? q.value : 1e-300);
     }
     rel.normalize();
+    dz.normalize();
     Eigen::Index lead = 0;
     for (Eigen::Index c = 0; c < rel.size(); ++c) {
       if (std::abs(rel(c)) > std::abs(rel(lead))) lead = c;
@@ -115,25 +135,146 @@ void check_envelope(const Problem& problem, const double* z, const Options& opti
       }
       text << std::abs(comp) << " d" << q.name << "/" << q.name;
       dir.components.emplace_back(q.name, comp);
-      u->identifiable[j] = false;
-      u->sd[j] = NAN;
-      for (int i = 0; i < problem.num_free(); ++i) {
-        u->covariance[j][i] = u->covariance[i][j] = NAN;
-        u->correlation[j][i] = u->correlation[i][j] = NAN;
-      }
     }
     text << std::setprecision(0) << " (Eq. 5 over the " << pressures.size()
          << " shear breaks at P = " << p_min / 1e6 << " to " << p_max / 1e6
          << " MPa, relative singular value " << std::scientific << std::setprecision(1)
          << sv(kk) / sv(0) << ")";
     dir.description = text.str();
-    u->unidentified.push_back(dir);
+    out.directions.push_back(dir);
+    out.z.conservativeResize(n, out.z.cols() + 1);
+    out.z.col(out.z.cols() - 1) = dz;
+    out.normalised.conservativeResize(n, out.normalised.cols() + 1);
+    out.normalised.col(out.normalised.cols() - 1) = vn;
   }
+  return out;
+}
+
+// Shear envelope quantities (DerivedQuantity) by the delta method over `cov` (internal
+// coordinates, restricted to the determined directions). `fd_null` holds the finite-difference
+// directions left out of the covariance (columns, internal coordinates).
+void derive_envelope_quantities(const Problem& problem, const double* z, const Options& options,
+                                const Eigen::MatrixXd& cov, const Eigen::MatrixXd& fd_null,
+                                const EnvelopeNulls& env, Uncertainty* u,
+                                std::vector<Eigen::VectorXd>* steps, const double* value_z) {
+  // Values, P* and the gradient at the result value_z (its run is cached: the fit evaluated
+  // it); the covariance may come from an earlier point z (no Jacobian at the result).
+  const SimulatedShot* shot = problem.shot_at(value_z);
+  if (!shot) shot = problem.shot_at(z);
+  const auto record = shot ? shot->fracture_record() : std::nullopt;
+  if (!record) return;
+  const auto p = problem.parameters_at(value_z);
+  const auto& free = problem.free_indices();
+  const int n = problem.num_free();
+  const Parameter* tau0 = find_parameter(p, "tau0");
+  const Parameter* alpha = find_parameter(p, "alpha");
+  const Parameter* a = find_parameter(p, "a");
+  const Parameter* b = find_parameter(p, "b");
+  const Parameter* k = find_parameter(p, "k");
+  const bool eq4 = tau0 && alpha;
+  const bool eq5 = a && b && k && record->envelope_pressure_scale_Pa > 0.0 &&
+                   record->envelope_stress_scale_Pa > 0.0;
+  if (!eq4 && !eq5) return;
+  bool any_free = false;
+  for (int j = 0; j < n; ++j) {
+    const std::string& name = p[free[j]].name;
+    any_free = any_free || (eq4 ? name == "tau0" || name == "alpha"
+                                : name == "a" || name == "b" || name == "k");
+  }
+  if (!any_free) return;
+  std::vector<double> pressures = record->shear_pressures_Pa;
+  u->shear_breaks = static_cast<int>(pressures.size());
+  double p_star = NAN;
+  if (!pressures.empty()) {
+    std::sort(pressures.begin(), pressures.end());
+    const std::size_t m = pressures.size();
+    p_star = m % 2 ? pressures[m / 2] : 0.5 * (pressures[m / 2 - 1] + pressures[m / 2]);
+  }
+  u->representative_shear_pressure_Pa = p_star;
+  const double ph = record->envelope_pressure_scale_Pa, th = record->envelope_stress_scale_Pa;
+
+  // Value and d value / d p (by parameter name) of tau_s(P) and of its P-derivative at P.
+  struct Form {
+    double value;
+    std::vector<std::pair<std::string, double>> gradient;
+  };
+  auto strength_at = [&](double pr) -> Form {
+    if (eq4) return {tau0->value + alpha->value * pr, {{"tau0", 1.0}, {"alpha", pr}}};
+    const double ex = std::exp(-k->value * pr / ph);
+    return {th * (a->value + b->value * ex),
+            {{"a", th}, {"b", th * ex}, {"k", -th * b->value * pr / ph * ex}}};
+  };
+  auto slope_at_zero = [&]() -> Form {
+    if (eq4) return {alpha->value, {{"alpha", 1.0}}};
+    return {-b->value * k->value * th / ph,
+            {{"b", -k->value * th / ph}, {"k", -b->value * th / ph}}};
+  };
+  std::ostringstream where;
+  where << std::setprecision(3);
+  if (!pressures.empty()) {
+    where << "the median pressure of the " << pressures.size()
+          << " shear breaks of the result's run (" << pressures.front() / 1e6 << " to "
+          << pressures.back() / 1e6 << " MPa)";
+  }
+  auto add = [&](const std::string& name, const std::string& unit, const Form& f,
+                 const std::string& text) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);  // d q / d z
+    for (int j = 0; j < n; ++j) {
+      const Parameter& q = p[free[j]];
+      for (const auto& [pn, d] : f.gradient) {
+        if (pn == q.name) g(j) = d * (q.scale == Scale::log ? q.value : q.typical);
+      }
+    }
+    if (!(g.norm() > 0.0)) return;  // none of its parameters is free
+    DerivedQuantity dq;
+    dq.name = name;
+    dq.unit = unit;
+    dq.value = f.value;
+    dq.description = text;
+    // Components along the undetermined directions, of the gradient normalised in the metric in
+    // which each direction was found.
+    const Eigen::VectorXd gu = g / g.norm();
+    double worst_fd = 0.0, worst_env = 0.0;
+    for (Eigen::Index c = 0; c < fd_null.cols(); ++c)
+      worst_fd = std::max(worst_fd, std::abs(gu.dot(fd_null.col(c))));
+    if (env.normalised.cols() > 0) {
+      Eigen::VectorXd gn = Eigen::VectorXd::Zero(n);  // gradient in normalised envelope units
+      for (int j = 0; j < n; ++j) {
+        if (env.norms(j) > 0.0) gn(j) = g(j) / env.norms(j);
+      }
+      // A free non-envelope parameter (tensile_strength) enters q not at all, so gn spans the
+      // envelope columns only.
+      if (gn.norm() > 0.0) gn /= gn.norm();
+      for (Eigen::Index c = 0; c < env.normalised.cols(); ++c)
+        worst_env = std::max(worst_env, std::abs(gn.dot(env.normalised.col(c))));
+    }
+    dq.determined = worst_fd <= options.component_threshold &&
+                    worst_env <= options.envelope_min_relative_singular_value;
+    dq.undetermined_component = std::max(worst_fd, worst_env);
+    dq.sd = dq.determined ? std::sqrt(std::max(0.0, g.dot(cov * g))) : NAN;
+    u->derived.push_back(dq);
+    if (steps) {
+      steps->push_back(dq.determined && dq.sd > 0.0 ? Eigen::VectorXd(cov * g / dq.sd)
+                                                    : Eigen::VectorXd());
+    }
+  };
+  if (!pressures.empty()) {
+    std::ostringstream text;
+    text << (eq4 ? "tau0 + alpha P*" : "tau_HEL (a + b exp(-k P* / P_HEL))")
+         << " at P* = " << std::setprecision(3) << p_star / 1e6 << " MPa, " << where.str();
+    add("shear_strength_at_p_star", "Pa", strength_at(p_star), text.str());
+  }
+  add("cohesion", "Pa", strength_at(0.0),
+      eq4 ? "tau0, tau_s at P = 0" : "tau_HEL (a + b), tau_s at P = 0");
+  add("initial_pressure_slope", "1", slope_at_zero(),
+      eq4 ? "alpha, d tau_s / dP" : "-b k tau_HEL / P_HEL, d tau_s / dP at P = 0");
 }
 
 }  // namespace
 
-Uncertainty compute_uncertainty(const Problem& problem, const double* z, const Options& options) {
+Uncertainty compute_uncertainty(const Problem& problem, const double* z, const Options& options,
+                                std::vector<Eigen::VectorXd>* derived_steps,
+                                Eigen::MatrixXd* hessian, const double* value_z) {
   Uncertainty u;
   const int n = problem.num_free();
   const int m = problem.num_residuals();
@@ -154,7 +295,18 @@ Uncertainty compute_uncertainty(const Problem& problem, const double* z, const O
     }
   }
   const Eigen::VectorXd ru = r.cwiseQuotient(w);
-  const Eigen::MatrixXd ju = w.cwiseInverse().asDiagonal() * jw;
+  Eigen::MatrixXd ju = w.cwiseInverse().asDiagonal() * jw;
+  // The Eq. (5) envelope's null directions are projected out of the Jacobian: the shot cannot
+  // inform them, and what the finite-difference columns show along them is the staircase
+  // roughness of the breaking response, which would otherwise pass for information
+  // (docs/calibration.md, "Shear envelope quantities a shot determines").
+  const EnvelopeNulls env = envelope_nulls(problem, z, options);
+  Eigen::MatrixXd env_basis(n, 0);
+  if (env.z.cols() > 0) {
+    Eigen::HouseholderQR<Eigen::MatrixXd> qr(env.z);
+    env_basis = qr.householderQ() * Eigen::MatrixXd::Identity(n, env.z.cols());
+    ju -= (ju * env_basis) * env_basis.transpose();
+  }
   const Eigen::VectorXd c = w.cwiseProduct(w).cwiseProduct(rho1);  // fit weight per row
   // Noise scale from the noise-normalised residuals (1 when the noise levels are right). It
   // scales the covariance up, never down: the noise levels were measured independently, and a
@@ -169,6 +321,14 @@ Uncertainty compute_uncertainty(const Problem& problem, const double* z, const O
   const Eigen::VectorXd sv = svd.singularValues();
   const Eigen::MatrixXd v = svd.matrixV();
   for (int k = 0; k < sv.size(); ++k) u.singular_values.push_back(sv(k));
+  u.singular_vectors.assign(n, std::vector<double>(n, 0.0));
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < v.cols(); ++k) u.singular_vectors[i][k] = v(i, k);
+  }
+  // A direction of v inside the projected-out envelope subspace.
+  auto in_envelope_null = [&](int k) {
+    return env_basis.cols() > 0 && (env_basis.transpose() * v.col(k)).norm() > 0.5;
+  };
   const Eigen::MatrixXd bmat = ju.transpose() * c.cwiseProduct(c).asDiagonal() * ju;
   const double smax = sv.size() > 0 ? sv(0) : 0.0;
 
@@ -266,8 +426,11 @@ Uncertainty compute_uncertainty(const Problem& problem, const double* z, const O
   const auto p = problem.parameters_at(z);
   const auto& free = problem.free_indices();
   u.identifiable.assign(n, true);
+  Eigen::MatrixXd fd_null(n, 0);
   for (int k = 0; k < n; ++k) {
-    if (kept[k]) continue;
+    if (kept[k] || in_envelope_null(k)) continue;  // the latter reported by the envelope check
+    fd_null.conservativeResize(n, fd_null.cols() + 1);
+    fd_null.col(fd_null.cols() - 1) = v.col(k);
     UnidentifiedDirection dir;
     dir.singular_value = sv(k);
     dir.sd_internal = sv(k) > 0.0 ? u.residual_scale * u.model_error_scale / sv(k) : INFINITY;
@@ -313,7 +476,25 @@ Uncertainty compute_uncertainty(const Problem& problem, const double* z, const O
       u.correlation[i][j] = den > 0.0 ? cov(i, j) / den : (i == j ? 1.0 : 0.0);
     }
   }
-  check_envelope(problem, z, options, &u);
+  // The envelope's null directions: their parameters are not measured.
+  for (const UnidentifiedDirection& dir : env.directions) {
+    for (const auto& [name, comp] : dir.components) {
+      for (int j = 0; j < n; ++j) {
+        if (p[free[j]].name != name) continue;
+        u.identifiable[j] = false;
+        u.sd[j] = NAN;
+        for (int i = 0; i < n; ++i) {
+          u.covariance[j][i] = u.covariance[i][j] = NAN;
+          u.correlation[j][i] = u.correlation[i][j] = NAN;
+        }
+      }
+    }
+    u.unidentified.push_back(dir);
+  }
+  if (derived_steps) derived_steps->clear();
+  derive_envelope_quantities(problem, z, options, cov, fd_null, env, &u, derived_steps,
+                             value_z ? value_z : z);
+  if (hessian) *hessian = jw.transpose() * rho1.asDiagonal() * jw;
   u.computed = true;
   std::ostringstream msg;
   msg << "covariance from the finite-difference Jacobian at the result, " << m

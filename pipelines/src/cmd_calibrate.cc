@@ -216,6 +216,26 @@ void run(const CalibrateArgs& a) {
   for (const auto& d : s.uncertainty.unidentified) {
     std::cout << "not determined by the data: " << d.description << "\n";
   }
+  // Shear envelope quantities the shot determines (docs/calibration.md, "Shear envelope
+  // quantities a shot determines"), in MPa where they are stresses.
+  if (!s.uncertainty.derived.empty()) {
+    std::cout << std::setw(28) << "envelope quantity" << std::setw(16) << "result" << std::setw(16)
+              << "sd"
+              << "definition\n";
+    for (const auto& d : s.uncertainty.derived) {
+      const bool stress = d.unit == "Pa";
+      const std::string unit = stress ? "MPa" : "1";
+      const double f = stress ? 1e-6 : 1.0;
+      std::cout << std::setw(28) << d.name << std::setw(16) << format_value(d.value * f, unit)
+                << std::setw(16)
+                << (d.determined ? format_value(d.sd * f, unit) : std::string("not determined"))
+                << d.description
+                << (d.secant_scale > 1.0 ? " (sd widened x" + format_value(d.secant_scale, "1") +
+                                               " by the secant check)"
+                                         : std::string())
+                << "\n";
+    }
+  }
   if (!s.uncertainty.computed) std::cout << s.uncertainty.message << "\n";
   // Say when the sd are wider than the noise alone gives (docs/calibration.md, "Model error").
   if (s.uncertainty.computed &&

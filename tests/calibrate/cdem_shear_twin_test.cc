@@ -55,6 +55,9 @@ constexpr double kHel = 4.5e9;
 constexpr double kTrueK = 1.78;
 constexpr double kEnvelopeUnit = 0.01;  // internal unit of a and b (about a + b)
 constexpr double kEnvelopeStep = 0.2;   // their FD step in that unit: 3.2 MPa of cohesion
+// Runs the calibrator reserves for the secant check of the three derived envelope quantities
+// (Options::derived_secant_check_sd): the Eq. (5) fits get kBudget runs for the fit itself.
+constexpr int kSecantReserve = 6;
 
 data::Bar steel_bar() {
   data::Bar b;
@@ -127,6 +130,13 @@ double dic_chi_square_distance(const SimulatedShot& a, const SimulatedShot& b, c
     }
   }
   return sum / (d.noise_sd_px * d.noise_sd_px);
+}
+
+const DerivedQuantity* derived(const Summary& s, const std::string& name) {
+  for (const auto& d : s.uncertainty.derived) {
+    if (d.name == name) return &d;
+  }
+  return nullptr;
 }
 
 double truth_of(const std::string& name) {
@@ -232,6 +242,12 @@ TEST(CdemShearTwin, WithAlphaFreeTooTheTruthLiesWithinTwoSd) {
         model, data, start_at(scene, {"tau0", "alpha", "tensile_strength"}, kStartBelow), opt);
     ASSERT_TRUE(s.uncertainty.computed) << termination_name(s.termination) << ": " << s.message;
     print_fit("tau0, alpha and f_t from 25 % below", seed, s);
+    for (std::size_t k = 0; k < s.uncertainty.singular_values.size(); ++k) {
+      std::printf("  singular value %.4g, vector", s.uncertainty.singular_values[k]);
+      for (std::size_t i = 0; i < s.free_names.size(); ++i)
+        std::printf(" %+.3f %s", s.uncertainty.singular_vectors[i][k], s.free_names[i].c_str());
+      std::printf("\n");
+    }
     for (std::size_t j = 0; j < s.free_names.size(); ++j) {
       const double v = find_parameter(s.parameters, s.free_names[j])->value;
       const double t = truth_of(s.free_names[j]);
@@ -241,20 +257,48 @@ TEST(CdemShearTwin, WithAlphaFreeTooTheTruthLiesWithinTwoSd) {
     }
     const double ft = find_parameter(s.parameters, "tensile_strength")->value;
     EXPECT_NEAR(ft / kTrueStrength, 1.0, kTolerance) << "seed " << seed;
+    // tau0 + alpha P* at the median break pressure P* of the fit's run.
+    const double p_star = s.uncertainty.representative_shear_pressure_Pa;
+    for (const auto& d : s.uncertainty.derived) {
+      const double t = d.name == "shear_strength_at_p_star" ? kTrueTau0 + kTrueAlpha * p_star
+                       : d.name == "cohesion"               ? kTrueTau0
+                                                            : kTrueAlpha;
+      std::printf(
+          "  %s = %.5g (truth %.5g, %+.2f %%), sd %.3g, %+.2f sd (P* = %.2f MPa), secant ratio "
+          "%.2f, sd widened x%.2f\n",
+          d.name.c_str(), d.value, t, 100.0 * (d.value / t - 1.0), d.sd, (d.value - t) / d.sd,
+          p_star / 1e6, d.secant_curvature_ratio, d.secant_scale);
+    }
+    const DerivedQuantity* at_p = derived(s, "shear_strength_at_p_star");
+    ASSERT_NE(at_p, nullptr);
+    const double tau_true = kTrueTau0 + kTrueAlpha * p_star;
+    EXPECT_NEAR(at_p->value / tau_true, 1.0, kTolerance) << "seed " << seed;
+    EXPECT_LE(std::abs(at_p->value - tau_true), kSigmaCoverage * at_p->sd) << "seed " << seed;
   }
 }
 
-TEST(CdemShearTwin, EnvelopeConstantsABKOverTheShotsNarrowPressureRangeAreFlagged) {
-  const data::Scenario scene = disc_scene(true);
-  const CdemForwardModel model = disc_model(scene);
-  const ForwardResult truth = model.run({});
-  ASSERT_TRUE(truth.ok()) << truth.message;
-  const FractureRecord f = *truth.shot->fracture_record();
-  ASSERT_GE(f.shear, kMinBreaksPerMode);
-  const Measurements data = twin_data(scene, *truth.shot, kSeeds[0]);
+// The true Eq. (5) envelope of the twin at pressure P, and its constants.
+struct TrueEnvelope {
+  double a, b, k, tau_hel, p_hel;
+  double at(double p) const { return tau_hel * (a + b * std::exp(-k * p / p_hel)); }
+  double slope() const { return -b * k * tau_hel / p_hel; }
+};
+TrueEnvelope true_envelope(const data::Scenario& scene) {
   const auto& emc = std::get<data::ExtendedMohrCoulombStrength>(scene.material.strength);
+  const double nu = scene.material.poisson_ratio;
+  return {emc.a, emc.b, emc.k, tau_hel(nu), p_hel(nu)};
+}
+
+// a, b, k (and tensile_strength when `with_strength`) free from a start whose cohesion is 53 %
+// high and k 20 % high (tensile_strength 10 % high).
+Summary fit_envelope_abk(const CdemForwardModel& model, const data::Scenario& scene,
+                         const Measurements& data, bool with_strength, Options opt) {
+  const TrueEnvelope truth = true_envelope(scene);
   std::vector<Parameter> p = default_parameters(scene);
-  for (auto& q : p) q.free = q.name == "a" || q.name == "b" || q.name == "k";
+  for (auto& q : p) {
+    q.free = q.name == "a" || q.name == "b" || q.name == "k" ||
+             (with_strength && q.name == "tensile_strength");
+  }
   // a and b are in units of tau_HEL = 1.6 GPa, and their sum (the cohesion) is 0.019 of it: the
   // default internal unit (1) and step (0.02) would move the 30 MPa cohesion by 32 MPa. Their
   // internal unit is set to the size of a + b, so that steps and the identifiability threshold
@@ -263,40 +307,108 @@ TEST(CdemShearTwin, EnvelopeConstantsABKOverTheShotsNarrowPressureRangeAreFlagge
     find_parameter(p, name)->typical = kEnvelopeUnit;
     find_parameter(p, name)->fd_step = kEnvelopeStep;
   }
-  find_parameter(p, "a")->value = emc.a * 1.01;
-  find_parameter(p, "b")->value = emc.b * 0.99;
-  find_parameter(p, "k")->value = emc.k * 1.2;
-  Options opt;
+  find_parameter(p, "a")->value = truth.a * 1.01;
+  find_parameter(p, "b")->value = truth.b * 0.99;
+  find_parameter(p, "k")->value = truth.k * 1.2;
+  if (with_strength) {
+    Parameter* ft = find_parameter(p, "tensile_strength");
+    ft->value = 1.1 * kTrueStrength;
+    ft->lower = kTrueStrength / 10.0;
+    ft->upper = kTrueStrength * 10.0;
+  }
   opt.num_threads = 2;
-  opt.max_simulations = kBudget;
-  const Summary s = calibrate(model, data, p, opt);
-  ASSERT_TRUE(s.uncertainty.computed) << termination_name(s.termination) << ": " << s.message;
-  const double nu = scene.material.poisson_ratio;
-  const double a = find_parameter(s.parameters, "a")->value;
-  const double b = find_parameter(s.parameters, "b")->value;
-  const double k = find_parameter(s.parameters, "k")->value;
-  const double cohesion = (a + b) * tau_hel(nu), slope = -b * k * tau_hel(nu) / p_hel(nu);
-  std::printf(
-      "a, b, k (%d shear breaks): %s; %s; cohesion %.3g MPa (%+.2f %%), slope %.3f, %d "
-      "simulations\n",
-      f.shear, termination_name(s.termination), s.uncertainty.message.c_str(), cohesion / 1e6,
-      100.0 * (cohesion / kTrueTau0 - 1.0), slope, s.simulations);
+  opt.max_simulations = kBudget + kSecantReserve;
+  return calibrate(model, data, p, opt);
+}
+
+// The truth of a derived quantity: the true envelope at the fit's own P*.
+double derived_truth(const DerivedQuantity& d, const TrueEnvelope& t, double p_star) {
+  if (d.name == "shear_strength_at_p_star") return t.at(p_star);
+  if (d.name == "cohesion") return t.at(0.0);
+  return t.slope();
+}
+
+void print_envelope_fit(const char* label, unsigned seed, const Summary& s,
+                        const TrueEnvelope& truth) {
+  std::printf("%s (seed %u): %s, %d simulations, %.1f s; %s\n", label, seed,
+              termination_name(s.termination), s.simulations, s.wall_time_s,
+              s.uncertainty.message.c_str());
   for (std::size_t j = 0; j < s.free_names.size(); ++j) {
-    std::printf("  %s = %.4g, sd %.3g, identifiable %d\n", s.free_names[j].c_str(),
+    std::printf("  %s = %.5g, sd %.3g, identifiable %d\n", s.free_names[j].c_str(),
                 find_parameter(s.parameters, s.free_names[j])->value, s.uncertainty.sd[j],
                 static_cast<int>(s.uncertainty.identifiable[j]));
   }
-  for (double sv : s.uncertainty.singular_values) std::printf("  singular value %.3g\n", sv);
+  for (std::size_t k = 0; k < s.uncertainty.singular_values.size(); ++k) {
+    std::printf("  singular value %.4g, vector", s.uncertainty.singular_values[k]);
+    for (std::size_t i = 0; i < s.free_names.size(); ++i)
+      std::printf(" %+.3f %s", s.uncertainty.singular_vectors[i][k], s.free_names[i].c_str());
+    std::printf("\n");
+  }
   for (const auto& d : s.uncertainty.unidentified)
     std::printf("  not determined: %s\n", d.description.c_str());
-  ASSERT_FALSE(s.uncertainty.unidentified.empty());
-  int flagged = 0;
-  for (std::size_t j = 0; j < s.free_names.size(); ++j) {
-    if (s.uncertainty.identifiable[j]) continue;
-    ++flagged;
-    EXPECT_TRUE(std::isnan(s.uncertainty.sd[j])) << s.free_names[j];
+  const double ps = s.uncertainty.representative_shear_pressure_Pa;
+  std::printf("  P* = %.2f MPa (%d shear breaks)\n", ps / 1e6, s.uncertainty.shear_breaks);
+  for (const auto& d : s.uncertainty.derived) {
+    const double t = derived_truth(d, truth, ps);
+    std::printf(
+        "  %s = %.5g (truth %.5g, %+.2f %%), sd %.3g (%.2f %%), %+.2f sd, determined %d "
+        "(component %.1e), secant ratio %.2f, sd widened x%.2f\n",
+        d.name.c_str(), d.value, t, 100.0 * (d.value / t - 1.0), d.sd, 100.0 * d.sd / std::abs(t),
+        (d.value - t) / d.sd, static_cast<int>(d.determined), d.undetermined_component,
+        d.secant_curvature_ratio, d.secant_scale);
   }
-  EXPECT_GE(flagged, 1);
+}
+
+// Eq. (5) with a, b, k and tensile_strength free, three noise realisations. Over the shot's
+// shear-break pressures (1-73 MPa, P_HEL = 2.35 GPa) a, b, k are one null direction apart and
+// are flagged, with NaN sd. Of the envelope quantities the shot determines, tau_s at the median
+// break pressure P* is recovered within 5 % and the truth lies within 2 reported sd; the
+// tensile strength within 5 %. The cohesion and the initial slope are printed, not asserted:
+// the fits stop 1-5 % and 2-14 % off, 0.4-3.7 of their delta-method sd (docs/calibration.md,
+// "Shear envelope quantities a shot determines": the staircase, not the noise, sets where a
+// fit stops along the cohesion-slope trade-off about P*).
+TEST(CdemShearTwin, EnvelopeConstantsABKAreFlaggedAndTauAtTheBreakPressureIsRecovered) {
+  const data::Scenario scene = disc_scene(true);
+  const CdemForwardModel model = disc_model(scene);
+  const ForwardResult truth = model.run({});
+  ASSERT_TRUE(truth.ok()) << truth.message;
+  const FractureRecord f = *truth.shot->fracture_record();
+  ASSERT_GE(f.shear, kMinBreaksPerMode);
+  const TrueEnvelope env = true_envelope(scene);
+  for (unsigned seed : kSeeds) {
+    const Measurements data = twin_data(scene, *truth.shot, seed);
+    const Summary s = fit_envelope_abk(model, scene, data, true, Options{});
+    ASSERT_TRUE(s.uncertainty.computed) << termination_name(s.termination) << ": " << s.message;
+    print_envelope_fit("a, b, k and f_t", seed, s, env);
+    // The cost of the truth against the same data (one run), beside the fit's.
+    Options one;
+    one.max_simulations = 1;
+    one.threshold_scan_points = 0;
+    std::vector<Parameter> at_truth = default_parameters(scene);
+    find_parameter(at_truth, "k")->free = true;
+    const Summary t = calibrate(model, data, at_truth, one);
+    std::printf("  cost: start %.1f, fit %.1f, truth %.1f\n", s.initial_cost, s.final_cost,
+                t.initial_cost);
+
+    ASSERT_FALSE(s.uncertainty.unidentified.empty());
+    for (std::size_t j = 0; j < s.free_names.size(); ++j) {
+      const bool envelope = s.free_names[j] != "tensile_strength";
+      EXPECT_EQ(s.uncertainty.identifiable[j], !envelope) << s.free_names[j];
+      if (envelope) EXPECT_TRUE(std::isnan(s.uncertainty.sd[j])) << s.free_names[j];
+    }
+    const double ft = find_parameter(s.parameters, "tensile_strength")->value;
+    EXPECT_NEAR(ft / kTrueStrength, 1.0, kTolerance) << "seed " << seed;
+    const DerivedQuantity* at_p = derived(s, "shear_strength_at_p_star");
+    ASSERT_NE(at_p, nullptr);
+    ASSERT_TRUE(at_p->determined);
+    const double p_star = s.uncertainty.representative_shear_pressure_Pa;
+    EXPECT_GT(p_star, 0.0);
+    const double tau_true = env.at(p_star);
+    EXPECT_NEAR(at_p->value / tau_true, 1.0, kTolerance) << "seed " << seed;
+    EXPECT_LE(std::abs(at_p->value - tau_true), kSigmaCoverage * at_p->sd) << "seed " << seed;
+    ASSERT_NE(derived(s, "cohesion"), nullptr);
+    ASSERT_NE(derived(s, "initial_pressure_slope"), nullptr);
+  }
 }
 
 }  // namespace

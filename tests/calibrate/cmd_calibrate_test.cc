@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "kolsky/calibrate/cdem_forward_model.h"
@@ -149,6 +150,60 @@ TEST(CalibrateCommand, FitsTheModulusOfATwinCaseAndWritesCalibration) {
   EXPECT_EQ(reader.read_matrix("/calibration/uncertainty/correlation").rows(), 1);
   const data::CaseReader original(in);
   EXPECT_FALSE(original.exists("/calibration/parameters"));
+}
+
+// With the Eq. (4) constants free, the command writes /calibration/derived and prints the
+// envelope table. For Eq. (4) the cohesion is tau0 and the initial slope alpha, with the same sd
+// as the parameters (the delta method with a unit gradient), and tau_s at P* is tau0 + alpha P*
+// at the P* the file gives.
+TEST(CalibrateCommand, ShearEnvelopeQuantitiesAreWrittenAndPrinted) {
+  constexpr double kSameValue = 1e-9;  // relative
+  kolsky::testing::ScratchDir dir("calibrate-cmd-derived");
+  const auto in = dir / "case.h5";
+  const auto out = dir / "out.h5";
+  make_case(in);
+  const auto r = kolsky::testing::run_kolsky(
+      "calibrate " + in.string() +
+      " --fit tau0,alpha --fracture --budget 20 --threshold-scan 0 --threads 2 --out " +
+      out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("envelope quantity"), std::string::npos) << r.output;
+  const data::CaseReader reader(out);
+  const auto names = reader.read_strings("/calibration/parameters/name");
+  const auto result = reader.read_vector("/calibration/parameters/result");
+  const auto sd = reader.read_vector("/calibration/parameters/sd");
+  auto param = [&](const std::string& n, const std::vector<double>& v) {
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (names[i] == n) return v[i];
+    }
+    ADD_FAILURE() << n;
+    return static_cast<double>(NAN);
+  };
+  const auto dn = reader.read_strings("/calibration/derived/name");
+  const auto dv = reader.read_vector("/calibration/derived/value");
+  const auto dsd = reader.read_vector("/calibration/derived/sd");
+  const auto det = reader.read_int_vector("/calibration/derived/determined");
+  const double p_star =
+      reader.attribute_double("/calibration/derived", "representative_shear_pressure_Pa");
+  const auto breaks = reader.attribute_int("/calibration/derived", "shear_breaks");
+  std::printf("derived: %zu quantities, %lld shear breaks, P* = %g Pa\n", dn.size(),
+              static_cast<long long>(breaks), p_star);
+  ASSERT_EQ(dn.size(), breaks > 0 ? 3u : 2u);
+  const double tau0 = param("tau0", result), alpha = param("alpha", result);
+  for (std::size_t i = 0; i < dn.size(); ++i) {
+    std::printf("  %s = %g, sd %g, determined %lld\n", dn[i].c_str(), dv[i], dsd[i],
+                static_cast<long long>(det[i]));
+    if (dn[i] == "cohesion") {
+      EXPECT_NEAR(dv[i], tau0, kSameValue * tau0);
+      if (det[i]) EXPECT_NEAR(dsd[i], param("tau0", sd), kSameValue * tau0);
+    } else if (dn[i] == "initial_pressure_slope") {
+      EXPECT_NEAR(dv[i], alpha, kSameValue);
+      if (det[i]) EXPECT_NEAR(dsd[i], param("alpha", sd), kSameValue);
+    } else {
+      EXPECT_EQ(dn[i], "shear_strength_at_p_star");
+      EXPECT_NEAR(dv[i], tau0 + alpha * p_star, kSameValue * tau0);
+    }
+  }
 }
 
 TEST(CalibrateCommand, BadNamesAndStartsFailWithAClearMessage) {

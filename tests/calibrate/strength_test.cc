@@ -19,6 +19,7 @@ constexpr double kStrengthTolerance = 0.05;  // relative, issue 7
 constexpr double kHel = 4.5e9, kNu = 0.22;
 constexpr double kRamp = 100e-6;
 constexpr int kShearBreaks = 50;
+constexpr double kSigmaCoverage = 2.0;
 
 // tau(P) = tau_HEL (a + b exp(-k P / P_HEL)), P_HEL = HEL (1 + nu) / (3 (1 - nu)),
 // tau_HEL = HEL (1 - 2 nu) / (2 (1 - nu)); P rises linearly to p_max over kRamp.
@@ -42,6 +43,7 @@ class EnvelopeShot : public SimulatedShot {
       r.shear_pressures_Pa.push_back(p_ * i / (kShearBreaks - 1));
     r.shear = kShearBreaks;
     r.envelope_pressure_scale_Pa = kHel * (1 + kNu) / (3 * (1 - kNu));
+    r.envelope_stress_scale_Pa = kHel * (1 - 2 * kNu) / (2 * (1 - kNu));
     return r;
   }
 
@@ -61,11 +63,11 @@ class EnvelopeModel : public ForwardModel {
   double p_;
 };
 
-Summary fit_envelope(double p_max_over_p_hel, const Options& options = {}) {
+Summary fit_envelope(double p_max_over_p_hel, const Options& options = {}, unsigned seed = 2) {
   const double p_hel = kHel * (1 + kNu) / (3 * (1 - kNu));
   const EnvelopeModel model(p_max_over_p_hel * p_hel);
   const EnvelopeShot truth(1.15, -1.06, 1.78, p_max_over_p_hel * p_hel);
-  std::mt19937 rng(2);
+  std::mt19937 rng(seed);
   const double tau_hel = kHel * (1 - 2 * kNu) / (2 * (1 - kNu));
   std::normal_distribution<double> noise(0.0, 2e-3 * tau_hel);
   GaugeSeries g;
@@ -144,6 +146,54 @@ TEST(Strength, EnvelopeCheckFlagsANarrowPressureRangeOnItsOwnAndNotAWideOne) {
   const Summary off = fit_envelope(0.02, opt);
   ASSERT_TRUE(off.uncertainty.computed);
   EXPECT_TRUE(off.uncertainty.unidentified.empty());
+}
+
+// Over P <= 0.02 P_HEL a, b, k are flagged, but the envelope quantities the shot determines
+// are derived with an sd by the delta method over the covariance with the envelope's null
+// direction projected out (DerivedQuantity): tau_s at the median break pressure P*, the
+// cohesion tau_HEL (a + b) and the initial slope -b k tau_HEL / P_HEL. On this smooth model the
+// Jacobian is exact, so the truth must lie within two sd in each of several noise realisations,
+// and the reported sd must match the scatter of the estimates.
+TEST(Strength, NarrowPressureRangeDerivesTauAtPStarCohesionAndSlopeWithHonestSd) {
+  constexpr unsigned kRealisations = 8;
+  constexpr double kSdScatterRatioTolerance = 0.5;  // |mean sd / rms error - 1| (8 samples)
+  constexpr double kSecantRatioTolerance = 0.1;
+  const double p_hel = kHel * (1 + kNu) / (3 * (1 - kNu));
+  const double tau_hel = kHel * (1 - 2 * kNu) / (2 * (1 - kNu));
+  const double p_max = 0.02 * p_hel;
+  // The fracture record's 50 breaks are spread evenly over [0, p_max]: their median is p_max / 2.
+  const double p_star = 0.5 * p_max;
+  const double truth[] = {tau_hel * (1.15 - 1.06 * std::exp(-1.78 * p_star / p_hel)),
+                          tau_hel * (1.15 - 1.06), 1.06 * 1.78 * tau_hel / p_hel};
+  const char* names[] = {"shear_strength_at_p_star", "cohesion", "initial_pressure_slope"};
+  double sum_sd[3] = {0, 0, 0}, sum_err2[3] = {0, 0, 0};
+  for (unsigned seed = 1; seed <= kRealisations; ++seed) {
+    const Summary s = fit_envelope(0.02, {}, seed);
+    ASSERT_TRUE(s.uncertainty.computed) << s.message;
+    ASSERT_FALSE(s.uncertainty.unidentified.empty());
+    EXPECT_NEAR(s.uncertainty.representative_shear_pressure_Pa, p_star, 1e-6 * p_star);
+    ASSERT_EQ(s.uncertainty.derived.size(), 3u);
+    for (int q = 0; q < 3; ++q) {
+      const DerivedQuantity& d = s.uncertainty.derived[q];
+      ASSERT_EQ(d.name, names[q]);
+      ASSERT_TRUE(d.determined) << d.name << " component " << d.undetermined_component;
+      EXPECT_NEAR(d.value, truth[q], kSigmaCoverage * d.sd) << d.name << ", seed " << seed;
+      EXPECT_NEAR(d.value / truth[q], 1.0, kStrengthTolerance) << d.name << ", seed " << seed;
+      // The model is smooth: the cost rises over +-2 sd as the Gauss-Newton model says, so the
+      // secant check measures the ratio near 1 and does not widen the sd.
+      EXPECT_NEAR(d.secant_curvature_ratio, 1.0, kSecantRatioTolerance) << d.name;
+      EXPECT_LT(d.secant_scale, 1.0 + kSecantRatioTolerance) << d.name;
+      sum_sd[q] += d.sd;
+      sum_err2[q] += std::pow(d.value - truth[q], 2);
+    }
+  }
+  for (int q = 0; q < 3; ++q) {
+    const double mean_sd = sum_sd[q] / kRealisations;
+    const double rms_err = std::sqrt(sum_err2[q] / kRealisations);
+    std::printf("%s: mean sd %.4g, rms error %.4g over %u realisations (truth %.4g)\n", names[q],
+                mean_sd, rms_err, kRealisations, truth[q]);
+    EXPECT_NEAR(mean_sd / rms_err, 1.0, kSdScatterRatioTolerance) << names[q];
+  }
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 // loss. A failed trial run rejects that step; the budget, an interrupt or a failure end the
 // fit with the best point so far, marked not converged.
 #include <atomic>
+#include <cmath>
 #include <functional>
 #include <string>
 #include <utility>
@@ -71,6 +72,15 @@ struct Options {
   // consistency_segments = 1 switches the check off.
   int consistency_segments = 4;
   double consistency_p_value = 0.05;
+  // Secant check of the derived envelope quantities (DerivedQuantity, docs/calibration.md):
+  // for each determined quantity the cost is evaluated at the result moved by
+  // +-derived_secant_check_sd reported sd along the quantity's least-cost direction (2 runs
+  // each, in one parallel batch, reserved from max_simulations when an Eq. 4 or 5 parameter is
+  // free). The rise of the cost, averaged over both sides, is compared with the Gauss-Newton
+  // prediction; where the cost rises less (the finite-difference Jacobian on a breaking
+  // staircase overstates the curvature), the sd is multiplied by sqrt(predicted / actual).
+  // It is never reduced. 0 switches the check off.
+  double derived_secant_check_sd = 2.0;
   // Set from elsewhere (a SIGINT handler) to stop; checked between forward runs and at every
   // iteration.
   const std::atomic<bool>* interrupt = nullptr;
@@ -106,6 +116,34 @@ struct UnidentifiedDirection {
   std::string description;  // e.g. "0.71 ln(kn_factor) + 0.71 ln(youngs_modulus)"
 };
 
+// A quantity of the shear envelope that a shot can determine, derived from the free strength
+// parameters (docs/calibration.md, "Shear envelope quantities a shot determines"): tau_s at the
+// representative break pressure P*, the cohesion tau_s(0) and the initial slope d tau_s / dP
+// at P = 0, for Eq. (4) (tau0 + alpha P) or Eq. (5) (tau_HEL (a + b exp(-k P / P_HEL))).
+// The sd is the delta method, g^T Cov g with g the quantity's gradient, over the covariance
+// restricted to the directions the shot determines (the Eq. 5 envelope's null directions
+// projected out of the Jacobian), with the same noise and model-error scaling as the
+// parameters' sd.
+struct DerivedQuantity {
+  std::string name;  // shear_strength_at_p_star, cohesion, initial_pressure_slope
+  std::string unit;  // SI: Pa or 1
+  double value = 0.0;
+  double sd = 0.0;  // NaN when not determined
+  // False when the quantity's gradient has a component along a direction the data do not
+  // determine (above Options::component_threshold for a finite-difference direction, above
+  // Options::envelope_min_relative_singular_value for an Eq. 5 envelope direction); then its
+  // value is where the fit stopped, not a measurement.
+  bool determined = false;
+  // Largest component of the normalised gradient along an undetermined direction (0: none).
+  double undetermined_component = 0.0;
+  // Secant check (Options::derived_secant_check_sd): the Gauss-Newton cost rise over the
+  // actual one at +-derived_secant_check_sd sd, and the factor the sd was multiplied by
+  // (sqrt(max(1, ratio))); ratio NaN and factor 1 when not checked.
+  double secant_curvature_ratio = NAN;
+  double secant_scale = 1.0;
+  std::string description;
+};
+
 struct Uncertainty {
   bool computed = false;
   std::string message;
@@ -122,11 +160,21 @@ struct Uncertainty {
   double model_error_scale = 1.0;
   bool model_error_detected = false;
   std::vector<double> singular_values;  // of the scaled Jacobian, descending
-  std::vector<double> sd;               // per free parameter, SI (NaN where not identifiable)
+  // Right singular vectors of the scaled Jacobian, internal coordinates: singular_vectors[i][k]
+  // is component i (free parameter i) of the direction of singular_values[k]. The Jacobian is
+  // the one the covariance uses, with the Eq. (5) envelope's null directions projected out.
+  std::vector<std::vector<double>> singular_vectors;
+  std::vector<double> sd;  // per free parameter, SI (NaN where not identifiable)
   std::vector<std::vector<double>> covariance;   // SI, free x free
   std::vector<std::vector<double>> correlation;  // free x free
   std::vector<bool> identifiable;                // per free parameter
   std::vector<UnidentifiedDirection> unidentified;
+  // Shear envelope quantities (DerivedQuantity), when an Eq. (4) or Eq. (5) parameter is free
+  // and the result's run reports its fracture record. P* is the median pressure of the run's
+  // shear breaks (NaN when it has none; then only cohesion and slope are derived).
+  double representative_shear_pressure_Pa = 0.0;
+  int shear_breaks = 0;
+  std::vector<DerivedQuantity> derived;
 };
 
 struct BlockReport {

@@ -25,6 +25,8 @@ struct FractureRecord {
   // of the run's Eq. (5) envelope (0 for Eq. 4): the range of the envelope the shot samples.
   std::vector<double> shear_pressures_Pa;
   double envelope_pressure_scale_Pa = 0.0;
+  // tau_HEL of the run's Eq. (5) envelope (0 for Eq. 4): its stress scale.
+  double envelope_stress_scale_Pa = 0.0;
 };
 
 enum class GaugeChannel {
