@@ -81,8 +81,7 @@ ContactSystem::ContactSystem(const Model& model, const ContactSettings& settings
 double ContactSystem::add_broken_spring(int spring, float weight, const double* ux,
                                         const double* uy) {
   if (!settings_.broken_pairs) return 0.0;
-  Pair pair;
-  pair.spring = spring;
+  PairGeometry pair;
   const int e = spring / 2;
   const PairNodes p = pair_nodes(model_, spring);
   pair.a0 = p.a0;
@@ -90,18 +89,16 @@ double ContactSystem::add_broken_spring(int spring, float weight, const double* 
   pair.b0 = p.b0;
   pair.b1 = p.b1;
   pair.w0 = p.w0;
-  pair.w1 = p.w1;
   pair.nx = model_.edge_nx[e];
   pair.ny = model_.edge_ny[e];
-  pair.kn = model_.spring_kn[e];
-  pair.ks = model_.spring_ks[e];
+  const PairStiffness stiffness{spring, model_.spring_kn[e], model_.spring_ks[e]};
   ContactPairState& st = pair.state;
   const double dx = p.w0 * (ux[p.b0] - ux[p.a0]) + p.w1 * (ux[p.b1] - ux[p.a1]);
   const double dy = p.w0 * (uy[p.b0] - uy[p.a0]) + p.w1 * (uy[p.b1] - uy[p.a1]);
   const double nx = pair.nx, ny = pair.ny;
   const double gn = dx * nx + dy * ny, gt = -dx * ny + dy * nx;
   const double lost = (1.0 - static_cast<double>(weight)) * settings_.pair_stiffness_scale;
-  const double kn = lost * pair.kn, kt = lost * pair.ks;
+  const double kn = lost * stiffness.kn, kt = lost * stiffness.ks;
   double held = 0.0;
   if (gn < 0.0 && kt > 0.0) {
     // The pair takes over the compression at once; the stick spring keeps the slip up to the
@@ -112,7 +109,10 @@ double ContactSystem::add_broken_spring(int spring, float weight, const double* 
     st.stick_energy_J = 0.5 * kt * st.stick_slip_m * st.stick_slip_m;
     held = 0.5 * kn * gn * gn + st.stick_energy_J;
   }
-  pairs_.push_back(pair);
+  pair_geometry_.push_back(pair);
+  pair_stiffness_.push_back(stiffness);
+  pair_result_.push_back({});
+  pair_flag_.push_back(pair_idle);
   return held;
 }
 
@@ -276,9 +276,8 @@ void ContactSystem::admit_new_surface(const double* ux, const double* uy) {
   const double radius = 1.5 * margin_, slack = 0.5 * margin_;
   std::vector<Candidate> added;
   auto consider = [&](int i, int be) {
-    if (!edge_is_surface_[be] || candidate_keys_.count(key(i, be, nn)) != 0) return;
-    if (!pair_within(i, be, radius, ux, uy)) return;
-    candidate_keys_.insert(key(i, be, nn));
+    if (!edge_is_surface_[be] || !pair_within(i, be, radius, ux, uy)) return;
+    if (!candidate_keys_.insert(key(i, be, nn)).second) return;  // listed already
     added.push_back({i, be, {}});
   };
   for (const int be : new_edges_) {
@@ -348,8 +347,9 @@ __attribute__((always_inline)) inline void ContactSystem::add_force(int node, do
 }
 
 double ContactSystem::forces(const float* weight, const double* ux, const double* uy,
-                             const double* vx, const double* vy, double dt, int step, double* fx,
-                             double* fy, std::vector<int>* touched) {
+                             const double* vx, const double* vy, double dt, int step,
+                             double max_node_step_m, double* fx, double* fy,
+                             std::vector<int>* touched) {
   const Model& m = model_;
   for (const int i : *touched) touched_flag_[i] = 0;
   touched->clear();
@@ -359,16 +359,19 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
 
   // 1. Broken pairs: each pair's force in parallel (a pair writes only its own entry), then
   // gathered serially in the pairs' order.
-  const int num_pairs = static_cast<int>(pairs_.size());
-  Pair* __restrict pairs = pairs_.data();
+  const int num_pairs = static_cast<int>(pair_geometry_.size());
+  PairGeometry* __restrict geometry = pair_geometry_.data();
+  const PairStiffness* __restrict stiffness = pair_stiffness_.data();
+  PairResult* __restrict result = pair_result_.data();
+  std::uint8_t* __restrict flag = pair_flag_.data();
   const double scale = settings_.pair_stiffness_scale;
 #pragma omp parallel for num_threads(settings_.num_threads) schedule(static) if (num_pairs > 2048)
   for (int q = 0; q < num_pairs; ++q) {
-    Pair& p = pairs[q];
-    p.active = false;
-    p.friction_J = 0.0;
-    const double dx = p.w0 * (ux[p.b0] - ux[p.a0]) + p.w1 * (ux[p.b1] - ux[p.a1]);
-    const double dy = p.w0 * (uy[p.b0] - uy[p.a0]) + p.w1 * (uy[p.b1] - uy[p.a1]);
+    PairGeometry& p = geometry[q];
+    flag[q] = pair_idle;
+    const double w0 = p.w0, w1 = 1.0 - w0;
+    const double dx = w0 * (ux[p.b0] - ux[p.a0]) + w1 * (ux[p.b1] - ux[p.a1]);
+    const double dy = w0 * (uy[p.b0] - uy[p.a0]) + w1 * (uy[p.b1] - uy[p.a1]);
     const double nx = p.nx, ny = p.ny;
     const double gn = dx * nx + dy * ny;
     ContactPairState& st = p.state;
@@ -377,56 +380,65 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
     if (gn >= 0.0 && st.stick_slip_m == 0.0 && st.tangential_N == 0.0 && st.stick_energy_J == 0.0) {
       continue;
     }
-    const double rvx = p.w0 * (vx[p.b0] - vx[p.a0]) + p.w1 * (vx[p.b1] - vx[p.a1]);
-    const double rvy = p.w0 * (vy[p.b0] - vy[p.a0]) + p.w1 * (vy[p.b1] - vy[p.a1]);
+    const double rvx = w0 * (vx[p.b0] - vx[p.a0]) + w1 * (vx[p.b1] - vx[p.a1]);
+    const double rvy = w0 * (vy[p.b0] - vy[p.a0]) + w1 * (vy[p.b1] - vy[p.a1]);
     const double ds = dt * (-rvx * ny + rvy * nx);
+    PairResult& res = result[q];
     if (gn >= 0.0) {
       // Open: contact_force closes the friction account of a pair that touched (contact.h).
-      p.friction_J = contact_force(ContactLaw{}, gn, ds, &st).step_dissipated_J;
+      res.friction_J = contact_force(ContactLaw{}, gn, ds, &st).step_dissipated_J;
+      flag[q] = pair_friction_only;
       continue;
     }
-    const double lost = (1.0 - static_cast<double>(weight[p.spring])) * scale;
-    const ContactLaw law{lost * p.kn, lost * p.ks, mu};
+    const PairStiffness& k = stiffness[q];
+    const double lost = (1.0 - static_cast<double>(weight[k.spring])) * scale;
+    const ContactLaw law{lost * k.kn, lost * k.ks, mu};
     if (!(law.shear_stiffness_N_m > 0.0)) continue;
     const ContactForce f = contact_force(law, gn, ds, &st);
-    p.active = true;
-    p.friction_J = f.step_dissipated_J;
-    p.stored_J = 0.5 * law.normal_stiffness_N_m * gn * gn +
-                 0.5 * law.shear_stiffness_N_m * st.stick_slip_m * st.stick_slip_m;
+    flag[q] = pair_active;
+    res.friction_J = f.step_dissipated_J;
+    res.stored_J = 0.5 * law.normal_stiffness_N_m * gn * gn +
+                   0.5 * law.shear_stiffness_N_m * st.stick_slip_m * st.stick_slip_m;
     // Force on b's point: normal along n, tangential along t = (-n_y, n_x).
-    p.fx = f.normal_N * nx - f.tangential_N * ny;
-    p.fy = f.normal_N * ny + f.tangential_N * nx;
+    res.fx = f.normal_N * nx - f.tangential_N * ny;
+    res.fy = f.normal_N * ny + f.tangential_N * nx;
   }
+  // Gathered in the pairs' order; idle pairs add nothing (their friction is 0).
   for (int q = 0; q < num_pairs; ++q) {
-    const Pair& p = pairs[q];
-    friction += p.friction_J;  // also of pairs that just opened
-    if (!p.active) continue;
-    stored += p.stored_J;
+    if (flag[q] == pair_idle) continue;
+    const PairResult& res = result[q];
+    friction += res.friction_J;  // also of pairs that just opened
+    if (flag[q] != pair_active) continue;
+    const PairGeometry& p = geometry[q];
+    stored += res.stored_J;
     ++active;
-    const double Fx = p.fx, Fy = p.fy;
-    add_force(p.b0, p.w0 * Fx, p.w0 * Fy, fx, fy, touched);
-    add_force(p.b1, p.w1 * Fx, p.w1 * Fy, fx, fy, touched);
-    add_force(p.a0, -p.w0 * Fx, -p.w0 * Fy, fx, fy, touched);
-    add_force(p.a1, -p.w1 * Fx, -p.w1 * Fy, fx, fy, touched);
+    const double Fx = res.fx, Fy = res.fy;
+    const double w0 = p.w0, w1 = 1.0 - w0;
+    add_force(p.b0, w0 * Fx, w0 * Fy, fx, fy, touched);
+    add_force(p.b1, w1 * Fx, w1 * Fy, fx, fy, touched);
+    add_force(p.a0, -w0 * Fx, -w0 * Fy, fx, fy, touched);
+    add_force(p.a1, -w1 * Fx, -w1 * Fy, fx, fy, touched);
   }
 
   // 2. Faces: node-to-edge.
   if (settings_.faces) {
     bool rebuild = last_build_ < 0;
-    if (!rebuild) {
-      const double limit2 = 0.25 * margin_ * margin_;
+    drift_bound_ += max_node_step_m;
+    if (!rebuild && !(drift_bound_ <= 0.5 * margin_)) {
+      // The bound could pass m / 2: measure the drift.
+      double largest2 = 0.0;
       const int admitted = static_cast<int>(admitted_nodes_);
       for (int k = 0; k < admitted; ++k) {
         const int i = surface_nodes_[k];
         const double ddx = ux[i] - build_x_[k], ddy = uy[i] - build_y_[k];
-        if (ddx * ddx + ddy * ddy > limit2) {
-          rebuild = true;
-          break;
-        }
+        largest2 = std::max(largest2, ddx * ddx + ddy * ddy);
       }
+      drift_bound_ = std::sqrt(largest2);
+      rebuild = !(drift_bound_ <= 0.5 * margin_);
     }
     if (rebuild) {
       build(ux, uy, step);
+      drift_bound_ = 0.0;
     } else {
       admit_new_surface(ux, uy);
     }

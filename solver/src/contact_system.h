@@ -56,12 +56,14 @@ class ContactSystem {
   // An edge has a broken spring: its two block edges are surface from the next build.
   void add_surface_edge(int edge);
 
-  // Contact forces at u_n. v holds v_{n-1/2} (slip increments dt * relative velocity). Adds
-  // the forces to (fx, fy) (zero outside `touched`), lists the nodes it touched (each once)
-  // and returns the frictional work of this increment.
+  // Contact forces at u_n. v holds v_{n-1/2} (slip increments dt * relative velocity).
+  // `max_node_step_m` bounds how far any node has moved since the previous call (infinity
+  // when unknown): the drift check of the broad phase runs only when the bounds summed since
+  // the last check could exceed m / 2. Adds the forces to (fx, fy) (zero outside `touched`),
+  // lists the nodes it touched (each once) and returns the frictional work of this increment.
   double forces(const float* weight, const double* ux, const double* uy, const double* vx,
-                const double* vy, double dt, int step, double* fx, double* fy,
-                std::vector<int>* touched);
+                const double* vy, double dt, int step, double max_node_step_m, double* fx,
+                double* fy, std::vector<int>* touched);
 
   // Elastic energy held by the contacts (penalty plus stick springs) after the last forces().
   double stored_J() const { return stored_J_; }
@@ -102,19 +104,28 @@ class ContactSystem {
   const Model& model_;
   ContactSettings settings_;
   double penalty_ = 0.0;
-  // A broken pair in the compact list (in order of breaking): its copies and geometry, the
-  // intact spring's K_n, K_s, its stick state, and the results of the parallel pass.
-  struct Pair {
-    int spring;
+  // A broken pair in the compact list (in order of breaking), split by use: what every step
+  // reads (copies, weight of the first vertex, normal, stick state: one cache line), what a
+  // closed pair reads too (spring, K_n, K_s), and the results of the parallel pass, which the
+  // serial gather reads only where `pair_flag_` says so.
+  struct PairGeometry {
     int a0, a1, b0, b1;  // a0 / b0 at the edge's first vertex, a1 / b1 at the second
-    double w0, w1;       // weights of the semi-spring point on the two vertices
+    double w0;           // weight of the semi-spring point on the first vertex (1 - w0: second)
     double nx, ny;       // unit normal out of block a
-    double kn, ks;       // the model's K_n, K_s of the spring (N/m)
     ContactPairState state;
-    double fx = 0.0, fy = 0.0, friction_J = 0.0, stored_J = 0.0;
-    bool active = false;
   };
-  std::vector<Pair> pairs_;
+  struct PairStiffness {
+    int spring;
+    double kn, ks;  // the model's K_n, K_s of the spring (N/m)
+  };
+  struct PairResult {
+    double fx, fy, friction_J, stored_J;
+  };
+  enum PairFlag : std::uint8_t { pair_idle = 0, pair_friction_only = 1, pair_active = 2 };
+  std::vector<PairGeometry> pair_geometry_;
+  std::vector<PairStiffness> pair_stiffness_;
+  std::vector<PairResult> pair_result_;
+  std::vector<std::uint8_t> pair_flag_;
   std::vector<std::uint8_t> edge_is_surface_;  // per block edge
   std::vector<int> surface_edges_;             // block edges 3 b + j
   std::vector<int> surface_nodes_;             // their nodes, index k
@@ -131,6 +142,7 @@ class ContactSystem {
   std::vector<int> new_edges_;      // surface edges not yet admitted
   std::size_t admitted_nodes_ = 0;  // surface_nodes_[k] for k >= this: not in the grid yet
   double margin_ = 0.0;
+  double drift_bound_ = 0.0;  // bound on the largest drift of a surface node from its reference
   double mean_edge_ = 0.0;
   double max_edge_ = 0.0;  // longest block edge of the reference mesh
   int last_build_ = -1;

@@ -153,7 +153,8 @@ ShearStrengthBound::ShearStrengthBound(const data::Material& material) {
 }
 
 std::vector<int> break_shared_edges(const Model& model, const data::Material& material,
-                                    double time_s, const double* block_stress, FractureState* state,
+                                    const ShearStrengthBound& bound, double time_s,
+                                    const double* block_stress, FractureState* state,
                                     std::vector<std::uint8_t>* scratch,
                                     std::vector<CrackEvent>* events, int num_threads) {
   const int ne = model.num_edges;
@@ -161,7 +162,6 @@ std::vector<int> break_shared_edges(const Model& model, const data::Material& ma
   mode.resize(ne);
   const std::uint8_t* intact = state->intact.data();
   int failing = 0;
-  const ShearStrengthBound bound(material);
   const double tensile_Pa = material.tensile_strength_Pa;
 #pragma omp parallel for num_threads(num_threads) schedule(static) reduction(+ : failing)
   for (int e = 0; e < ne; ++e) {

@@ -78,10 +78,12 @@ class ShearStrengthBound {
 // semi-spring, the edge's stresses; energy_J = 0: nothing is released at the split, the copies
 // keep their displacement and velocity). Returns the broken edges, in edge order. Edges below
 // ShearStrengthBound and the tensile strength skip breaking_mode() (same verdict, no exp()).
-// `block_stress` holds the block stresses at u_n (Pa; xx, yy, xy at 3 b + 0..2), `scratch` is
+// `block_stress` holds the block stresses at u_n (Pa; xx, yy, xy at 3 b + 0..2), `bound` is
+// ShearStrengthBound(material) (built once per run: 1024 evaluations of Eq. 5), `scratch` is
 // work space.
 std::vector<int> break_shared_edges(const Model& model, const data::Material& material,
-                                    double time_s, const double* block_stress, FractureState* state,
+                                    const ShearStrengthBound& bound, double time_s,
+                                    const double* block_stress, FractureState* state,
                                     std::vector<std::uint8_t>* scratch,
                                     std::vector<CrackEvent>* events, int num_threads);
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 #include <utility>
@@ -332,6 +333,8 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
   std::unique_ptr<detail::NodeGroups> groups;
   std::vector<double> node_fx, node_fy, block_stress;
   std::vector<std::uint8_t> break_scratch;
+  std::optional<detail::ShearStrengthBound> strength_bound;
+  if (options.fracture && shared) strength_bound.emplace(*options.fracture);
   if (shared) {
     groups = std::make_unique<detail::NodeGroups>(model, fracture.intact.data());
     detail::unify_group_velocities(*groups, model, vx.data(), vy.data());
@@ -376,6 +379,10 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
   double work = 0.0, damping = 0.0;
   double f1_prev = 0.0, f2_prev = 0.0, dx1_prev = 0.0, dx2_prev = 0.0;
   r.termination = Termination::finished;
+  // Bound on any node's displacement over the last step, for the contact broad phase:
+  // |u_{n+1} - u_n| = dt |v_{n+1/2}| <= sqrt(2) dt vmax (vmax the largest velocity component of
+  // the step, after every correction), with 1 % for round-off.
+  double node_step_bound = std::numeric_limits<double>::infinity();
 
   for (int n = 0;; ++n) {
     const double t = n * dt;
@@ -387,9 +394,9 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
     }
     if (options.fracture && shared) {
       const std::size_t before = r.cracks.size();
-      const std::vector<int> broken =
-          detail::break_shared_edges(model, *options.fracture, t, block_stress.data(), &fracture,
-                                     &break_scratch, &r.cracks, options.num_threads);
+      const std::vector<int> broken = detail::break_shared_edges(
+          model, *options.fracture, *strength_bound, t, block_stress.data(), &fracture,
+          &break_scratch, &r.cracks, options.num_threads);
       for (const int e : broken) {
         const int a0 = 3 * model.edge_block_a[e] + model.edge_local_a[e];
         const int a1 = 3 * model.edge_block_a[e] + (model.edge_local_a[e] + 1) % 3;
@@ -427,7 +434,7 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
     }
     if (contacts) {
       friction += contacts->forces(weight, ux.data(), uy.data(), vx.data(), vy.data(), dt, n,
-                                   ccx.data(), ccy.data(), &touched);
+                                   node_step_bound, ccx.data(), ccy.data(), &touched);
     }
     // Platen contacts at u_n (penalty, compression only).
     ContactSums c1, c2;
@@ -680,6 +687,7 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
       r.end_time_s = t;
       break;
     }
+    node_step_bound = 1.01 * std::sqrt(2.0) * vmax * dt;
     if (frame_now) {
       double kinetic = 0.0;
       if (shared) {

@@ -94,6 +94,7 @@ TEST(ContactBroadPhase, IncrementalListFindsEveryTouchOfAnAllPairsSearch) {
   std::size_t next = 0;
   for (int step = 0; step < steps; ++step) {
     const double s = static_cast<double>(step) / steps;
+    double node_step = 0.0;  // the largest displacement of this step (the loop's bound)
     for (int i = 0; i < nn; ++i) {
       double new_x = 0.0, new_y = 3e-3 * s;
       if (upper[i / 3]) {
@@ -105,6 +106,7 @@ TEST(ContactBroadPhase, IncrementalListFindsEveryTouchOfAnAllPairsSearch) {
       const double nux = new_x + s * jx[i], nuy = new_y + s * jy[i];
       vx[i] = (nux - ux[i]) / dt;
       vy[i] = (nuy - uy[i]) / dt;
+      node_step = std::max(node_step, std::hypot(nux - ux[i], nuy - uy[i]));
       ux[i] = nux;
       uy[i] = nuy;
     }
@@ -117,8 +119,8 @@ TEST(ContactBroadPhase, IncrementalListFindsEveryTouchOfAnAllPairsSearch) {
     std::fill(f2x.begin(), f2x.end(), 0.0);
     std::fill(f2y.begin(), f2y.end(), 0.0);
     incremental.forces(weight.data(), ux.data(), uy.data(), vx.data(), vy.data(), dt, step,
-                       f1x.data(), f1y.data(), &touched1);
-    reference.forces(weight.data(), ux.data(), uy.data(), vx.data(), vy.data(), dt, step,
+                       node_step, f1x.data(), f1y.data(), &touched1);
+    reference.forces(weight.data(), ux.data(), uy.data(), vx.data(), vy.data(), dt, step, node_step,
                      f2x.data(), f2y.data(), &touched2);
     ASSERT_EQ(incremental.active_pairs(), reference.active_pairs()) << "step " << step;
     double largest = 0.0, worst = 0.0;

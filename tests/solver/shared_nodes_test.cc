@@ -428,7 +428,8 @@ TEST(SharedNodes, TheBreakingCheckFindsTheEdgesThatEqs3To6FindByHand) {
     std::vector<std::uint8_t> scratch;
     std::vector<CrackEvent> events;
     const std::vector<int> broken =
-        detail::break_shared_edges(m, mat, 0.0, stress.data(), &state, &scratch, &events, threads);
+        detail::break_shared_edges(m, mat, detail::ShearStrengthBound(mat), 0.0, stress.data(),
+                                   &state, &scratch, &events, threads);
     EXPECT_EQ(broken, expected) << threads << " threads";
     EXPECT_EQ(events.size(), 2 * expected.size());
   }
