@@ -5,13 +5,6 @@
 
 namespace kolsky::solver {
 
-double block_pressure_Pa(double sxx_Pa, double syy_Pa, data::PlaneModel plane,
-                         double poisson_ratio) {
-  const double in_plane = sxx_Pa + syy_Pa;
-  const double szz = plane == data::PlaneModel::plane_strain ? poisson_ratio * in_plane : 0.0;
-  return -(in_plane + szz) / 3.0;
-}
-
 double spring_shear_strength_Pa(const data::Material& material, double pressure_Pa) {
   return std::max(0.0, data::shear_strength_Pa(material, pressure_Pa));
 }

@@ -30,9 +30,14 @@ namespace kolsky::solver {
 enum class SpringState : std::uint8_t { intact = 0, softening = 1, broken = 2 };
 enum class FractureMode : std::uint8_t { none = 0, tension = 1, shear = 2 };
 
-// Pressure of a constant-strain block (compression positive), see above.
-double block_pressure_Pa(double sxx_Pa, double syy_Pa, data::PlaneModel plane,
-                         double poisson_ratio);
+// Pressure of a constant-strain block (compression positive), see above. Inline: the
+// shared-nodes breaking check evaluates it twice per intact edge every step.
+inline double block_pressure_Pa(double sxx_Pa, double syy_Pa, data::PlaneModel plane,
+                                double poisson_ratio) {
+  const double in_plane = sxx_Pa + syy_Pa;
+  const double szz = plane == data::PlaneModel::plane_strain ? poisson_ratio * in_plane : 0.0;
+  return -(in_plane + szz) / 3.0;
+}
 
 // Shear strength tau_s(P) >= 0 of Eq. (4) / Eq. (5) for the material's strength model.
 double spring_shear_strength_Pa(const data::Material& material, double pressure_Pa);
