@@ -47,8 +47,9 @@ constexpr double kEndTimeUs = 60.0;
 constexpr int kPathPoints = 11;
 // A step at 3 mm is below the intact shared-nodes limit 0.62 h / c = 0.51 us (c = 3683 m/s).
 constexpr double kOneStepAt3mmUs = 0.6;
-// The shared-nodes step with fracture on is about 0.38 h / c, the springs step about
-// 0.034 h / c (docs/solver.md): a run in shared nodes steps at least this many times longer.
+// With fracture on the shared-nodes step is about 10 times the springs step (docs/solver.md:
+// 0.375 against 0.034 h / c at 1 mm; 87.4 against 9.15 ns for this test's 3 mm scene, measured
+// 2026-12-14): a run in shared nodes steps at least this many times longer.
 constexpr double kSharedOverSpringsStepAtLeast = 5.0;
 
 const std::vector<std::string>& nine_scenes() {
