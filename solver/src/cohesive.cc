@@ -78,19 +78,21 @@ void CohesiveSprings::start(const CrackEvent& onset, FractureState* state) {
   c.b0 = geometry.b0;
   c.b1 = geometry.b1;
   c.w0 = geometry.w0;
-  c.w1 = geometry.w1;
   c.nx = geometry.nx;
   c.ny = geometry.ny;
   c.kn = scale_ * model_.spring_kn[e];
   c.ks = scale_ * model_.spring_ks[e];
-  c.opening =
+  SpringLaws laws;
+  laws.opening =
       mode_law(law(sp, FractureMode::tension, 0.0), material_.fracture_energy_I_J_m2.has_value());
-  c.slip =
+  laws.slip =
       mode_law(law(sp, FractureMode::shear, tau_s), material_.fracture_energy_II_J_m2.has_value());
   c.last_opening_m = c.last_slip_m = 0.0;  // the copies coincide at the split
   c.max_opening_m = state->max_opening_m[sp];
   c.max_slip_m = state->max_slip_m[sp];
+  c.weight = 1.0f;
   springs_.push_back(c);
+  laws_.push_back(laws);
 }
 
 CohesiveSprings::Separation CohesiveSprings::separation(int spring, const double* ux,
@@ -122,6 +124,7 @@ void CohesiveSprings::add_forces(const double* ux, const double* uy, FractureSta
                                  double* fx, double* fy, int num_threads) {
   const int count = static_cast<int>(springs_.size());
   Spring* __restrict list = springs_.data();
+  SpringLaws* __restrict laws = laws_.data();
   float* __restrict weight = state->weight.data();
   double* __restrict max_opening = state->max_opening_m.data();
   double* __restrict max_slip = state->max_slip_m.data();
@@ -130,21 +133,22 @@ void CohesiveSprings::add_forces(const double* ux, const double* uy, FractureSta
   for (int q = 0; q < count; ++q) {
     Spring& c = list[q];
     const int sp = c.spring;
-    const double dx = c.w0 * (ux[c.b0] - ux[c.a0]) + c.w1 * (ux[c.b1] - ux[c.a1]);
-    const double dy = c.w0 * (uy[c.b0] - uy[c.a0]) + c.w1 * (uy[c.b1] - uy[c.a1]);
+    const double w0 = c.w0, w1 = 1.0 - w0;
+    const double dx = w0 * (ux[c.b0] - ux[c.a0]) + w1 * (ux[c.b1] - ux[c.a1]);
+    const double dy = w0 * (uy[c.b0] - uy[c.a0]) + w1 * (uy[c.b1] - uy[c.a1]);
     const double opening = dx * c.nx + dy * c.ny;
     const double slip = -dx * c.ny + dy * c.nx;
     const double open_max = std::max(c.max_opening_m, opening);
     const double slip_max = std::max(c.max_slip_m, std::abs(slip));
-    const float w_old = weight[sp];
+    const float w_old = c.weight;
     float w_new = w_old;
     c.dissipated_J = 0.0;
     // Damage depends only on the largest separations: unchanged when neither grew.
     if (open_max > c.max_opening_m || slip_max > c.max_slip_m) {
       c.max_opening_m = max_opening[sp] = open_max;
       c.max_slip_m = max_slip[sp] = slip_max;
-      const double d1 = c.opening.damage(open_max);
-      const double d2 = c.slip.damage(slip_max);
+      const double d1 = laws[q].opening.damage(open_max);
+      const double d2 = laws[q].slip.damage(slip_max);
       // Rounded to the stored float first, so that the dissipation matches the weight kept.
       w_new = std::min(w_old, static_cast<float>(1.0 - std::max(d1, d2)));
     }
@@ -175,19 +179,24 @@ void CohesiveSprings::add_forces(const double* ux, const double* uy, FractureSta
     const Spring& c = list[q];
     state->dissipated_J += c.dissipated_J;
     if (!(c.weight > 0.0f)) continue;  // fully open: leaves the list
-    fx[c.b0] += c.w0 * c.fx;
-    fy[c.b0] += c.w0 * c.fy;
-    fx[c.b1] += c.w1 * c.fx;
-    fy[c.b1] += c.w1 * c.fy;
-    fx[c.a0] -= c.w0 * c.fx;
-    fy[c.a0] -= c.w0 * c.fy;
-    fx[c.a1] -= c.w1 * c.fx;
-    fy[c.a1] -= c.w1 * c.fy;
-    if (keep != q) list[keep] = c;
+    const double w0 = c.w0, w1 = 1.0 - w0;
+    fx[c.b0] += w0 * c.fx;
+    fy[c.b0] += w0 * c.fy;
+    fx[c.b1] += w1 * c.fx;
+    fy[c.b1] += w1 * c.fy;
+    fx[c.a0] -= w0 * c.fx;
+    fy[c.a0] -= w0 * c.fy;
+    fx[c.a1] -= w1 * c.fx;
+    fy[c.a1] -= w1 * c.fy;
+    if (keep != q) {
+      list[keep] = c;
+      laws[keep] = laws[q];
+    }
     ids[keep] = c.spring;
     ++keep;
   }
   springs_.resize(keep);
+  laws_.resize(keep);
   state->softening.resize(keep);
 }
 

@@ -73,20 +73,24 @@ class CohesiveSprings {
     double strength_Pa = 0.0, stiffness_Pa_m = 0.0, onset_m = 0.0, full_m = 0.0;
     double damage(double max_separation_m) const;
   };
-  // A cohesive spring in the compact list (same order as state->softening): its copies and
-  // geometry, scaled stiffnesses, laws, and the state the step loop reads and writes.
+  // A cohesive spring in the compact list (same order as state->softening), split by use:
+  // what every step reads and writes (copies, geometry, scaled stiffnesses, separations, the
+  // weight it mirrors from FractureState, the results of the parallel pass), and the two mode
+  // laws, read only when a largest separation grows.
   struct Spring {
     int spring;
     int a0, a1, b0, b1;  // copies: a0 / b0 at the edge's first vertex, a1 / b1 at the second
-    double w0, w1;       // weights of the semi-spring point on the two vertices
+    double w0;           // weight of the semi-spring point on the first vertex (1 - w0: second)
     double nx, ny;       // unit normal out of block a
     double kn, ks;       // k_c A: stiffness_scale * K_n, K_s (N/m)
-    ModeLaw opening, slip;
     double last_opening_m = 0.0, last_slip_m = 0.0;  // separations at the previous step
     double max_opening_m = 0.0, max_slip_m = 0.0;    // largest so far (mirrors FractureState)
     // Results of the parallel pass, gathered serially.
     double fx = 0.0, fy = 0.0, dissipated_J = 0.0;
-    float weight = 1.0f;
+    float weight = 1.0f;  // FractureState::weight of `spring` (only this object changes it)
+  };
+  struct SpringLaws {
+    ModeLaw opening, slip;
   };
   struct Separation {
     int a0, a1, b0, b1;
@@ -101,7 +105,8 @@ class CohesiveSprings {
   const data::Material& material_;
   double scale_;
   bool softens_;
-  std::vector<Spring> springs_;  // the compact list, parallel to FractureState::softening
+  std::vector<Spring> springs_;   // the compact list, parallel to FractureState::softening
+  std::vector<SpringLaws> laws_;  // parallel to springs_
 };
 
 }  // namespace kolsky::solver::detail
