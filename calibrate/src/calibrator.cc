@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <set>
@@ -121,13 +122,16 @@ int count_free(const std::vector<Parameter>& parameters) {
 }
 
 // Secant check of the derived quantities (Options::derived_secant_check_sd): the cost at
-// z +- t * step (step: one sd of the quantity along its least-cost direction), one parallel
-// batch; (c+ + c-) / 2 - c0 against the Gauss-Newton 0.5 t^2 step^T H step. Both sides'
-// average cancels the linear term, so a gradient left by a fit stopped on its budget does not
-// count as curvature.
+// z +- t * step and z +- 2 t * step (step: one sd of the quantity along its least-cost
+// direction), one parallel batch; at each distance (c+ + c-) / 2 - c0 against the Gauss-Newton
+// 0.5 t^2 step^T H step. The average of both sides cancels the linear term, so a gradient left
+// by a fit stopped on its budget does not count as curvature. The farther probe sees a cost
+// that is steep near the result and flat beyond (a staircase of breaking events).
 void secant_check(detail::Problem* problem, const std::vector<double>& z,
                   const std::vector<Eigen::VectorXd>& steps, const Eigen::MatrixXd& hessian,
                   const Options& options, Uncertainty* u) {
+  constexpr double kDistances[] = {1.0, 2.0};  // in units of derived_secant_check_sd
+  constexpr int kPoints = 4;                   // per quantity
   const double t = options.derived_secant_check_sd;
   const int n = problem->num_free();
   std::vector<std::vector<double>> points;
@@ -135,46 +139,58 @@ void secant_check(detail::Problem* problem, const std::vector<double>& z,
   for (std::size_t i = 0; i < steps.size() && i < u->derived.size(); ++i) {
     if (steps[i].size() != n) continue;
     bool inside = true;
-    std::vector<double> lo = z, hi = z;
-    for (int j = 0; j < n; ++j) {
-      const Parameter& q = problem->parameters()[problem->free_indices()[j]];
-      lo[j] -= t * steps[i](j);
-      hi[j] += t * steps[i](j);
-      inside = inside && lo[j] >= q.internal_lower() && lo[j] <= q.internal_upper() &&
-               hi[j] >= q.internal_lower() && hi[j] <= q.internal_upper();
+    std::vector<std::vector<double>> mine;
+    for (double f : kDistances) {
+      std::vector<double> lo = z, hi = z;
+      for (int j = 0; j < n; ++j) {
+        const Parameter& q = problem->parameters()[problem->free_indices()[j]];
+        lo[j] -= f * t * steps[i](j);
+        hi[j] += f * t * steps[i](j);
+        inside = inside && lo[j] >= q.internal_lower() && lo[j] <= q.internal_upper() &&
+                 hi[j] >= q.internal_lower() && hi[j] <= q.internal_upper();
+      }
+      mine.push_back(lo);
+      mine.push_back(hi);
     }
     if (!inside) continue;
-    points.push_back(lo);
-    points.push_back(hi);
+    points.insert(points.end(), mine.begin(), mine.end());
     which.push_back(static_cast<int>(i));
   }
-  if (points.empty()) return;
   // Within the reserve, or as many quantities as it allows (the first ones: tau_s at P* first).
   while (!points.empty() &&
          problem->simulations() + static_cast<int>(points.size()) > problem->budget()) {
-    points.resize(points.size() - 2);
+    points.resize(points.size() - kPoints);
     which.pop_back();
   }
   if (points.empty() || !problem->prefetch(points)) return;
   if (!problem->evaluate(z.data(), false)) return;
   const double c0 = problem->cost(problem->residuals());
   for (std::size_t m = 0; m < which.size(); ++m) {
-    if (!problem->evaluate(points[2 * m].data(), false)) continue;
-    const double c_lo = problem->cost(problem->residuals());
-    if (!problem->evaluate(points[2 * m + 1].data(), false)) continue;
-    const double c_hi = problem->cost(problem->residuals());
     const Eigen::VectorXd& d = steps[static_cast<std::size_t>(which[m])];
-    const double predicted = 0.5 * t * t * d.dot(hessian * d);
-    const double actual = 0.5 * (c_lo + c_hi) - c0;
     DerivedQuantity& q = u->derived[static_cast<std::size_t>(which[m])];
-    q.secant_curvature_ratio = actual > 0.0 ? predicted / actual : INFINITY;
-    if (!(actual > 0.0)) {  // the cost does not rise at all: not determined to that sd
+    double worst = 0.0;
+    bool ok = true;
+    for (std::size_t k = 0; k < std::size(kDistances) && ok; ++k) {
+      double c[2];
+      for (int side = 0; side < 2 && ok; ++side) {
+        ok = problem->evaluate(points[kPoints * m + 2 * k + side].data(), false);
+        if (ok) c[side] = problem->cost(problem->residuals());
+      }
+      if (!ok) break;
+      const double tk = kDistances[k] * t;
+      const double predicted = 0.5 * tk * tk * d.dot(hessian * d);
+      const double actual = 0.5 * (c[0] + c[1]) - c0;
+      worst = std::max(worst, actual > 0.0 ? predicted / actual : INFINITY);
+    }
+    if (!ok) continue;
+    q.secant_curvature_ratio = worst;
+    if (!std::isfinite(worst)) {  // the cost does not rise at all: not determined to that sd
       q.determined = false;
       q.sd = NAN;
       q.description += "; the cost does not rise over the secant check";
       continue;
     }
-    q.secant_scale = std::sqrt(std::max(1.0, q.secant_curvature_ratio));
+    q.secant_scale = std::sqrt(std::max(1.0, worst));
     q.sd *= q.secant_scale;
   }
 }
@@ -253,10 +269,12 @@ StageOutcome run_stage(const ForwardModel& model, const Measurements& data,
   out.parameters = parameters;
   auto gauge_loss = make_loss(options.gauge_loss, options.loss_scale);
   auto dic_loss = make_loss(options.dic_loss, options.loss_scale);
-  // Runs reserved for the secant check of the derived envelope quantities (at most three).
-  const int secant_reserve = options.derived_secant_check_sd > 0.0 && has_free_envelope(parameters)
-                                 ? std::min(6, std::max(0, budget - 1 - 2 * count_free(parameters)))
-                                 : 0;
+  // Runs reserved for the secant check of the derived envelope quantities (at most three, 4 runs
+  // each).
+  const int secant_reserve =
+      options.derived_secant_check_sd > 0.0 && has_free_envelope(parameters)
+          ? std::min(12, std::max(0, budget - 1 - 2 * count_free(parameters)))
+          : 0;
   detail::Problem problem(model, data, parameters, options, max_time_s, budget - secant_reserve,
                           gauge_loss.get(), dic_loss.get());
   out.num_residuals = problem.num_residuals();

@@ -157,13 +157,15 @@ void derive_envelope_quantities(const Problem& problem, const double* z, const O
                                 const Eigen::MatrixXd& cov, const Eigen::MatrixXd& fd_null,
                                 const EnvelopeNulls& env, Uncertainty* u,
                                 std::vector<Eigen::VectorXd>* steps, const double* value_z) {
-  // Values, P* and the gradient at the result value_z (its run is cached: the fit evaluated
-  // it); the covariance may come from an earlier point z (no Jacobian at the result).
+  // Values and P* at the result value_z (its run is cached: the fit evaluated it); the
+  // gradient at z, where the covariance comes from (an earlier point when the fit ended without
+  // a Jacobian at the result), as the parameters' sd.
   const SimulatedShot* shot = problem.shot_at(value_z);
   if (!shot) shot = problem.shot_at(z);
   const auto record = shot ? shot->fracture_record() : std::nullopt;
   if (!record) return;
   const auto p = problem.parameters_at(value_z);
+  const auto pz = problem.parameters_at(z);
   const auto& free = problem.free_indices();
   const int n = problem.num_free();
   const Parameter* tau0 = find_parameter(p, "tau0");
@@ -198,16 +200,32 @@ void derive_envelope_quantities(const Problem& problem, const double* z, const O
     double value;
     std::vector<std::pair<std::string, double>> gradient;
   };
+  auto value_of = [](const std::vector<Parameter>& q, const char* name) {
+    return find_parameter(q, name)->value;
+  };
+  auto strength_on = [&](const std::vector<Parameter>& q, double pr) -> Form {
+    if (eq4) {
+      return {value_of(q, "tau0") + value_of(q, "alpha") * pr, {{"tau0", 1.0}, {"alpha", pr}}};
+    }
+    const double qa = value_of(q, "a"), qb = value_of(q, "b"), qk = value_of(q, "k");
+    const double ex = std::exp(-qk * pr / ph);
+    return {th * (qa + qb * ex), {{"a", th}, {"b", th * ex}, {"k", -th * qb * pr / ph * ex}}};
+  };
+  auto slope_on = [&](const std::vector<Parameter>& q) -> Form {
+    if (eq4) return {value_of(q, "alpha"), {{"alpha", 1.0}}};
+    const double qb = value_of(q, "b"), qk = value_of(q, "k");
+    return {-qb * qk * th / ph, {{"b", -qk * th / ph}, {"k", -qb * th / ph}}};
+  };
+  // Value at the result, gradient at the covariance point.
   auto strength_at = [&](double pr) -> Form {
-    if (eq4) return {tau0->value + alpha->value * pr, {{"tau0", 1.0}, {"alpha", pr}}};
-    const double ex = std::exp(-k->value * pr / ph);
-    return {th * (a->value + b->value * ex),
-            {{"a", th}, {"b", th * ex}, {"k", -th * b->value * pr / ph * ex}}};
+    Form f = strength_on(pz, pr);
+    f.value = strength_on(p, pr).value;
+    return f;
   };
   auto slope_at_zero = [&]() -> Form {
-    if (eq4) return {alpha->value, {{"alpha", 1.0}}};
-    return {-b->value * k->value * th / ph,
-            {{"b", -k->value * th / ph}, {"k", -b->value * th / ph}}};
+    Form f = slope_on(pz);
+    f.value = slope_on(p).value;
+    return f;
   };
   std::ostringstream where;
   where << std::setprecision(3);
@@ -220,7 +238,7 @@ void derive_envelope_quantities(const Problem& problem, const double* z, const O
                  const std::string& text) {
     Eigen::VectorXd g = Eigen::VectorXd::Zero(n);  // d q / d z
     for (int j = 0; j < n; ++j) {
-      const Parameter& q = p[free[j]];
+      const Parameter& q = pz[free[j]];
       for (const auto& [pn, d] : f.gradient) {
         if (pn == q.name) g(j) = d * (q.scale == Scale::log ? q.value : q.typical);
       }

@@ -5,8 +5,9 @@
 // cohesion tau0 and the tensile strength within 5 % from 25 % below and above, the truth
 // within two reported sd; with alpha free as well, the truth stays within two sd; with Eq. (5)
 // and a, b, k all free over the narrow pressure range of the shot, the envelope constants are
-// named as a combination the data do not determine and their values not reported as measured
-// (docs/calibration.md, "Shear twin through CDEM").
+// named as a combination the data do not determine and their values not reported as measured,
+// while tau_s at the median shear-break pressure is (docs/calibration.md, "Shear twin through
+// CDEM" and "Shear envelope quantities a shot determines").
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -57,7 +58,7 @@ constexpr double kEnvelopeUnit = 0.01;  // internal unit of a and b (about a + b
 constexpr double kEnvelopeStep = 0.2;   // their FD step in that unit: 3.2 MPa of cohesion
 // Runs the calibrator reserves for the secant check of the three derived envelope quantities
 // (Options::derived_secant_check_sd): the Eq. (5) fits get kBudget runs for the fit itself.
-constexpr int kSecantReserve = 6;
+constexpr int kSecantReserve = 12;
 
 data::Bar steel_bar() {
   data::Bar b;
@@ -364,7 +365,7 @@ void print_envelope_fit(const char* label, unsigned seed, const Summary& s,
 // are flagged, with NaN sd. Of the envelope quantities the shot determines, tau_s at the median
 // break pressure P* is recovered within 5 % and the truth lies within 2 reported sd; the
 // tensile strength within 5 %. The cohesion and the initial slope are printed, not asserted:
-// the fits stop 1-5 % and 2-14 % off, 0.4-3.7 of their delta-method sd (docs/calibration.md,
+// the fits stop 3.0-4.8 % and 7-14 % off, 1.1-3.7 of their reported sd (docs/calibration.md,
 // "Shear envelope quantities a shot determines": the staircase, not the noise, sets where a
 // fit stops along the cohesion-slope trade-off about P*).
 TEST(CdemShearTwin, EnvelopeConstantsABKAreFlaggedAndTauAtTheBreakPressureIsRecovered) {

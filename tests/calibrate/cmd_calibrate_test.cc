@@ -154,8 +154,8 @@ TEST(CalibrateCommand, FitsTheModulusOfATwinCaseAndWritesCalibration) {
 
 // With the Eq. (4) constants free, the command writes /calibration/derived and prints the
 // envelope table. For Eq. (4) the cohesion is tau0 and the initial slope alpha, with the same sd
-// as the parameters (the delta method with a unit gradient), and tau_s at P* is tau0 + alpha P*
-// at the P* the file gives.
+// as the parameters (the delta method with a unit gradient) before the secant check widens it,
+// and tau_s at P* is tau0 + alpha P* at the P* the file gives.
 TEST(CalibrateCommand, ShearEnvelopeQuantitiesAreWrittenAndPrinted) {
   constexpr double kSameValue = 1e-9;  // relative
   kolsky::testing::ScratchDir dir("calibrate-cmd-derived");
@@ -183,6 +183,7 @@ TEST(CalibrateCommand, ShearEnvelopeQuantitiesAreWrittenAndPrinted) {
   const auto dv = reader.read_vector("/calibration/derived/value");
   const auto dsd = reader.read_vector("/calibration/derived/sd");
   const auto det = reader.read_int_vector("/calibration/derived/determined");
+  const auto widened = reader.read_vector("/calibration/derived/secant_scale");
   const double p_star =
       reader.attribute_double("/calibration/derived", "representative_shear_pressure_Pa");
   const auto breaks = reader.attribute_int("/calibration/derived", "shear_breaks");
@@ -191,14 +192,14 @@ TEST(CalibrateCommand, ShearEnvelopeQuantitiesAreWrittenAndPrinted) {
   ASSERT_EQ(dn.size(), breaks > 0 ? 3u : 2u);
   const double tau0 = param("tau0", result), alpha = param("alpha", result);
   for (std::size_t i = 0; i < dn.size(); ++i) {
-    std::printf("  %s = %g, sd %g, determined %lld\n", dn[i].c_str(), dv[i], dsd[i],
-                static_cast<long long>(det[i]));
+    std::printf("  %s = %g, sd %g, determined %lld, secant scale %g\n", dn[i].c_str(), dv[i],
+                dsd[i], static_cast<long long>(det[i]), widened[i]);
     if (dn[i] == "cohesion") {
       EXPECT_NEAR(dv[i], tau0, kSameValue * tau0);
-      if (det[i]) EXPECT_NEAR(dsd[i], param("tau0", sd), kSameValue * tau0);
+      if (det[i]) EXPECT_NEAR(dsd[i] / widened[i], param("tau0", sd), kSameValue * tau0);
     } else if (dn[i] == "initial_pressure_slope") {
       EXPECT_NEAR(dv[i], alpha, kSameValue);
-      if (det[i]) EXPECT_NEAR(dsd[i], param("alpha", sd), kSameValue);
+      if (det[i]) EXPECT_NEAR(dsd[i] / widened[i], param("alpha", sd), kSameValue);
     } else {
       EXPECT_EQ(dn[i], "shear_strength_at_p_star");
       EXPECT_NEAR(dv[i], tau0 + alpha * p_star, kSameValue * tau0);

@@ -74,12 +74,13 @@ struct Options {
   double consistency_p_value = 0.05;
   // Secant check of the derived envelope quantities (DerivedQuantity, docs/calibration.md):
   // for each determined quantity the cost is evaluated at the result moved by
-  // +-derived_secant_check_sd reported sd along the quantity's least-cost direction (2 runs
-  // each, in one parallel batch, reserved from max_simulations when an Eq. 4 or 5 parameter is
-  // free). The rise of the cost, averaged over both sides, is compared with the Gauss-Newton
-  // prediction; where the cost rises less (the finite-difference Jacobian on a breaking
-  // staircase overstates the curvature), the sd is multiplied by sqrt(predicted / actual).
-  // It is never reduced. 0 switches the check off.
+  // +-derived_secant_check_sd and +-2 derived_secant_check_sd reported sd along the quantity's
+  // least-cost direction (4 runs each, in one parallel batch, 12 reserved from max_simulations
+  // when an Eq. 4 or 5 parameter is free). At each distance the rise of the cost, averaged over
+  // both sides, is compared with the Gauss-Newton prediction; where the cost rises less (the
+  // finite-difference Jacobian on a breaking staircase overstates the curvature), the sd is
+  // multiplied by sqrt(predicted / actual), the larger of the two. It is never reduced. 0
+  // switches the check off.
   double derived_secant_check_sd = 2.0;
   // Set from elsewhere (a SIGINT handler) to stop; checked between forward runs and at every
   // iteration.
@@ -136,8 +137,8 @@ struct DerivedQuantity {
   bool determined = false;
   // Largest component of the normalised gradient along an undetermined direction (0: none).
   double undetermined_component = 0.0;
-  // Secant check (Options::derived_secant_check_sd): the Gauss-Newton cost rise over the
-  // actual one at +-derived_secant_check_sd sd, and the factor the sd was multiplied by
+  // Secant check (Options::derived_secant_check_sd): the larger of the Gauss-Newton cost rise
+  // over the actual one at the two distances, and the factor the sd was multiplied by
   // (sqrt(max(1, ratio))); ratio NaN and factor 1 when not checked.
   double secant_curvature_ratio = NAN;
   double secant_scale = 1.0;
