@@ -1,6 +1,7 @@
 #include "cohesive.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 namespace kolsky::solver::detail {
@@ -141,6 +142,7 @@ void CohesiveSprings::add_forces(const double* ux, const double* uy, FractureSta
     const double open_max = std::max(c.max_opening_m, opening);
     const double slip_max = std::max(c.max_slip_m, std::abs(slip));
     const float w_old = c.weight;
+    assert(w_old == weight[sp]);  // only this object changes a softening spring's weight
     float w_new = w_old;
     c.dissipated_J = 0.0;
     // Damage depends only on the largest separations: unchanged when neither grew.

@@ -271,11 +271,15 @@ void ContactSystem::admit_new_surface(const double* ux, const double* uy) {
     insert_in_grid(static_cast<int>(k), m.x0[i] + ux[i], m.y0[i] + uy[i]);
   }
   admitted_nodes_ = ns;
-  // Older nodes lie within m / 2 of their grid position; a pair with a new member that is
-  // 3 m / 2 apart now cannot close before the next build (docs/fracture.md "Broad phase").
-  const double radius = 1.5 * margin_, slack = 0.5 * margin_;
+  // Every node lies within m / 2 of its reference (the drift check ran first), and until the
+  // next build it moves at most m / 2 on the other side of it: an old point moves at most m from
+  // now, a new one m / 2. A new edge may have old ends (a crack tip, a block with another
+  // surface edge): with an old node its pair can close by m + m = 2 m. A new node with any
+  // edge: m / 2 + m. Pairs farther apart than that now cannot touch before the next build
+  // (docs/fracture.md "Broad phase"). Grid boxes are widened by m / 2, the drift.
+  const double edge_radius = 2.0 * margin_, node_radius = 1.5 * margin_, slack = 0.5 * margin_;
   std::vector<Candidate> added;
-  auto consider = [&](int i, int be) {
+  auto consider = [&](int i, int be, double radius) {
     if (!edge_is_surface_[be] || !pair_within(i, be, radius, ux, uy)) return;
     if (!candidate_keys_.insert(key(i, be, nn)).second) return;  // listed already
     added.push_back({i, be, {}});
@@ -285,20 +289,21 @@ void ContactSystem::admit_new_surface(const double* ux, const double* uy) {
     const int n0 = 3 * b + j, n1 = 3 * b + (j + 1) % 3;
     const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];
     const double x1 = m.x0[n1] + ux[n1], y1 = m.y0[n1] + uy[n1];
-    const double r = radius + slack;
+    const double r = edge_radius + slack;
     for_nodes_in_box(std::min(x0, x1) - r, std::min(y0, y1) - r, std::max(x0, x1) + r,
-                     std::max(y0, y1) + r, [&](int k) { consider(surface_nodes_[k], be); });
+                     std::max(y0, y1) + r,
+                     [&](int k) { consider(surface_nodes_[k], be, edge_radius); });
   }
-  // A surface edge within the radius of a new node has an end within radius + L / 2 of it
-  // (L at most 1.5 times the mesh's longest edge).
-  const double reach = radius + 0.75 * max_edge_ + slack;
+  // A surface edge within the radius of a new node has an end within radius + L / 2 of it.
+  // Assumed: no edge is stretched beyond 1.5 times the mesh's longest edge (L <= 1.5 max_edge_).
+  const double reach = node_radius + 0.75 * max_edge_ + slack;
   for (std::size_t k = first_new; k < ns; ++k) {
     const int i = surface_nodes_[k];
     const double x = m.x0[i] + ux[i], y = m.y0[i] + uy[i];
     for_nodes_in_box(x - reach, y - reach, x + reach, y + reach, [&](int q) {
       const int end = surface_nodes_[q], b = end / 3, j = end % 3;
-      consider(i, 3 * b + j);            // the block edge that starts at `end`
-      consider(i, 3 * b + (j + 2) % 3);  // the one that ends there
+      consider(i, 3 * b + j, node_radius);            // the block edge that starts at `end`
+      consider(i, 3 * b + (j + 2) % 3, node_radius);  // the one that ends there
     });
   }
   new_edges_.clear();
@@ -436,7 +441,8 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
       drift_bound_ = std::sqrt(largest2);
       rebuild = !(drift_bound_ <= 0.5 * margin_);
     }
-    if (rebuild) {
+    // A build that found no surface node made no grid: build again rather than admit.
+    if (rebuild || cell_head_.empty()) {
       build(ux, uy, step);
       drift_bound_ = 0.0;
     } else {

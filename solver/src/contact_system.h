@@ -10,7 +10,8 @@
 //      phase on a uniform grid of the surface nodes at their reference positions (the position
 //      at the last full build, or when the node became surface). Candidates are (node, edge)
 //      pairs closer than the margin m at a full build, and pairs with a new surface node or
-//      edge closer than 3 m / 2 when it became surface (admitted the step it appears). A full
+//      edge closer than 2 m (new edge) or 3 m / 2 (new node) when it became surface (admitted
+//      the step it appears). A full
 //      build happens when some surface node has moved more than m / 2 from its reference. Then
 //      no pair outside the list can touch before the next build (docs/fracture.md "Broad
 //      phase" gives the bound).
@@ -89,7 +90,8 @@ class ContactSystem {
   // the candidates within the margin, sorted by (node, edge), stick states carried over.
   void build(const double* ux, const double* uy, int step);
   // Surface nodes and edges added since the last build or admission: their pairs within
-  // 3 m / 2 join the list (sorted among themselves, after the others).
+  // 2 m (new edge) or 3 m / 2 (new node) join the list (sorted among themselves, after the
+  // others).
   void admit_new_surface(const double* ux, const double* uy);
   void insert_in_grid(int k, double x, double y);
   // Calls f(k) for every surface node k whose grid cell meets [x0, x1] x [y0, y1].
@@ -105,7 +107,7 @@ class ContactSystem {
   ContactSettings settings_;
   double penalty_ = 0.0;
   // A broken pair in the compact list (in order of breaking), split by use: what every step
-  // reads (copies, weight of the first vertex, normal, stick state: one cache line), what a
+  // reads (copies, weight of the first vertex, normal, stick state: 64 bytes), what a
   // closed pair reads too (spring, K_n, K_s), and the results of the parallel pass, which the
   // serial gather reads only where `pair_flag_` says so.
   struct PairGeometry {

@@ -381,7 +381,9 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
   r.termination = Termination::finished;
   // Bound on any node's displacement over the last step, for the contact broad phase:
   // |u_{n+1} - u_n| = dt |v_{n+1/2}| <= sqrt(2) dt vmax (vmax the largest velocity component of
-  // the step, after every correction), with 1 % for round-off.
+  // the step, after every correction), with 1 % for round-off (the kinematic platens' rounding
+  // of x0 + u, about 1e-17 m a step, is not covered when vmax is tiny; it is nothing against the
+  // m / 2 it is compared with).
   double node_step_bound = std::numeric_limits<double>::infinity();
 
   for (int n = 0;; ++n) {

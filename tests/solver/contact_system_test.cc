@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -144,6 +145,107 @@ TEST(ContactBroadPhase, IncrementalListFindsEveryTouchOfAnAllPairsSearch) {
   EXPECT_EQ(reference.builds(), 1);
   // And the list stays local: a small part of all pairs.
   EXPECT_LT(10 * listed, all);
+}
+
+// The worst case of the admission bound: a block edge becomes surface while both its ends are
+// surface already (the block's other edges are outline), 1.66 m from an outline node of another
+// block; then both bodies move back along the edge's normal by up to 0.96 m each, through their
+// references (every node stays within m / 2 of its reference: no full build), closing the
+// pair by 1.92 m. With new edges admitted at 3 m / 2 (an earlier version) the contact was missed
+// for 14 steps; at 2 m it is found when the all-pairs list finds it.
+TEST(ContactBroadPhase, ANewEdgeWithOldEndsAndAReversingNodeIsFoundInTime) {
+  const double h = 1e-3, m = 0.5 * h;  // margin: half the mean outline edge (h)
+  const Model model =
+      build_model(square_grid(3, h), testing::granite(), testing::mesh_settings(h), 0.01);
+  const int nn = model.num_nodes(), nb = model.num_blocks;
+  auto block_near = [&](double x, double y) {
+    int best = -1;
+    double best_d = 1e9;
+    for (int b = 0; b < nb; ++b) {
+      const double xc = (model.x0[3 * b] + model.x0[3 * b + 1] + model.x0[3 * b + 2]) / 3.0;
+      const double yc = (model.y0[3 * b] + model.y0[3 * b + 1] + model.y0[3 * b + 2]) / 3.0;
+      if (std::hypot(xc - x, yc - y) < best_d) {
+        best_d = std::hypot(xc - x, yc - y);
+        best = b;
+      }
+    }
+    return best;
+  };
+  // T: the lower triangle of the bottom-right square (two outline edges); its diagonal breaks.
+  // S: the lower triangle of the bottom-left square, the body whose node approaches it.
+  const int T = block_near(8.0 / 3.0 * h, 1.0 / 3.0 * h), S = block_near(2.0 / 3.0 * h, h / 3.0);
+  int diagonal = -1;
+  for (int e = 0; e < model.num_edges; ++e) {
+    const bool a_side = model.edge_block_a[e] == T, b_side = model.edge_block_b[e] == T;
+    if (!a_side && !b_side) continue;
+    const int j = a_side ? model.edge_local_a[e] : model.edge_local_b[e];
+    const int n0 = 3 * T + j, n1 = 3 * T + (j + 1) % 3;
+    const double mx = 0.5 * (model.x0[n0] + model.x0[n1]), my = 0.5 * (model.y0[n0] + model.y0[n1]);
+    if (std::hypot(mx - 2.5 * h, my - 0.5 * h) < 1e-9) diagonal = e;
+  }
+  ASSERT_GE(diagonal, 0);
+  detail::ContactSettings local;
+  local.faces = true;
+  local.broken_pairs = false;
+  local.friction_coefficient = 0.5;
+  detail::ContactSettings all_pairs = local;
+  all_pairs.margin_fraction = 1e3;
+  detail::ContactSystem incremental(model, local), reference(model, all_pairs);
+  // S is placed so that its node at (h, 0) sits 0.7 m off the diagonal's midpoint along the
+  // diagonal's normal n (1.66 m when the diagonal becomes surface at step 50, after S and T
+  // moved apart by 0.48 m each); the rest of the mesh is moved out of the way.
+  const double nx = -1.0 / std::sqrt(2.0), ny = 1.0 / std::sqrt(2.0);
+  const double start = 0.7 * m, amplitude = 0.48 * m, dt = 1e-8;
+  std::vector<double> base_x(nn, 0.0), base_y(nn, 0.0);
+  for (int k = 0; k < nn; ++k) {
+    const int b = k / 3;
+    if (b == S) {
+      base_x[k] = 1.5 * h + start * nx;
+      base_y[k] = 0.5 * h + start * ny;
+    } else if (b != T) {
+      base_y[k] = 20.0 * h;
+    }
+  }
+  std::vector<double> ux = base_x, uy = base_y, vx(nn, 0.0), vy(nn, 0.0);
+  std::vector<double> f1x(nn), f1y(nn), f2x(nn), f2y(nn);
+  std::vector<float> weight(model.num_springs(), 1.0f);
+  std::vector<int> touched1, touched2;
+  int contact_steps = 0;
+  for (int step = 0; step <= 150; ++step) {
+    // S moves away along n and T the other way by `amplitude` each, then both come back and
+    // go as far the other way: their gap first opens by 2 a, then closes by 4 a.
+    const double s = step <= 50 ? amplitude * step / 50.0 : amplitude * (1.0 - (step - 50) / 50.0);
+    double node_step = 0.0;
+    for (int k = 0; k < nn; ++k) {
+      const int b = k / 3;
+      const double sign = b == S ? 1.0 : (b == T ? -1.0 : 0.0);
+      const double nux = base_x[k] + sign * s * nx, nuy = base_y[k] + sign * s * ny;
+      vx[k] = (nux - ux[k]) / dt;
+      vy[k] = (nuy - uy[k]) / dt;
+      node_step = std::max(node_step, std::hypot(nux - ux[k], nuy - uy[k]));
+      ux[k] = nux;
+      uy[k] = nuy;
+    }
+    if (step == 50) {
+      incremental.add_surface_edge(diagonal);
+      reference.add_surface_edge(diagonal);
+    }
+    std::fill(f1x.begin(), f1x.end(), 0.0);
+    std::fill(f1y.begin(), f1y.end(), 0.0);
+    std::fill(f2x.begin(), f2x.end(), 0.0);
+    std::fill(f2y.begin(), f2y.end(), 0.0);
+    const double bound = step == 0 ? std::numeric_limits<double>::infinity() : node_step;
+    incremental.forces(weight.data(), ux.data(), uy.data(), vx.data(), vy.data(), dt, step, bound,
+                       f1x.data(), f1y.data(), &touched1);
+    reference.forces(weight.data(), ux.data(), uy.data(), vx.data(), vy.data(), dt, step, bound,
+                     f2x.data(), f2y.data(), &touched2);
+    ASSERT_EQ(incremental.active_pairs(), reference.active_pairs()) << "step " << step;
+    if (reference.active_pairs() > 0) ++contact_steps;
+  }
+  std::printf("new edge with old ends: %d steps in contact, %d full builds\n", contact_steps,
+              incremental.builds());
+  EXPECT_GT(contact_steps, 0);         // the pair does touch
+  EXPECT_EQ(incremental.builds(), 1);  // and no full build rescued the list
 }
 
 }  // namespace
