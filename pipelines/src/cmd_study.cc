@@ -1,6 +1,6 @@
 // `kolsky study [--scenarios DIR] [--scene NAME]... [--element-size-mm X] [--end-time-us T]
-//  [--threads N] [--case-files] --out DIR`: the study of PAPER.md (docs/study.md). Runs the nine
-// scenes specimen-{I,II,III}-{050,100,150}MPa.toml with fracture on and writes
+//  [--threads N] [--jobs N] [--case-files] --out DIR`: the study of PAPER.md (docs/study.md).
+// Runs the nine scenes specimen-{I,II,III}-{050,100,150}MPa.toml with fracture on and writes
 //   DIR/summary.csv, DIR/summary.md, DIR/summary.html   one row per scene
 //   DIR/SCENE/cracks.csv                                every broken spring with its region
 //   DIR/SCENE/stress_paths/PATH.csv                     the scene's stress paths per frame
@@ -10,15 +10,18 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "commands.h"
@@ -45,6 +48,7 @@ struct StudyArgs {
   double element_size_mm = 1.0;
   double end_time_us = 400.0;
   int threads = 1;
+  int jobs = 1;  // scenes run at once
   bool case_files = false;
   std::string intact_interfaces;  // empty: the scenarios'
   bool no_face_contact = false;
@@ -148,6 +152,8 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene,
   const auto start = std::chrono::steady_clock::now();
   ProgressOptions po;
   po.stage = "study: " + scene;
+  // Scenes running at once would rewrite each other's terminal line: whole lines then.
+  if (a.jobs > 1) po.style = ProgressStyle::plain;
   po.unit = "us";
   po.unit_scale = 1e6;
   ProgressReporter progress(po);
@@ -335,6 +341,7 @@ void run_study(const StudyArgs& a) {
     throw data::InputError("", 0, "--element-size-mm", "must be positive");
   if (!(a.end_time_us > 0.0)) throw data::InputError("", 0, "--end-time-us", "must be positive");
   if (a.threads < 1) throw data::InputError("", 0, "--threads", "must be at least 1");
+  if (a.jobs < 1) throw data::InputError("", 0, "--jobs", "must be at least 1");
   std::vector<std::string> scenes = study_scenes();
   if (!a.scenes.empty()) {
     for (const auto& s : a.scenes) {
@@ -351,25 +358,67 @@ void run_study(const StudyArgs& a) {
   // written with the rows so far, the remaining scenes are not started, and the exit status is
   // 130.
   const InterruptGuard interrupt;
-  std::vector<SceneRow> rows;
+  // Scenes run on `jobs` worker threads (each simulation on `threads` OpenMP threads), taken in
+  // the summary's order; a finished row is printed and the summaries rewritten with the rows
+  // finished so far, in the summary's order, so the files do not depend on the job count.
   for (const auto& scene : scenes) {
-    if (interrupt.interrupted()) break;
-    rows.push_back(run_scene(a, scene, interrupt.flag()));
-    const SceneRow& r = rows.back();
-    std::cout << "study: " << scene << ": first crack "
-              << (std::isfinite(r.first_crack_us) ? num(r.first_crack_us) + " us"
-                                                  : std::string("none"))
-              << ", " << r.broken_tension << " tension + " << r.broken_shear
-              << " shear semi-springs broken, T1-T5 " << r.regions.total(0) << '/'
-              << r.regions.total(1) << '/' << r.regions.total(2) << '/' << r.regions.total(3) << '/'
-              << r.regions.total(4) << ", " << num(r.wall_s, 3) << " s wall" << std::endl;
-    write_summaries(a.out, rows);  // after every scene, so a long study can be watched
+    const fs::path file = fs::path(a.scenarios) / (scene + ".toml");
+    if (!fs::exists(file)) {
+      throw data::InputError(file.string(), 0, "--scenarios", "the scene file does not exist");
+    }
   }
+  std::vector<std::unique_ptr<SceneRow>> done(scenes.size());
+  std::mutex done_mutex;
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  auto worker = [&] {
+    for (;;) {
+      if (interrupt.interrupted() || failed) return;
+      const std::size_t k = next++;
+      if (k >= scenes.size()) return;
+      try {
+        auto row = std::make_unique<SceneRow>(run_scene(a, scenes[k], interrupt.flag()));
+        const std::lock_guard<std::mutex> lock(done_mutex);
+        const SceneRow& r = *row;
+        std::cout << "study: " << r.scene << ": first crack "
+                  << (std::isfinite(r.first_crack_us) ? num(r.first_crack_us) + " us"
+                                                      : std::string("none"))
+                  << ", " << r.broken_tension << " tension + " << r.broken_shear
+                  << " shear semi-springs broken, T1-T5 " << r.regions.total(0) << '/'
+                  << r.regions.total(1) << '/' << r.regions.total(2) << '/' << r.regions.total(3)
+                  << '/' << r.regions.total(4) << ", " << num(r.wall_s, 3) << " s wall"
+                  << std::endl;
+        done[k] = std::move(row);
+        std::vector<SceneRow> rows;
+        for (const auto& d : done) {
+          if (d) rows.push_back(*d);
+        }
+        write_summaries(a.out, rows);  // after every scene, so a long study can be watched
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(done_mutex);
+        if (!error) error = std::current_exception();
+        failed = true;
+        return;
+      }
+    }
+  };
+  const int jobs = static_cast<int>(std::min<std::size_t>(a.jobs, scenes.size()));
+  if (jobs <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+  }
+  if (error) std::rethrow_exception(error);
+  std::size_t finished = 0;
+  for (const auto& d : done) finished += d ? 1 : 0;
   std::cout << "study: summary -> " << (fs::path(a.out) / "summary.csv").string() << ", "
             << (fs::path(a.out) / "summary.md").string() << ", "
             << (fs::path(a.out) / "summary.html").string() << "\n";
   if (interrupt.interrupted()) {
-    exit_interrupted("study stopped after " + std::to_string(rows.size()) + " of " +
+    exit_interrupted("study stopped after " + std::to_string(finished) + " of " +
                      std::to_string(scenes.size()) + " scenes; the summary holds their rows");
   }
 }
@@ -390,6 +439,9 @@ void add_study_command(CLI::App& app) {
   cmd->add_option("--element-size-mm", args->element_size_mm, "Element size (mm), default 1");
   cmd->add_option("--end-time-us", args->end_time_us, "End time (us), default 400");
   cmd->add_option("--threads", args->threads, "OpenMP threads per simulation (default 1)");
+  cmd->add_option("--jobs", args->jobs,
+                  "Scenes run at once, each on --threads threads (default 1; 2 on a 2-core "
+                  "machine: the fracture scenes gain nothing from a second thread of their own)");
   cmd->add_option("--intact-interfaces", args->intact_interfaces,
                   "springs or shared_nodes, replacing the scenarios' mesh.intact_interfaces "
                   "(docs/solver.md \"Shared nodes\")")

@@ -285,6 +285,36 @@ TEST(Study, ShippedScenesRunSharedNodesWithoutAFlagAndTheFlagOverrides) {
       << simulate_step[0] << " s against " << simulate_step[1] << " s";
 }
 
+// --jobs runs scenes at once (worker threads, each simulation on its own): the summary is the
+// same as one after the other, apart from the wall times, rows in the summary's order.
+TEST(Study, JobsRunScenesAtOnceAndGiveTheSameSummary) {
+  std::vector<std::vector<std::map<std::string, std::string>>> summaries;
+  for (const int jobs : {1, 2}) {
+    kolsky::testing::ScratchDir dir("study-jobs-" + std::to_string(jobs));
+    const auto result = kolsky::testing::run_kolsky(
+        "study --scene specimen-III-150MPa --scene specimen-I-150MPa --scene specimen-II-150MPa "
+        "--element-size-mm 3 --end-time-us 40 --jobs " +
+        std::to_string(jobs) + " --out " + dir.path().string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    summaries.push_back(read_csv(dir / "summary.csv"));
+  }
+  ASSERT_EQ(summaries[0].size(), 3u);
+  ASSERT_EQ(summaries[1].size(), 3u);
+  const std::vector<std::string> order = {"specimen-III-150MPa", "specimen-I-150MPa",
+                                          "specimen-II-150MPa"};
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(summaries[1][k].at("scene"), order[k]);
+    for (const auto& [column, value] : summaries[0][k]) {
+      if (column == "wall_s") continue;
+      EXPECT_EQ(summaries[1][k].at(column), value) << order[k] << " " << column;
+    }
+  }
+  kolsky::testing::ScratchDir dir("study-jobs-0");
+  const auto bad = kolsky::testing::run_kolsky("study --jobs 0 --out " + dir.path().string());
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--jobs"), std::string::npos) << bad.output;
+}
+
 TEST(Study, UnknownSceneExitsWithStatus2) {
   kolsky::testing::ScratchDir dir("study-bad");
   const auto result =
