@@ -82,6 +82,28 @@ std::map<std::string, double> parse_assignments(const std::string& text,
   return out;
 }
 
+std::map<std::string, double> parse_internal_steps(const std::string& text,
+                                                   const std::string& source) {
+  std::map<std::string, double> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    item = trim(item);
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    const std::string name = trim(item.substr(0, eq == std::string::npos ? 0 : eq));
+    if (eq == std::string::npos || !is_known_parameter(name)) {
+      throw data::InputError(source +
+                             ": expected NAME=STEP with a parameter name and no unit "
+                             "(the step is in internal units), got '" +
+                             item + "'");
+    }
+    const auto parsed = parse_assignments(item, source);
+    out[name] = parsed.begin()->second;
+  }
+  return out;
+}
+
 GaugeChannel parse_channel(const std::string& name, const std::string& source) {
   if (name == "incident") return GaugeChannel::incident;
   if (name == "reflected") return GaugeChannel::reflected;
@@ -167,6 +189,24 @@ CalibrationConfig read_calibration_config(const std::filesystem::path& path) {
       auto v = node.value<std::string>();
       if (!v) throw data::InputError(file, line, key, "dic_loss must be a string");
       c.dic_loss = parse_loss(*v, where(node, file));
+    } else if (key == "typical" || key == "fd_step") {
+      const toml::table* sub = node.as_table();
+      if (!sub) throw data::InputError(file, line, key, key + " must be a table");
+      for (const auto& [pk, pn] : *sub) {
+        const std::string pkey(pk.str());
+        const int pline = static_cast<int>(pn.source().begin.line);
+        const double v = number(pn, pkey, file);
+        if (key == "typical") {
+          c.typical.insert(parse_named_value(pkey, v, where(pn, file)));
+          continue;
+        }
+        if (!is_known_parameter(pkey)) {
+          throw data::InputError(
+              file, pline, pkey,
+              "fd_step." + pkey + ": a parameter name without unit (internal units) expected");
+        }
+        c.fd_step[pkey] = v;
+      }
     } else if (key == "start" || key == "bounds") {
       const toml::table* sub = node.as_table();
       if (!sub) throw data::InputError(file, line, key, key + " must be a table");

@@ -28,6 +28,8 @@ struct CalibrateArgs {
   std::string from;
   std::string start;
   std::string bounds;
+  std::string typical;
+  std::string fd_step;
   std::string channels;
   std::string dic_loss;
   int budget = 0;
@@ -80,6 +82,8 @@ void run(const CalibrateArgs& a) {
     const auto hi = cal::parse_assignments(name + "=" + item.substr(colon + 1), "--bounds");
     cfg.bounds[lo.begin()->first] = {lo.begin()->second, hi.begin()->second};
   }
+  for (const auto& [k, v] : cal::parse_assignments(a.typical, "--typical")) cfg.typical[k] = v;
+  for (const auto& [k, v] : cal::parse_internal_steps(a.fd_step, "--fd-step")) cfg.fd_step[k] = v;
   if (a.budget > 0) cfg.budget = a.budget;
   if (a.threads > 0) cfg.threads = a.threads;
   if (a.max_iterations > 0) cfg.max_iterations = a.max_iterations;
@@ -143,6 +147,27 @@ void run(const CalibrateArgs& a) {
     if (!p) throw data::InputError("--bounds: parameter '" + name + "' is not in the fit");
     p->lower = b.first;
     p->upper = b.second;
+  }
+  for (const auto& [name, v] : cfg.typical) {
+    cal::Parameter* p = cal::find_parameter(params, name);
+    if (!p) throw data::InputError("--typical: parameter '" + name + "' is not in the fit");
+    if (p->scale != cal::Scale::linear) {
+      throw data::InputError("--typical: " + name +
+                             " is fitted on a log scale (its internal unit is a factor e); "
+                             "typical applies to linear-scale parameters");
+    }
+    if (!(v > 0.0) || !std::isfinite(v)) {
+      throw data::InputError("--typical: " + name + "=" + std::to_string(v) + " must be positive");
+    }
+    p->typical = v;
+  }
+  for (const auto& [name, v] : cfg.fd_step) {
+    cal::Parameter* p = cal::find_parameter(params, name);
+    if (!p) throw data::InputError("--fd-step: parameter '" + name + "' is not in the fit");
+    if (!(v > 0.0) || !std::isfinite(v)) {
+      throw data::InputError("--fd-step: " + name + "=" + std::to_string(v) + " must be positive");
+    }
+    p->fd_step = v;
   }
 
   cal::Options opt;
@@ -278,6 +303,12 @@ void add_calibrate_command(CLI::App& app) {
   c->add_option("--from", a->from, "TOML file with a [calibration] table (docs/calibration.md)");
   c->add_option("--start", a->start, "Start values NAME=VALUE,... (SI, or unit suffix)");
   c->add_option("--bounds", a->bounds, "Bounds NAME=LOWER:UPPER,...");
+  c->add_option("--typical", a->typical,
+                "Internal unit of linear-scale parameters NAME=VALUE,... (SI, or unit suffix); "
+                "steps and scans are in that unit (e.g. a=0.01,b=0.01 for Eq. 5)");
+  c->add_option("--fd-step", a->fd_step,
+                "Finite-difference steps NAME=STEP,... in internal units (relative for log "
+                "scale, times typical for linear; default 0.02)");
   c->add_option("--budget", a->budget, "Budget in simulations (default 100)");
   c->add_option("--threads", a->threads, "Concurrent forward runs (default 2)");
   c->add_option("--max-iterations", a->max_iterations, "Ceres iterations (default 30)");

@@ -7,9 +7,13 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
+#include <vector>
 
+#include "kolsky/calibrate/calibration_io.h"
 #include "kolsky/calibrate/cdem_forward_model.h"
 #include "kolsky/data/case_file.h"
+#include "kolsky/data/error.h"
 #include "test_support.h"
 
 namespace kolsky::calibrate {
@@ -234,6 +238,63 @@ TEST(CalibrateCommand, BadNamesAndStartsFailWithAClearMessage) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("threshold_scan_points"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("bad-scan.toml"), std::string::npos) << r.output;
+}
+
+// --typical / --fd-step ([calibration.typical] / [calibration.fd_step]): the internal unit of a
+// linear-scale parameter and the finite-difference step in internal units, read with their
+// units, applied, and refused with a clear message where they make no sense.
+TEST(CalibrateCommand, TypicalAndStepAreReadAppliedAndCheckedByName) {
+  kolsky::testing::ScratchDir dir("calibrate-cmd-typical");
+  const auto toml = dir / "typical.toml";
+  {
+    std::ofstream f(toml);
+    f << "[calibration]\nfit = [\"a\", \"b\"]\n[calibration.typical]\na = 0.01\n"
+         "time_offset_us = 0.5\n[calibration.fd_step]\na = 0.2\n";
+  }
+  const CalibrationConfig c = read_calibration_config(toml);
+  ASSERT_EQ(c.typical.size(), 2u);
+  EXPECT_DOUBLE_EQ(c.typical.at("a"), 0.01);
+  EXPECT_DOUBLE_EQ(c.typical.at("time_offset"), 0.5e-6);  // the unit suffix applies
+  ASSERT_EQ(c.fd_step.size(), 1u);
+  EXPECT_DOUBLE_EQ(c.fd_step.at("a"), 0.2);
+  EXPECT_DOUBLE_EQ(parse_internal_steps("k=0.05, a=0.2", "--fd-step").at("k"), 0.05);
+  EXPECT_THROW(parse_internal_steps("time_offset_us=0.1", "--fd-step"), data::InputError);
+
+  const auto in = dir / "case.h5";
+  const auto out = dir / "out.h5";
+  make_case(in);
+  // A fit that takes both: the modulus is still recovered, the time offset's unit and the
+  // modulus's step set by name.
+  auto r = kolsky::testing::run_kolsky(
+      "calibrate " + in.string() +
+      " --fit youngs_modulus,time_offset --start youngs_modulus_GPa=58 --typical "
+      "time_offset_us=0.5 --fd-step youngs_modulus=0.01,time_offset=0.2 --budget 40 --threads 2 "
+      "--out " +
+      out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  {
+    const data::CaseReader reader(out);
+    const auto names = reader.read_strings("/calibration/parameters/name");
+    const auto result = reader.read_vector("/calibration/parameters/result");
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (names[i] == "youngs_modulus") {
+        EXPECT_NEAR(result[i] / kTrueModulus, 1.0, kRecoveryTolerance);
+      }
+    }
+  }
+  struct Bad {
+    std::string args, says;
+  };
+  for (const Bad& bad :
+       std::vector<Bad>{{"--fit youngs_modulus --typical youngs_modulus_GPa=10", "log scale"},
+                        {"--fit time_offset --typical time_offset_us=0", "must be positive"},
+                        {"--fit time_offset --typical a=0.01", "not in the fit"},
+                        {"--fit time_offset --fd-step time_offset_us=0.1", "no unit"},
+                        {"--fit time_offset --fd-step time_offset=-1", "must be positive"}}) {
+    r = kolsky::testing::run_kolsky("calibrate " + in.string() + " " + bad.args);
+    EXPECT_EQ(r.exit_code, 2) << bad.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(bad.says), std::string::npos) << bad.args << "\n" << r.output;
+  }
 }
 
 }  // namespace

@@ -20,12 +20,21 @@ std::pair<std::string, double> parse_named_value(const std::string& key, double 
                                                  const std::string& source);
 // "a=1.2,tensile_strength_MPa=12" -> SI values by name; throws data::InputError.
 std::map<std::string, double> parse_assignments(const std::string& text, const std::string& source);
+// "a=0.2,k=0.05" -> values in internal units (Parameter::fd_step): bare catalogue names only
+// (a unit suffix is refused: the step is a multiple of `typical`, or relative for log-scale
+// parameters); throws data::InputError naming `source`.
+std::map<std::string, double> parse_internal_steps(const std::string& text,
+                                                   const std::string& source);
 
 // What a [calibration] table (or the command line) may set. Unset fields keep defaults.
 struct CalibrationConfig {
   std::vector<std::string> fit;
   std::map<std::string, double> start;                      // SI
   std::map<std::string, std::pair<double, double>> bounds;  // SI
+  // Linear-scale parameters: the internal unit (SI, > 0; Parameter::typical). The
+  // finite-difference step and the threshold scan's spacing are in that unit.
+  std::map<std::string, double> typical;
+  std::map<std::string, double> fd_step;  // internal units (Parameter::fd_step), > 0
   std::optional<int> budget;
   std::optional<int> threads;
   std::optional<int> max_iterations;
