@@ -55,9 +55,12 @@ std::pair<std::string, double> parse_named_value(const std::string& key, double 
                          "tensile_strength_MPa, time_offset_us)");
 }
 
-std::map<std::string, double> parse_assignments(const std::string& text,
-                                                const std::string& source) {
-  std::map<std::string, double> out;
+namespace {
+
+// "a=1.2, b_MPa=3" -> {("a", 1.2), ("b_MPa", 3)}: names as written, values as numbers.
+std::vector<std::pair<std::string, double>> split_assignments(const std::string& text,
+                                                              const std::string& source) {
+  std::vector<std::pair<std::string, double>> out;
   std::stringstream in(text);
   std::string item;
   while (std::getline(in, item, ',')) {
@@ -77,6 +80,17 @@ std::map<std::string, double> parse_assignments(const std::string& text,
     } catch (const std::exception&) {
       throw data::InputError(source + ": value of " + name + " is not a number: '" + value + "'");
     }
+    out.emplace_back(name, v);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::map<std::string, double> parse_assignments(const std::string& text,
+                                                const std::string& source) {
+  std::map<std::string, double> out;
+  for (const auto& [name, v] : split_assignments(text, source)) {
     out.insert(parse_named_value(name, v, source));
   }
   return out;
@@ -85,21 +99,14 @@ std::map<std::string, double> parse_assignments(const std::string& text,
 std::map<std::string, double> parse_internal_steps(const std::string& text,
                                                    const std::string& source) {
   std::map<std::string, double> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    item = trim(item);
-    if (item.empty()) continue;
-    const auto eq = item.find('=');
-    const std::string name = trim(item.substr(0, eq == std::string::npos ? 0 : eq));
-    if (eq == std::string::npos || !is_known_parameter(name)) {
+  for (const auto& [name, v] : split_assignments(text, source)) {
+    if (!is_known_parameter(name)) {
       throw data::InputError(source +
                              ": expected NAME=STEP with a parameter name and no unit "
                              "(the step is in internal units), got '" +
-                             item + "'");
+                             name + "'");
     }
-    const auto parsed = parse_assignments(item, source);
-    out[name] = parsed.begin()->second;
+    out[name] = v;
   }
   return out;
 }
