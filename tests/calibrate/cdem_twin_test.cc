@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "disc_twin.h"
 #include "kolsky/calibrate/calibrator.h"
 #include "kolsky/calibrate/cdem_forward_model.h"
 
@@ -70,17 +71,7 @@ Measurements twin_data(const data::Scenario& scene, const SimulatedShot& truth) 
   std::normal_distribution<double> gauge_noise(0.0, kGaugeNoise), dic_noise(0.0, kDicNoisePx);
   Measurements data;
   for (GaugeChannel c : {GaugeChannel::reflected, GaugeChannel::transmitted}) {
-    GaugeSeries g;
-    g.name = channel_name(c);
-    g.channel = c;
-    for (double t = -10e-6; t <= 110e-6; t += 0.5e-6) {
-      g.time_s.push_back(t);
-      g.value.push_back(truth.gauge(c, t) + gauge_noise(rng));
-    }
-    g.window_start_s = 0.0;
-    g.window_end_s = 110e-6;
-    g.noise_sd = baseline_noise_sd(g.time_s, g.value, 0.0);
-    data.gauges.push_back(g);
+    data.gauges.push_back(testing::noisy_face_wave(truth, c, -10e-6, 110e-6, gauge_noise, rng));
   }
   DicSeries d;
   d.centre_px = scene.camera.specimen_centre_px;
@@ -91,22 +82,7 @@ Measurements twin_data(const data::Scenario& scene, const SimulatedShot& truth) 
       d.y_px.push_back(d.centre_px.y - (-8e-3 + 2e-3 * j) / d.pixel_size_m);
     }
   }
-  const int frames = 50, points = static_cast<int>(d.x_px.size());
-  d.u_px.resize(frames, points);
-  d.v_px.resize(frames, points);
-  d.valid.setOnes(frames, points);
-  for (int f = 0; f < frames; ++f) {
-    d.frame_time_s.push_back(scene.camera.frame_time_s(f));
-    for (int q = 0; q < points; ++q) {
-      double ux = 0.0, uy = 0.0;
-      truth.displacement((d.x_px[q] - d.centre_px.x) * d.pixel_size_m,
-                         -(d.y_px[q] - d.centre_px.y) * d.pixel_size_m, d.frame_time_s[f], &ux,
-                         &uy);
-      d.u_px(f, q) = ux / d.pixel_size_m + dic_noise(rng);
-      d.v_px(f, q) = -uy / d.pixel_size_m + dic_noise(rng);
-    }
-  }
-  d.noise_sd_px = dic_noise_sd_px(d);
+  testing::sample_dic_frames(scene, truth, 50, dic_noise, rng, &d);
   data.dic.push_back(d);
   return data;
 }

@@ -1,7 +1,7 @@
 #pragma once
 // The synthetic shot of the strength and shear twins through CDEM (cdem_strength_test.cc,
-// cdem_shear_twin_test.cc): the model of a coarse disc with breaking on, and noisy measurements
-// of a truth run.
+// cdem_shear_twin_test.cc, the calibrate benchmark): the model of a coarse disc with breaking
+// on, and noisy measurements of a truth run (the samplers also serve cdem_twin_test.cc).
 #include <random>
 
 #include "kolsky/calibrate/calibrator.h"
@@ -19,6 +19,48 @@ inline CdemForwardModel breaking_disc_model(const data::Scenario& scene) {
   return CdemForwardModel(scene, probe.mesh(), copt);
 }
 
+// A face wave of a truth run every 0.5 us over [t_start, t_end] with white noise, compared over
+// [0, t_end]; its noise level estimated from the pre-pulse baseline as a lab would.
+template <typename Noise>
+GaugeSeries noisy_face_wave(const SimulatedShot& truth, GaugeChannel c, double t_start,
+                            double t_end, Noise& noise, std::mt19937& rng) {
+  GaugeSeries g;
+  g.name = channel_name(c);
+  g.channel = c;
+  for (double t = t_start; t <= t_end; t += 0.5e-6) {
+    g.time_s.push_back(t);
+    g.value.push_back(truth.gauge(c, t) + noise(rng));
+  }
+  g.window_start_s = 0.0;
+  g.window_end_s = t_end;
+  g.noise_sd = baseline_noise_sd(g.time_s, g.value, 0.0);
+  return g;
+}
+
+// Fills the first `frames` camera frames of `d` (its points x_px, y_px set) with the truth run's
+// displacements plus white noise (u then v at each point, frame by frame), and estimates the
+// noise level from the field.
+template <typename Noise>
+void sample_dic_frames(const data::Scenario& scene, const SimulatedShot& truth, int frames,
+                       Noise& noise, std::mt19937& rng, DicSeries* d) {
+  const int points = static_cast<int>(d->x_px.size());
+  d->u_px.resize(frames, points);
+  d->v_px.resize(frames, points);
+  d->valid.setOnes(frames, points);
+  for (int f = 0; f < frames; ++f) {
+    d->frame_time_s.push_back(scene.camera.frame_time_s(f));
+    for (int q = 0; q < points; ++q) {
+      double ux = 0.0, uy = 0.0;
+      truth.displacement((d->x_px[q] - d->centre_px.x) * d->pixel_size_m,
+                         -(d->y_px[q] - d->centre_px.y) * d->pixel_size_m, d->frame_time_s[f], &ux,
+                         &uy);
+      d->u_px(f, q) = ux / d->pixel_size_m + noise(rng);
+      d->v_px(f, q) = -uy / d->pixel_size_m + noise(rng);
+    }
+  }
+  d->noise_sd_px = dic_noise_sd_px(*d);
+}
+
 // Noisy reflected and transmitted face waves (every 0.5 us from -30 us, window [0, t_end],
 // white noise of gauge_noise strain) and DIC on a 3 mm grid inside r = 12 mm every 2 us to t_end
 // (white noise of dic_noise_px), of a truth run; noise levels estimated from the records as a
@@ -30,17 +72,7 @@ inline Measurements disc_twin_data(const data::Scenario& scene, const SimulatedS
   std::normal_distribution<double> gauge_error(0.0, gauge_noise), dic_error(0.0, dic_noise_px);
   Measurements data;
   for (GaugeChannel c : {GaugeChannel::reflected, GaugeChannel::transmitted}) {
-    GaugeSeries g;
-    g.name = channel_name(c);
-    g.channel = c;
-    for (double t = -30e-6; t <= t_end; t += 0.5e-6) {
-      g.time_s.push_back(t);
-      g.value.push_back(truth.gauge(c, t) + gauge_error(rng));
-    }
-    g.window_start_s = 0.0;
-    g.window_end_s = t_end;
-    g.noise_sd = baseline_noise_sd(g.time_s, g.value, 0.0);
-    data.gauges.push_back(g);
+    data.gauges.push_back(noisy_face_wave(truth, c, -30e-6, t_end, gauge_error, rng));
   }
   DicSeries d;
   d.centre_px = scene.camera.specimen_centre_px;
@@ -52,22 +84,7 @@ inline Measurements disc_twin_data(const data::Scenario& scene, const SimulatedS
       d.y_px.push_back(d.centre_px.y - y / d.pixel_size_m);
     }
   }
-  const int frames = static_cast<int>(t_end / 2e-6) + 1, points = static_cast<int>(d.x_px.size());
-  d.u_px.resize(frames, points);
-  d.v_px.resize(frames, points);
-  d.valid.setOnes(frames, points);
-  for (int f = 0; f < frames; ++f) {
-    d.frame_time_s.push_back(scene.camera.frame_time_s(f));
-    for (int q = 0; q < points; ++q) {
-      double ux = 0.0, uy = 0.0;
-      truth.displacement((d.x_px[q] - d.centre_px.x) * d.pixel_size_m,
-                         -(d.y_px[q] - d.centre_px.y) * d.pixel_size_m, d.frame_time_s[f], &ux,
-                         &uy);
-      d.u_px(f, q) = ux / d.pixel_size_m + dic_error(rng);
-      d.v_px(f, q) = -uy / d.pixel_size_m + dic_error(rng);
-    }
-  }
-  d.noise_sd_px = dic_noise_sd_px(d);
+  sample_dic_frames(scene, truth, static_cast<int>(t_end / 2e-6) + 1, dic_error, rng, &d);
   data.dic.push_back(d);
   return data;
 }
