@@ -339,6 +339,29 @@ bool ContactSystem::penetrates_through(int node, int block_edge, const double* u
   return best_edge == block_edge;
 }
 
+double ContactSystem::distance_to_block(int node, int block, const double* ux,
+                                        const double* uy) const {
+  const Model& m = model_;
+  const double x = m.x0[node] + ux[node], y = m.y0[node] + uy[node];
+  double nearest2 = std::numeric_limits<double>::infinity();
+  bool positive = false, negative = false;
+  for (int j = 0; j < 3; ++j) {
+    const int n0 = 3 * block + j, n1 = 3 * block + (j + 1) % 3;
+    const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];
+    const double ex = m.x0[n1] + ux[n1] - x0, ey = m.y0[n1] + uy[n1] - y0;
+    const double px = x - x0, py = y - y0;
+    const double cross = ex * py - ey * px;
+    positive = positive || cross > 0.0;
+    negative = negative || cross < 0.0;
+    const double len2 = ex * ex + ey * ey;
+    const double s = len2 > 0.0 ? std::clamp((px * ex + py * ey) / len2, 0.0, 1.0) : 0.0;
+    const double dx = px - s * ex, dy = py - s * ey;
+    nearest2 = std::min(nearest2, dx * dx + dy * dy);
+  }
+  if (!(positive && negative)) return 0.0;  // on the same side of all three: inside or on
+  return std::sqrt(nearest2);
+}
+
 // Inlined: four calls per active broken pair and three per face contact, every step.
 __attribute__((always_inline)) inline void ContactSystem::add_force(int node, double fx, double fy,
                                                                     double* ax, double* ay,
@@ -448,7 +471,17 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
     } else {
       admit_new_surface(ux, uy);
     }
+    // Sleeping pairs (Candidate::wake_travel_m): a point of the block's triangle is a convex
+    // combination of its nodes, so with every node moving at most the bound B per step the
+    // distance from a node to the triangle falls by at most 2 B per step.
+    const double sleep_tolerance_m = 1e-12;  // far above the rounding of x0 + u (~1e-17 m)
+    if (std::isfinite(max_node_step_m)) {
+      travel_m_ += max_node_step_m;
+    } else {
+      for (Candidate& c : candidates_) c.wake_travel_m = 0.0;
+    }
     for (Candidate& c : candidates_) {
+      if (travel_m_ < c.wake_travel_m) continue;
       const int i = c.node, be = c.block_edge;
       const int b = be / 3, j = be % 3;
       const int n0 = 3 * b + j, n1 = 3 * b + (j + 1) % 3;
@@ -471,6 +504,10 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
                           .step_dissipated_J;
         }
         c.state.stick_slip_m = 0.0;
+        if (std::isfinite(max_node_step_m)) {
+          const double d = distance_to_block(i, b, ux, uy) - sleep_tolerance_m;
+          if (d > 0.0) c.wake_travel_m = travel_m_ + 0.5 * d;
+        }
         continue;
       }
       const double rvx = vx[i] - ((1.0 - xi) * vx[n0] + xi * vx[n1]);

@@ -82,6 +82,11 @@ class ContactSystem {
     int node;
     int block_edge;  // 3 block + local edge
     ContactPairState state;
+    // Asleep while travel_ < wake_travel_m: the node was outside its block's triangle at some
+    // distance d with the pair's account closed, and every node moves at most the step bound
+    // per step, so the distance cannot reach 0 before travel_ has grown by d / 2 (the pair
+    // would be skipped with the same result).
+    double wake_travel_m = 0.0;
   };
   static std::int64_t key(int node, int block_edge, std::int64_t num_nodes) {
     return static_cast<std::int64_t>(node) * num_nodes + block_edge;
@@ -101,6 +106,9 @@ class ContactSystem {
   // its block's three vertices) and lie closer than `radius` at (ux, uy).
   bool pair_within(int i, int be, double radius, const double* ux, const double* uy) const;
   bool penetrates_through(int node, int block_edge, const double* ux, const double* uy) const;
+  // Distance from the node to the triangle of the block's three nodes (their convex hull, in
+  // either orientation): 0 on or inside it.
+  double distance_to_block(int node, int block, const double* ux, const double* uy) const;
   void add_force(int node, double fx, double fy, double* ax, double* ay, std::vector<int>* touched);
 
   const Model& model_;
@@ -145,6 +153,7 @@ class ContactSystem {
   std::size_t admitted_nodes_ = 0;  // surface_nodes_[k] for k >= this: not in the grid yet
   double margin_ = 0.0;
   double drift_bound_ = 0.0;  // bound on the largest drift of a surface node from its reference
+  double travel_m_ = 0.0;     // sum of the finite per-step bounds given to forces()
   double mean_edge_ = 0.0;
   double max_edge_ = 0.0;  // longest block edge of the reference mesh
   int last_build_ = -1;
