@@ -121,8 +121,9 @@ TEST(ContactBroadPhase, IncrementalListFindsEveryTouchOfAnAllPairsSearch) {
     std::fill(f2y.begin(), f2y.end(), 0.0);
     incremental.forces(weight.data(), ux.data(), uy.data(), vx.data(), vy.data(), dt, step,
                        node_step, f1x.data(), f1y.data(), &touched1);
-    reference.forces(weight.data(), ux.data(), uy.data(), vx.data(), vy.data(), dt, step, node_step,
-                     f2x.data(), f2y.data(), &touched2);
+    // The reference is given no step bound: no drift check skipped, no candidate asleep.
+    reference.forces(weight.data(), ux.data(), uy.data(), vx.data(), vy.data(), dt, step,
+                     std::numeric_limits<double>::infinity(), f2x.data(), f2y.data(), &touched2);
     ASSERT_EQ(incremental.active_pairs(), reference.active_pairs()) << "step " << step;
     double largest = 0.0, worst = 0.0;
     for (int i = 0; i < nn; ++i) {
@@ -237,8 +238,8 @@ TEST(ContactBroadPhase, ANewEdgeWithOldEndsAndAReversingNodeIsFoundInTime) {
     const double bound = step == 0 ? std::numeric_limits<double>::infinity() : node_step;
     incremental.forces(weight.data(), ux.data(), uy.data(), vx.data(), vy.data(), dt, step, bound,
                        f1x.data(), f1y.data(), &touched1);
-    reference.forces(weight.data(), ux.data(), uy.data(), vx.data(), vy.data(), dt, step, bound,
-                     f2x.data(), f2y.data(), &touched2);
+    reference.forces(weight.data(), ux.data(), uy.data(), vx.data(), vy.data(), dt, step,
+                     std::numeric_limits<double>::infinity(), f2x.data(), f2y.data(), &touched2);
     ASSERT_EQ(incremental.active_pairs(), reference.active_pairs()) << "step " << step;
     if (reference.active_pairs() > 0) ++contact_steps;
   }
