@@ -140,7 +140,7 @@ void BM_SpecimenIIIShared(benchmark::State& state) {
 
 // The whole fracture scene: 400 us with breaking and contact (the 60 s bar), with
 // the scenario's softening; intact interfaces as springs (default) or shared nodes (extrinsic
-// cohesive springs, solver/src/cohesive.h).
+// cohesive springs, solver/src/crack_interfaces.h).
 void run_fracture(benchmark::State& state, Scene& scene, data::IntactInterfaces mode,
                   bool face_contact = false) {
   const int threads = static_cast<int>(state.range(0));

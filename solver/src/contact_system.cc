@@ -97,7 +97,7 @@ double ContactSystem::add_broken_spring(int spring, float weight, const double* 
   const double dy = p.w0 * (uy[p.b0] - uy[p.a0]) + p.w1 * (uy[p.b1] - uy[p.a1]);
   const double nx = pair.nx, ny = pair.ny;
   const double gn = dx * nx + dy * ny, gt = -dx * ny + dy * nx;
-  const double lost = (1.0 - static_cast<double>(weight)) * settings_.pair_stiffness_scale;
+  const double lost = 1.0 - static_cast<double>(weight);
   const double kn = lost * stiffness.kn, kt = lost * stiffness.ks;
   double held = 0.0;
   if (gn < 0.0 && kt > 0.0) {
@@ -392,7 +392,6 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
   const PairStiffness* __restrict stiffness = pair_stiffness_.data();
   PairResult* __restrict result = pair_result_.data();
   std::uint8_t* __restrict flag = pair_flag_.data();
-  const double scale = settings_.pair_stiffness_scale;
 #pragma omp parallel for num_threads(settings_.num_threads) schedule(static) if (num_pairs > 2048)
   for (int q = 0; q < num_pairs; ++q) {
     PairGeometry& p = geometry[q];
@@ -419,7 +418,7 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
       continue;
     }
     const PairStiffness& k = stiffness[q];
-    const double lost = (1.0 - static_cast<double>(weight[k.spring])) * scale;
+    const double lost = 1.0 - static_cast<double>(weight[k.spring]);
     const ContactLaw law{lost * k.kn, lost * k.ks, mu};
     if (!(law.shear_stiffness_N_m > 0.0)) continue;
     const ContactForce f = contact_force(law, gn, ds, &st);

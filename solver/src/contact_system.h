@@ -1,7 +1,8 @@
 #pragma once
 // Contact in the explicit loop (docs/fracture.md "Contact in the loop"):
-//   1. broken-pair contact: every semi-spring whose weight w < 1 (broken, or softening) acts
-//      at its two coincident points as a penalty contact in compression only with Coulomb
+//   1. broken-pair contact (springs mode; in the shared-nodes mode the crack interfaces of
+//      crack_interfaces.h carry it): every semi-spring whose weight w < 1 (broken, or softening)
+//      acts at its two coincident points as a penalty contact in compression only with Coulomb
 //      friction (contact.h), with the stiffness the spring lost, (1 - w) K_n normal and
 //      (1 - w) K_s tangential. In compression a broken spring is therefore exactly as stiff
 //      as the intact one, and the stable step of the intact mesh still holds.
@@ -36,9 +37,6 @@ struct ContactSettings {
   // block of area A (half a semi-spring of that edge when fraction = 1 / 2).
   double face_penalty_fraction = 0.5;
   double margin_fraction = 0.5;  // search margin, fraction of the mean surface edge length
-  // Factor on the broken-pair stiffness (1 - w) K: 1 in the springs mode; the shared-nodes
-  // mode (simulate.h, IntactInterfaces) uses its own contact penalty over the model's.
-  double pair_stiffness_scale = 1.0;
   // Threads of the broken-pair pass (forces per pair in parallel, gathered serially in the
   // pairs' order: the result does not depend on it).
   int num_threads = 1;

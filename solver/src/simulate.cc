@@ -9,8 +9,8 @@
 #include <unordered_map>
 #include <utility>
 
-#include "cohesive.h"
 #include "contact_system.h"
+#include "crack_interfaces.h"
 #include "kernel.h"
 #include "kinematic_platen.h"
 #include "shared_nodes.h"
@@ -299,21 +299,22 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
   SpringStresses fracture_scratch;
   const float* weight = fracture.weight.data();
   const bool all_intact = !options.fracture.has_value();
-  // Contacts of broken springs and of faces (contact_system.h).
+  // Contacts of broken springs and of faces (contact_system.h); in the shared-nodes mode the
+  // broken pairs are part of the crack interfaces (crack_interfaces.h).
+  const double friction_coefficient = options.contact.friction_coefficient.value_or(
+      options.fracture ? options.fracture->friction_coefficient : 0.0);
   std::unique_ptr<detail::ContactSystem> contacts;
   if (options.fracture || options.contact.without_fracture) {
     detail::ContactSettings cs;
-    cs.friction_coefficient = options.contact.friction_coefficient.value_or(
-        options.fracture ? options.fracture->friction_coefficient : 0.0);
-    cs.broken_pairs = options.contact.broken_pairs;
+    cs.friction_coefficient = friction_coefficient;
+    cs.broken_pairs = options.contact.broken_pairs && !shared;
     cs.faces = options.contact.faces;
     cs.face_penalty_fraction = options.contact.face_penalty_fraction;
     cs.margin_fraction = options.contact.margin_fraction;
     cs.num_threads = options.num_threads;
     if (shared) {
-      // Contacts of the shared-nodes mode at their own penalty (SharedNodesOptions).
-      cs.pair_stiffness_scale = options.shared_nodes.contact_penalty / model.spring_penalty;
-      cs.face_penalty_fraction *= cs.pair_stiffness_scale;
+      // Face contacts of the shared-nodes mode at its own penalty (SharedNodesOptions).
+      cs.face_penalty_fraction *= options.shared_nodes.contact_penalty / model.spring_penalty;
     }
     if (cs.broken_pairs || cs.faces) contacts = std::make_unique<detail::ContactSystem>(model, cs);
   }
@@ -342,13 +343,16 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
     node_fy.assign(nn, 0.0);
     if (options.fracture) block_stress.assign(3 * static_cast<std::size_t>(nb), 0.0);
   }
-  // Shared-nodes mode with fracture energies: split interfaces soften as extrinsic cohesive
-  // springs at the broken-pair stiffness (cohesive.h).
-  std::unique_ptr<detail::CohesiveSprings> cohesive;
+  // Shared-nodes mode with fracture: split interfaces soften as extrinsic cohesive springs
+  // (with fracture energies) and are contact pairs, at the contact penalty (crack_interfaces.h).
+  std::unique_ptr<detail::CrackInterfaces> interfaces;
   if (shared && options.fracture) {
-    cohesive = std::make_unique<detail::CohesiveSprings>(
-        model, *options.fracture, options.shared_nodes.contact_penalty / model.spring_penalty);
-    if (!cohesive->softens()) cohesive.reset();
+    detail::CrackInterfaceSettings settings;
+    settings.stiffness_scale = options.shared_nodes.contact_penalty / model.spring_penalty;
+    settings.contact = options.contact.broken_pairs;
+    settings.friction_coefficient = friction_coefficient;
+    settings.num_threads = options.num_threads;
+    interfaces = std::make_unique<detail::CrackInterfaces>(model, *options.fracture, settings);
   }
   // Platen penalty: the model's in the springs mode, SharedNodesOptions' in the shared one;
   // or kinematic platens (shared mode, kinematic_platen.h).
@@ -406,18 +410,12 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
         groups->regroup_vertex(model.vertex[a1], fracture.intact.data());
       }
       for (std::size_t k = before; k < r.cracks.size(); ++k) {
-        const int sp = r.cracks[k].spring;
-        if (cohesive) cohesive->start(r.cracks[k], &fracture);
-        if (contacts) {
-          // The copies coincide at the split: the new pair holds no energy.
-          contacts->add_broken_spring(sp, weight[sp], ux.data(), uy.data());
-          contacts->add_surface_edge(sp / 2);
-        }
+        // The copies coincide at the split: the new interface holds no energy.
+        interfaces->start(r.cracks[k], &fracture);
+        if (contacts) contacts->add_surface_edge(r.cracks[k].spring / 2);
       }
-      if (cohesive) {
-        cohesive->add_forces(ux.data(), uy.data(), &fracture, node_fx.data(), node_fy.data(),
-                             options.num_threads);
-      }
+      friction += interfaces->add_forces(ux.data(), uy.data(), vx.data(), vy.data(), dt, &fracture,
+                                         node_fx.data(), node_fy.data());
     } else if (options.fracture) {
       const std::size_t before = r.cracks.size();
       update_fracture(model, *options.fracture, t, ux.data(), uy.data(), &fracture,
@@ -495,10 +493,11 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
                      frame.sxy.data());
       frame.energy.block_strain_J = block_strain_energy(model, ux.data(), uy.data());
       // Shared nodes: intact springs have exactly zero gaps; only cohesive springs hold energy.
-      frame.energy.spring_J = !shared    ? spring_energy(model, weight, ux.data(), uy.data())
-                              : cohesive ? cohesive->stored_J(ux.data(), uy.data(), fracture)
-                                         : 0.0;
-      frame.energy.contact_J = c1.energy + c2.energy + (contacts ? contacts->stored_J() : 0.0);
+      frame.energy.spring_J = !shared      ? spring_energy(model, weight, ux.data(), uy.data())
+                              : interfaces ? interfaces->stored_J(ux.data(), uy.data(), fracture)
+                                           : 0.0;
+      frame.energy.contact_J = c1.energy + c2.energy + (contacts ? contacts->stored_J() : 0.0) +
+                               (interfaces ? interfaces->contact_stored_J() : 0.0);
       frame.energy.friction_J = friction;
       frame.energy.work_body_J = work_body;
       frame.energy.work_bars_J = work;

@@ -129,7 +129,7 @@ TEST(Softening, DISABLED_CrackAcrossAStripDissipatesGTimesItsAreaAtTwoElementSiz
 }
 
 // The strip with intact interfaces as shared nodes: split edges soften as extrinsic cohesive
-// springs (solver/src/cohesive.h). Set-up: the line x = 0 is notched 1 mm deep from both sides
+// springs (solver/src/crack_interfaces.h). Set-up: the line x = 0 is notched 1 mm deep from both sides
 // (a 2 mm ligament). Without notches the cohesive traction, which peaks at f_t, leaves the crack
 // as a tension wave of amplitude f_t through the whole section, so any dispersive overshoot of
 // the lattice breaks springs far from the line by themselves (a far field at f_t: measured

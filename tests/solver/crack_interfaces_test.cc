@@ -1,11 +1,12 @@
-// The extrinsic cohesive law of the shared-nodes mode (solver/src/cohesive.h, issue 5): traction,
-// damage and dissipated energy of one semi-spring against the bilinear law written out by hand.
+// The crack interfaces of the shared-nodes mode (solver/src/crack_interfaces.h, issue 5): the
+// extrinsic cohesive law's traction, damage and dissipated energy of one semi-spring against the
+// bilinear law written out by hand.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
-#include "../../solver/src/cohesive.h"
+#include "../../solver/src/crack_interfaces.h"
 #include "kolsky/solver/mesh.h"
 #include "kolsky/solver/model.h"
 #include "solver_test_util.h"
@@ -19,6 +20,8 @@ constexpr double kTractionTolerance = 1e-6;
 // the increment).
 constexpr double kDissipationTolerance = 1e-3;
 constexpr int kIncrements = 20000;
+// Friction work over a slide of 4000 steps against mu N slip (the first steps' trapezoid).
+constexpr double kFrictionTolerance = 1e-3;
 
 constexpr double kH = 1e-3, kThickness = 0.01;
 constexpr double kContactPenalty = 0.25;  // P_c of SharedNodesOptions
@@ -74,12 +77,12 @@ struct Traction {
 
 // One add_forces call at the given separation; the traction on block b's side (force / area,
 // tension positive).
-Traction step(detail::CohesiveSprings& coh, const Model& m, int e, double normal, double slip,
+Traction step(detail::CrackInterfaces& coh, const Model& m, int e, double normal, double slip,
               FractureState* st) {
   std::vector<double> ux, uy;
   separate(m, e, normal, slip, &ux, &uy);
   std::vector<double> fx(m.num_nodes(), 0.0), fy(m.num_nodes(), 0.0);
-  coh.add_forces(ux.data(), uy.data(), st, fx.data(), fy.data());
+  coh.add_forces(ux.data(), uy.data(), nullptr, nullptr, 0.0, st, fx.data(), fy.data());
   double Fx = 0.0, Fy = 0.0;
   const int b = m.edge_block_b[e];
   for (int i = 0; i < 3; ++i) {
@@ -92,6 +95,22 @@ Traction step(detail::CohesiveSprings& coh, const Model& m, int e, double normal
   return {-(Fx * nx + Fy * ny) / area, -(-Fx * ny + Fy * nx) / area};
 }
 
+// The cohesive springs alone (no contact pairs) at the shared mode's stiffness.
+detail::CrackInterfaceSettings cohesive_only(const Model& m) {
+  detail::CrackInterfaceSettings s;
+  s.stiffness_scale = kContactPenalty / m.spring_penalty;
+  s.contact = false;
+  return s;
+}
+
+// Granite that fails in tension only (shear strength 1 GPa) and softens with G_I = 50 J/m^2.
+data::Material opening_softens() {
+  data::Material mat = testing::granite();
+  mat.strength = data::LinearPressureStrength{1e9, 0.0};
+  mat.fracture_energy_I_J_m2 = 50.0;
+  return mat;
+}
+
 CrackEvent onset(int spring, FractureMode mode) {
   CrackEvent ev;
   ev.spring = spring;
@@ -101,14 +120,12 @@ CrackEvent onset(int spring, FractureMode mode) {
 }
 
 TEST(Cohesive, OpeningFollowsTheBilinearLawAndDissipatesGByHand) {
-  data::Material mat = testing::granite();
-  mat.strength = data::LinearPressureStrength{1e9, 0.0};
-  mat.fracture_energy_I_J_m2 = 50.0;
+  const data::Material mat = opening_softens();
   const TwoSquares s = two_squares_model(mat);
   ASSERT_GE(s.edge, 0);
   const Model& m = s.model;
   const int e = s.edge, sp = 2 * e;
-  detail::CohesiveSprings coh(m, mat, kContactPenalty / m.spring_penalty);
+  detail::CrackInterfaces coh(m, mat, cohesive_only(m));
   FractureState st(m);
   st.intact[sp] = 0;
   coh.start(onset(sp, FractureMode::tension), &st);
@@ -151,7 +168,7 @@ TEST(Cohesive, OpeningFollowsTheBilinearLawAndDissipatesGByHand) {
   EXPECT_NEAR(st.dissipated_J, dissipated(mid) * area, kDissipationTolerance * G * area);
 
   // Unloading follows the secant and dissipates nothing; compression: the cohesive spring
-  // keeps w k delta (its contact pair adds the rest, contact_system.h).
+  // keeps w k delta (its contact pair adds the rest: CrackInterfaces tests below).
   const double before = st.dissipated_J;
   t = step(coh, m, e, 0.5 * mid, 0.0, &st);
   EXPECT_NEAR(t.normal_Pa, w_mid * k * 0.5 * mid, kTractionTolerance * f);
@@ -179,7 +196,7 @@ TEST(Cohesive, SlipFollowsTheModeTwoLawAtTheOnsetStrengthAndStoresItsEnergy) {
   ASSERT_GE(s.edge, 0);
   const Model& m = s.model;
   const int e = s.edge, sp = 2 * e + 1;
-  detail::CohesiveSprings coh(m, mat, kContactPenalty / m.spring_penalty);
+  detail::CrackInterfaces coh(m, mat, cohesive_only(m));
   FractureState st(m);
   coh.start(onset(sp, FractureMode::shear), &st);
   ASSERT_EQ(st.weight[sp], 1.0f);
@@ -213,7 +230,7 @@ TEST(Cohesive, AnOnsetModeWithoutEnoughEnergyBreaksAtOnce) {
   const Model& m = s.model;
   const int sp = 2 * s.edge;
   {
-    detail::CohesiveSprings coh(m, mat, kContactPenalty / m.spring_penalty);
+    detail::CrackInterfaces coh(m, mat, cohesive_only(m));
     FractureState st(m);
     coh.start(onset(sp, FractureMode::shear), &st);
     EXPECT_EQ(st.weight[sp], 0.0f);
@@ -223,13 +240,121 @@ TEST(Cohesive, AnOnsetModeWithoutEnoughEnergyBreaksAtOnce) {
   const double Gs = mat.youngs_modulus_Pa / (2.0 * (1.0 + mat.poisson_ratio));
   const double k = kContactPenalty * Gs / kH, f = 5e6;
   mat.fracture_energy_II_J_m2 = 0.4 * f * f / k;  // 2 G / f = 0.8 f / k
-  detail::CohesiveSprings coh(m, mat, kContactPenalty / m.spring_penalty);
+  detail::CrackInterfaces coh(m, mat, cohesive_only(m));
   FractureState st(m);
   coh.start(onset(sp, FractureMode::shear), &st);
   EXPECT_EQ(st.weight[sp], 0.0f);
   // A tension onset of the same material softens.
   coh.start(onset(sp ^ 1, FractureMode::tension), &st);
   EXPECT_EQ(st.weight[sp ^ 1], 1.0f);
+}
+
+// Block b's copies at a rigid separation (normal, slip) moving at (normal_rate, slip_rate) along
+// (n, t); one add_forces call with contact on. Returns the force on block b along n and t and
+// adds the frictional work to *friction.
+struct Force {
+  double normal_N, tangential_N;
+};
+Force contact_step(detail::CrackInterfaces& ci, const Model& m, int e, double normal, double slip,
+                   double slip_rate, double dt, FractureState* st, double* friction) {
+  std::vector<double> ux, uy, vx, vy;
+  separate(m, e, normal, slip, &ux, &uy);
+  separate(m, e, 0.0, slip_rate, &vx, &vy);
+  std::vector<double> fx(m.num_nodes(), 0.0), fy(m.num_nodes(), 0.0);
+  *friction +=
+      ci.add_forces(ux.data(), uy.data(), vx.data(), vy.data(), dt, st, fx.data(), fy.data());
+  double Fx = 0.0, Fy = 0.0;
+  const int b = m.edge_block_b[e];
+  for (int i = 0; i < 3; ++i) {
+    Fx += fx[3 * b + i];
+    Fy += fy[3 * b + i];
+  }
+  const double nx = m.edge_nx[e], ny = m.edge_ny[e];
+  return {Fx * nx + Fy * ny, -Fx * ny + Fy * nx};
+}
+
+detail::CrackInterfaceSettings with_contact(const Model& m, double friction_coefficient) {
+  detail::CrackInterfaceSettings s = cohesive_only(m);
+  s.contact = true;
+  s.friction_coefficient = friction_coefficient;
+  return s;
+}
+
+TEST(CrackInterfaces, InCompressionTheInterfaceKeepsTheContactStiffnessAtAnyDamage) {
+  const data::Material mat = opening_softens();
+  const TwoSquares s = two_squares_model(mat);
+  ASSERT_GE(s.edge, 0);
+  const Model& m = s.model;
+  const int e = s.edge;
+  detail::CrackInterfaces ci(m, mat, with_contact(m, 0.0));
+  FractureState st(m);
+  for (int k = 0; k < 2; ++k) {
+    st.intact[2 * e + k] = 0;
+    ci.start(onset(2 * e + k, FractureMode::tension), &st);
+  }
+  const double M = mat.youngs_modulus_Pa / (1.0 - mat.poisson_ratio * mat.poisson_ratio);
+  const double k = kContactPenalty * M / kH;             // per area, each semi-spring
+  const double area = m.thickness_m * m.edge_length[e];  // both semi-springs
+  const double f = mat.tensile_strength_Pa, df = 2.0 * *mat.fracture_energy_I_J_m2 / f;
+  const double delta = 0.2 * f / k;  // a compression
+  double friction = 0.0;
+  // Undamaged, then part-way and all the way along the softening branch: pushed together by
+  // delta, the interface resists with k A delta whatever its weight (w k from the cohesive
+  // spring, (1 - w) k from the pair).
+  for (const double reached : {0.0, 0.5 * (f / k + df), 1.2 * df}) {
+    for (int i = 1; i <= 200 && reached > 0.0; ++i) {
+      contact_step(ci, m, e, reached * i / 200, 0.0, 0.0, 1e-8, &st, &friction);
+    }
+    const float w = st.weight[2 * e];
+    const Force push = contact_step(ci, m, e, -delta, 0.0, 0.0, 1e-8, &st, &friction);
+    EXPECT_NEAR(push.normal_N, k * area * delta, kTractionTolerance * k * area * delta)
+        << "weight " << w;
+    EXPECT_EQ(ci.active_pairs(), w < 1.0f ? 2 : 0) << "weight " << w;
+  }
+  EXPECT_EQ(st.weight[2 * e], 0.0f);
+  EXPECT_TRUE(st.softening.empty());
+  EXPECT_EQ(friction, 0.0);  // no slip
+}
+
+TEST(CrackInterfaces, ABrittleCrackUnderCompressionSlidesAtTheCoulombLimitAndDissipatesMuNSlip) {
+  data::Material mat = testing::granite();
+  mat.strength = data::LinearPressureStrength{5e6, 0.0};  // no fracture energy: brittle
+  const TwoSquares s = two_squares_model(mat);
+  ASSERT_GE(s.edge, 0);
+  const Model& m = s.model;
+  const int e = s.edge;
+  const double mu = 0.6;
+  detail::CrackInterfaces ci(m, mat, with_contact(m, mu));
+  FractureState st(m);
+  for (int k = 0; k < 2; ++k) {
+    st.intact[2 * e + k] = 0;
+    ci.start(onset(2 * e + k, FractureMode::shear), &st);
+    ASSERT_EQ(st.weight[2 * e + k], 0.0f);
+  }
+  const double M = mat.youngs_modulus_Pa / (1.0 - mat.poisson_ratio * mat.poisson_ratio);
+  const double Gs = mat.youngs_modulus_Pa / (2.0 * (1.0 + mat.poisson_ratio));
+  const double area = m.thickness_m * m.edge_length[e];
+  const double kn = kContactPenalty * M / kH * area, kt = kContactPenalty * Gs / kH * area;
+  const double delta = 1e-7, normal = kn * delta;  // N on the two pairs together
+  const double dt = 1e-8, rate = 0.05;             // slip 0.5 nm a step
+  const int steps = 4000;                          // 2 um: 12 times the stick limit
+  const double stick = mu * normal / kt;
+  ASSERT_LT(10.0 * stick, rate * dt * steps);
+  double friction = 0.0, slip = 0.0;
+  Force f{};
+  for (int i = 0; i < steps; ++i) {
+    f = contact_step(ci, m, e, -delta, slip, rate, dt, &st, &friction);
+    slip += rate * dt;
+  }
+  EXPECT_NEAR(f.normal_N, normal, 1e-9 * normal);
+  // Sliding: the tangential force opposes the slip at mu N.
+  EXPECT_NEAR(f.tangential_N, -mu * normal, 1e-9 * normal);
+  // The work of the friction force is mu N (slip - stick / 2); of it the stick spring keeps
+  // mu N stick / 2, the rest is dissipated: mu N (slip - stick), to the trapezoid of the steps.
+  const double slid = rate * dt * steps;
+  EXPECT_NEAR(friction, mu * normal * (slid - stick), kFrictionTolerance * mu * normal * slid);
+  EXPECT_NEAR(ci.contact_stored_J(), 0.5 * kn * delta * delta + 0.5 * stick * stick * kt,
+              1e-6 * (0.5 * kn * delta * delta + 0.5 * stick * stick * kt));
 }
 
 }  // namespace

@@ -1,0 +1,279 @@
+#include "crack_interfaces.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+namespace kolsky::solver::detail {
+
+CrackInterfaces::CrackInterfaces(const Model& model, const data::Material& material,
+                                 const CrackInterfaceSettings& settings)
+    : model_(model),
+      material_(material),
+      settings_(settings),
+      softens_(material.fracture_energy_I_J_m2.has_value() ||
+               material.fracture_energy_II_J_m2.has_value()),
+      records_(model.num_edges),
+      results_(model.num_edges),
+      laws_(2 * static_cast<std::size_t>(model.num_edges)) {
+  // Semi-spring k of an edge sits at the fraction f of the edge from its own end vertex.
+  const double f = model.semi_spring_fraction;
+  point_w0_[0] = 1.0 - f;
+  point_w0_[1] = f;
+}
+
+SofteningLaw CrackInterfaces::law(int spring, FractureMode mode, double shear_strength_Pa) const {
+  const int e = spring / 2;
+  const double area = 0.5 * model_.thickness_m * model_.edge_length[e];
+  if (mode == FractureMode::tension) {
+    return {material_.tensile_strength_Pa, settings_.stiffness_scale * model_.spring_kn[e] / area,
+            material_.fracture_energy_I_J_m2.value_or(0.0)};
+  }
+  return {shear_strength_Pa, settings_.stiffness_scale * model_.spring_ks[e] / area,
+          material_.fracture_energy_II_J_m2.value_or(0.0)};
+}
+
+CrackInterfaces::ModeLaw CrackInterfaces::mode_law(const SofteningLaw& law, bool has_energy) const {
+  ModeLaw m;
+  m.strength_Pa = law.strength_Pa;
+  m.stiffness_Pa_m = law.stiffness_Pa_m;
+  if (!(law.strength_Pa > 0.0)) {
+    m.kind = ModeLaw::no_strength;
+    return m;
+  }
+  m.onset_m = law.onset_separation_m();
+  m.full_m = law.full_separation_m();
+  m.kind = !has_energy || law.brittle() ? ModeLaw::brittle : ModeLaw::softening;
+  return m;
+}
+
+// The damage of SofteningLaw::damage() (fracture.cc), or brittle: any separation past the onset
+// (or, without strength, any positive one) breaks the mode at once.
+double CrackInterfaces::ModeLaw::damage(double max_separation_m) const {
+  switch (kind) {
+    case no_strength:
+      return max_separation_m > 0.0 ? 1.0 : 0.0;
+    case brittle:
+      return max_separation_m > onset_m ? 1.0 : 0.0;
+    case softening:
+      break;
+  }
+  if (max_separation_m <= onset_m) return 0.0;
+  if (max_separation_m >= full_m) return 1.0;
+  const double traction = strength_Pa * (full_m - max_separation_m) / (full_m - onset_m);
+  return 1.0 - traction / (stiffness_Pa_m * max_separation_m);
+}
+
+void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
+  const Model& m = model_;
+  const int sp = onset.spring, e = sp / 2, k = sp % 2;
+  const double tau_s = spring_shear_strength_Pa(material_, onset.pressure_Pa);
+  state->onset_shear_strength_Pa[sp] = tau_s;
+  const auto at = std::lower_bound(edges_.begin(), edges_.end(), e);
+  if (at == edges_.end() || *at != e) {
+    edges_.insert(at, e);
+    const int a = m.edge_block_a[e], b = m.edge_block_b[e];
+    const int ja = m.edge_local_a[e], jb = m.edge_local_b[e];
+    Record r;
+    r.edge = e;
+    r.a0 = 3 * a + ja;
+    r.a1 = 3 * a + (ja + 1) % 3;
+    r.b0 = 3 * b + (jb + 1) % 3;  // coincides with a0
+    r.b1 = 3 * b + jb;            // coincides with a1
+    r.nx = m.edge_nx[e];
+    r.ny = m.edge_ny[e];
+    r.kn = settings_.stiffness_scale * m.spring_kn[e];
+    r.ks = settings_.stiffness_scale * m.spring_ks[e];
+    records_[e] = r;
+  }
+  Side& side = records_[e].side[k];
+  side = Side{};
+  side.split = 1;
+  const bool tension = onset.mode == FractureMode::tension;
+  const bool has_energy = tension ? material_.fracture_energy_I_J_m2.has_value()
+                                  : material_.fracture_energy_II_J_m2.has_value();
+  const SofteningLaw onset_law = law(sp, onset.mode, tau_s);
+  if (!softens_ || !has_energy || !(onset_law.strength_Pa > 0.0) || onset_law.brittle()) {
+    state->weight[sp] = 0.0f;  // brittle: the copies are free at once
+    side.weight = 0.0f;
+    return;
+  }
+  state->weight[sp] = 1.0f;
+  state->softening.push_back(sp);
+  SpringLaws& laws = laws_[sp];
+  laws.opening =
+      mode_law(law(sp, FractureMode::tension, 0.0), material_.fracture_energy_I_J_m2.has_value());
+  laws.slip =
+      mode_law(law(sp, FractureMode::shear, tau_s), material_.fracture_energy_II_J_m2.has_value());
+  side.max_opening_m = state->max_opening_m[sp];
+  side.max_slip_m = state->max_slip_m[sp];
+  side.weight = 1.0f;
+  side.cohesive = 1;
+}
+
+void CrackInterfaces::evaluate(Record& r, const SpringLaws* laws, const double* ux,
+                               const double* uy, const double* vx, const double* vy, double dt,
+                               FractureState* state, Result* out) const {
+  const double nx = r.nx, ny = r.ny;
+  // Separations of the copies at the two vertices, b minus a.
+  const double d0x = ux[r.b0] - ux[r.a0], d0y = uy[r.b0] - uy[r.a0];
+  const double d1x = ux[r.b1] - ux[r.a1], d1y = uy[r.b1] - uy[r.a1];
+  double v0x = 0.0, v0y = 0.0, v1x = 0.0, v1y = 0.0;
+  bool velocities = false;
+  Result res{};
+  double force[2][2] = {{0.0, 0.0}, {0.0, 0.0}};  // on b's point of each semi-spring
+  for (int k = 0; k < 2; ++k) {
+    Side& s = r.side[k];
+    if (!s.split) continue;
+    const int sp = 2 * r.edge + k;
+    const double w0 = point_w0_[k], w1 = 1.0 - w0;
+    const double dx = w0 * d0x + w1 * d1x, dy = w0 * d0y + w1 * d1y;
+    const double opening = dx * nx + dy * ny;
+    const double slip = -dx * ny + dy * nx;
+    double fn = 0.0, ft = 0.0;  // along n and t = (-n_y, n_x)
+    if (s.cohesive) {
+      const double open_max = std::max(s.max_opening_m, opening);
+      const double slip_max = std::max(s.max_slip_m, std::abs(slip));
+      const float w_old = s.weight;
+      assert(w_old == state->weight[sp]);  // only this object changes a split spring's weight
+      float w_new = w_old;
+      // Damage depends only on the largest separations: unchanged when neither grew.
+      if (open_max > s.max_opening_m || slip_max > s.max_slip_m) {
+        s.max_opening_m = state->max_opening_m[sp] = open_max;
+        s.max_slip_m = state->max_slip_m[sp] = slip_max;
+        const double d1 = laws[k].opening.damage(open_max);
+        const double d2 = laws[k].slip.damage(slip_max);
+        // Rounded to the stored float first, so that the dissipation matches the weight kept.
+        w_new = std::min(w_old, static_cast<float>(1.0 - std::max(d1, d2)));
+      }
+      if (w_new < w_old) {
+        // Trapezoid work over the step less the stored change (header); in compression the
+        // normal part goes to the contact pair.
+        const double open = std::max(opening, 0.0);
+        const double open_last = std::max(s.last_opening_m, 0.0);
+        res.dissipated_J += (static_cast<double>(w_old) - static_cast<double>(w_new)) * 0.5 *
+                            (r.kn * open_last * open + r.ks * s.last_slip_m * slip);
+        state->weight[sp] = w_new;
+        s.weight = w_new;
+      }
+      s.last_opening_m = opening;
+      s.last_slip_m = slip;
+      const double w = w_new;
+      fn = -w * r.kn * opening;
+      ft = -w * r.ks * slip;
+      if (!(w_new > 0.0f)) {
+        s.cohesive = 0;  // fully open: leaves the softening list
+        res.any_full_open = true;
+      }
+    }
+    ContactPairState& st = s.pair;
+    // Open with its friction account closed: contact_force would return 0 and leave the state
+    // as it is, so the velocities are not read.
+    const bool idle = opening >= 0.0 && st.stick_slip_m == 0.0 && st.tangential_N == 0.0 &&
+                      st.stick_energy_J == 0.0;
+    if (settings_.contact && !idle) {
+      if (!velocities && vx != nullptr) {
+        v0x = vx[r.b0] - vx[r.a0];
+        v0y = vy[r.b0] - vy[r.a0];
+        v1x = vx[r.b1] - vx[r.a1];
+        v1y = vy[r.b1] - vy[r.a1];
+      }
+      velocities = true;
+      const double rvx = w0 * v0x + w1 * v1x, rvy = w0 * v0y + w1 * v1y;
+      const double ds = dt * (-rvx * ny + rvy * nx);
+      if (opening >= 0.0) {
+        // Open: contact_force closes the friction account of a pair that touched (contact.h).
+        res.friction_J += contact_force(ContactLaw{}, opening, ds, &st).step_dissipated_J;
+      } else {
+        // The weight the pair sees (float) is the one the spring uses: together they keep k_c A.
+        const double lost = 1.0 - static_cast<double>(s.weight);
+        const ContactLaw law{lost * r.kn, lost * r.ks, settings_.friction_coefficient};
+        if (law.shear_stiffness_N_m > 0.0) {
+          const ContactForce f = contact_force(law, opening, ds, &st);
+          res.friction_J += f.step_dissipated_J;
+          res.stored_J += 0.5 * law.normal_stiffness_N_m * opening * opening +
+                          0.5 * law.shear_stiffness_N_m * st.stick_slip_m * st.stick_slip_m;
+          ++res.active;
+          fn += f.normal_N;
+          ft += f.tangential_N;
+        }
+      }
+    }
+    force[k][0] = fn * nx - ft * ny;
+    force[k][1] = fn * ny + ft * nx;
+  }
+  // Each semi-spring's force spreads over the copies by its point's weights.
+  res.f0x = point_w0_[0] * force[0][0] + point_w0_[1] * force[1][0];
+  res.f0y = point_w0_[0] * force[0][1] + point_w0_[1] * force[1][1];
+  res.f1x = (1.0 - point_w0_[0]) * force[0][0] + (1.0 - point_w0_[1]) * force[1][0];
+  res.f1y = (1.0 - point_w0_[0]) * force[0][1] + (1.0 - point_w0_[1]) * force[1][1];
+  *out = res;
+}
+
+double CrackInterfaces::add_forces(const double* ux, const double* uy, const double* vx,
+                                   const double* vy, double dt, FractureState* state, double* fx,
+                                   double* fy) {
+  const int count = static_cast<int>(edges_.size());
+  const int* __restrict edges = edges_.data();
+  Record* __restrict records = records_.data();
+  Result* __restrict results = results_.data();
+  const SpringLaws* __restrict laws = laws_.data();
+  // 1. Per record (independent: each writes only its own record, result and springs).
+#pragma omp parallel for num_threads(settings_.num_threads) schedule(static) if (count > 2048)
+  for (int i = 0; i < count; ++i) {
+    const int e = edges[i];
+    evaluate(records[e], laws + 2 * e, ux, uy, vx, vy, dt, state, &results[e]);
+  }
+  // 2. Gathered in the records' order (serial, fixed).
+  double friction = 0.0, stored = 0.0;
+  int active = 0;
+  bool full_open = false;
+  for (int i = 0; i < count; ++i) {
+    const Record& r = records[edges[i]];
+    const Result& res = results[edges[i]];
+    state->dissipated_J += res.dissipated_J;
+    friction += res.friction_J;
+    stored += res.stored_J;
+    active += res.active;
+    full_open = full_open || res.any_full_open;
+    fx[r.b0] += res.f0x;
+    fy[r.b0] += res.f0y;
+    fx[r.b1] += res.f1x;
+    fy[r.b1] += res.f1y;
+    fx[r.a0] -= res.f0x;
+    fy[r.a0] -= res.f0y;
+    fx[r.a1] -= res.f1x;
+    fy[r.a1] -= res.f1y;
+  }
+  if (full_open) {
+    std::vector<int>& list = state->softening;
+    list.erase(std::remove_if(list.begin(), list.end(),
+                              [state](int sp) { return !(state->weight[sp] > 0.0f); }),
+               list.end());
+  }
+  contact_stored_J_ = stored;
+  active_pairs_ = active;
+  return friction;
+}
+
+double CrackInterfaces::stored_J(const double* ux, const double* uy,
+                                 const FractureState& state) const {
+  double sum = 0.0;
+  for (const int e : edges_) {
+    const Record& r = records_[e];
+    const double d0x = ux[r.b0] - ux[r.a0], d0y = uy[r.b0] - uy[r.a0];
+    const double d1x = ux[r.b1] - ux[r.a1], d1y = uy[r.b1] - uy[r.a1];
+    for (int k = 0; k < 2; ++k) {
+      if (!r.side[k].split) continue;
+      const double w = state.weight[2 * r.edge + k];
+      if (!(w > 0.0)) continue;
+      const double w0 = point_w0_[k], w1 = 1.0 - w0;
+      const double dx = w0 * d0x + w1 * d1x, dy = w0 * d0y + w1 * d1y;
+      const double opening = dx * r.nx + dy * r.ny, slip = -dx * r.ny + dy * r.nx;
+      sum += w * 0.5 * (r.kn * opening * opening + r.ks * slip * slip);
+    }
+  }
+  return sum;
+}
+
+}  // namespace kolsky::solver::detail

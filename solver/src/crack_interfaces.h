@@ -1,0 +1,145 @@
+#pragma once
+// The split interfaces of the shared-nodes mode: softening and contact of broken edges in one
+// pass (docs/solver.md "Softening in the shared-nodes mode", docs/fracture.md "Linear
+// softening" and "Contact in the loop").
+//
+// Softening: an extrinsic (initially rigid) cohesive law in the manner of Camacho & Ortiz
+// (1996) and Pandolfi & Ortiz. An intact interface is rigid: its node copies are one node
+// (shared_nodes.h). When the breaking rule of break_shared_edges() fires (PAPER.md Eqs. 3-5 on
+// the two blocks' averaged traction), the copies split and each of the edge's two semi-springs
+// becomes a cohesive spring between them, starting at zero gap. Per mode it follows the
+// bilinear SofteningLaw of fracture.h with
+//   strength f = f_t (mode I, opening) or tau_s(P at the onset) (mode II, slip),
+//   fracture energy G_I / G_II (material),
+//   stiffness per area k_c = scale K / A, with scale = SharedNodesOptions::contact_penalty /
+//   ModelOptions::penalty: the stiffness this mode gives its contact pairs, so the cohesive
+//   springs are never stiffer than the pairs the stable step already allows for.
+// Damage d = max(d_I(max opening), d_II(max |slip|)), weight w = 1 - d (FractureState::weight,
+// non-increasing); the spring pulls the copies with w k_c A delta (normal and shear). The damage
+// increment of a step from separation delta' (previous step) to delta releases
+//   (w_old - w_new) k_c A (<delta'_n>_+ <delta_n>_+ + delta'_s delta_s) / 2,
+// the trapezoid work of the force over the step less the change of the stored energy, which is
+// what central differences dissipate (at the shared-nodes step an opening crosses the law in
+// ~15 steps, and the one-point form (w_old - w_new) k_c A delta^2 / 2 over-counted G A by 16 %);
+// the compressive normal part moves to the contact pair. Added to FractureState::dissipated_J;
+// over a monotonic opening it sums to G A (to second order in the step).
+// A spring whose onset mode has no fracture energy (or one too small for k_c: 2 G / f <= f / k_c,
+// SofteningLaw::brittle) breaks brittle at once (weight 0); the other mode of a cohesive spring
+// without G is brittle past its onset separation f / k_c.
+//
+// Contact (when enabled): every split semi-spring is also a contact pair between its two copies
+// (contact.h: penalty in compression only, Coulomb friction) with the stiffness the cohesive
+// spring lost, (1 - w) k_c A normal and tangential, so in compression the interface keeps k_c A.
+//
+// One record per broken edge holds both semi-springs (they share the four copies): per step the
+// copies are read once, the cohesive and contact forces of both semi-springs computed (in
+// parallel, each record writing only its own results) and added to the copies serially in edge
+// order, so the result does not depend on the thread count. Records are stored and visited in
+// edge order (the mesh is numbered along a space-filling curve, model.h), so that a thread's
+// share of them touches the nodes its share of the block loop owns.
+#include <cstdint>
+#include <vector>
+
+#include "kolsky/data/material.h"
+#include "kolsky/solver/contact.h"
+#include "kolsky/solver/fracture.h"
+#include "kolsky/solver/model.h"
+
+namespace kolsky::solver::detail {
+
+struct CrackInterfaceSettings {
+  // k_c A = stiffness_scale * K (spring_kn / spring_ks) per semi-spring.
+  double stiffness_scale = 1.0;
+  bool contact = true;  // the split semi-springs act as contact pairs
+  double friction_coefficient = 0.0;
+  int num_threads = 1;  // of the per-record pass (the result does not depend on it)
+};
+
+class CrackInterfaces {
+ public:
+  // The model and material must outlive the object.
+  CrackInterfaces(const Model& model, const data::Material& material,
+                  const CrackInterfaceSettings& settings);
+
+  // True when the material gives a fracture energy (otherwise every break is brittle).
+  bool softens() const { return softens_; }
+
+  // Semi-spring `spring` just split (CrackEvent `onset`, state->intact already 0, its copies
+  // coincident): becomes a cohesive spring (weight 1, appended to state->softening, onset shear
+  // strength recorded) or, when its onset mode is brittle, breaks at once (weight 0); with
+  // contact on, it is a contact pair from now on.
+  void start(const CrackEvent& onset, FractureState* state);
+
+  // At u_n (v holds v_{n-1/2}: slip increments dt times the relative velocity; vx = vy =
+  // nullptr: at rest): advances the damage of the cohesive springs (dissipation into
+  // state->dissipated_J; fully open springs, w = 0, leave state->softening), then the contact
+  // pairs at the new weights, and adds both forces to (fx, fy). Returns the frictional work of
+  // this increment (contact.h D_step).
+  double add_forces(const double* ux, const double* uy, const double* vx, const double* vy,
+                    double dt, FractureState* state, double* fx, double* fy);
+
+  // Elastic energy held by the cohesive springs at u: sum w k_c A (delta_n^2 + delta_s^2) / 2.
+  double stored_J(const double* ux, const double* uy, const FractureState& state) const;
+  // Elastic energy held by the contact pairs after the last add_forces() (penalty plus stick).
+  double contact_stored_J() const { return contact_stored_J_; }
+  // Pairs in compression at the last add_forces().
+  int active_pairs() const { return active_pairs_; }
+
+  // The law of one mode of semi-spring `spring` (for tests and docs): mode I with f_t and
+  // k_c = scale K_n / A, or mode II with `shear_strength_Pa` and scale K_s / A.
+  SofteningLaw law(int spring, FractureMode mode, double shear_strength_Pa) const;
+
+ private:
+  // One mode of a cohesive spring's law, precomputed at the onset (the values SofteningLaw
+  // gives, computed the same way, so the damage is bit-identical to law().damage()).
+  struct ModeLaw {
+    enum Kind : std::uint8_t { no_strength, brittle, softening } kind = brittle;
+    double strength_Pa = 0.0, stiffness_Pa_m = 0.0, onset_m = 0.0, full_m = 0.0;
+    double damage(double max_separation_m) const;
+  };
+  struct SpringLaws {
+    ModeLaw opening, slip;
+  };
+  // One semi-spring of a record: its point takes the weight point_w0_[k] from copies 0 and the
+  // rest from copies 1.
+  struct Side {
+    double last_opening_m = 0.0, last_slip_m = 0.0;  // separations at the previous step
+    double max_opening_m = 0.0, max_slip_m = 0.0;    // largest so far (mirrors FractureState)
+    ContactPairState pair;
+    float weight = 1.0f;        // FractureState::weight (only this object changes it once split)
+    std::uint8_t split = 0;     // started (a record may hold one split and one intact side)
+    std::uint8_t cohesive = 0;  // in the softening list (0 < weight)
+  };
+  struct Record {
+    int edge;
+    int a0, a1, b0, b1;  // copies: a0 / b0 at the edge's first vertex, a1 / b1 at the second
+    double nx, ny;       // unit normal out of block a
+    double kn, ks;       // k_c A: stiffness_scale * K_n, K_s (N/m)
+    Side side[2];        // semi-springs 2 edge + 0 and + 1
+  };
+  // Results of the parallel pass, gathered serially.
+  struct Result {
+    double f0x, f0y, f1x, f1y;  // on copies b0, b1 (a0, a1 get the opposite)
+    double dissipated_J, friction_J, stored_J;
+    int active;
+    bool any_full_open;
+  };
+  void evaluate(Record& r, const SpringLaws* laws, const double* ux, const double* uy,
+                const double* vx, const double* vy, double dt, FractureState* state,
+                Result* out) const;
+  ModeLaw mode_law(const SofteningLaw& law, bool has_energy) const;
+
+  const Model& model_;
+  const data::Material& material_;
+  CrackInterfaceSettings settings_;
+  bool softens_;
+  double point_w0_[2];            // weight of copies 0 at semi-spring 0 and 1
+  std::vector<int> edges_;        // the edges with a record, ascending
+  std::vector<Record> records_;   // per edge (used where the edge is in edges_)
+  std::vector<Result> results_;   // per edge
+  std::vector<SpringLaws> laws_;  // per semi-spring
+  double contact_stored_J_ = 0.0;
+  int active_pairs_ = 0;
+};
+
+}  // namespace kolsky::solver::detail
