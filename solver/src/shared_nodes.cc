@@ -1,7 +1,9 @@
 #include "shared_nodes.h"
 
+#include <omp.h>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <utility>
 #include <variant>
@@ -155,47 +157,53 @@ ShearStrengthBound::ShearStrengthBound(const data::Material& material) {
 std::vector<int> break_shared_edges(const Model& model, const data::Material& material,
                                     const ShearStrengthBound& bound, double time_s,
                                     const double* block_stress, FractureState* state,
-                                    std::vector<std::uint8_t>* scratch,
-                                    std::vector<CrackEvent>* events, int num_threads) {
+                                    BreakScratch* scratch, std::vector<CrackEvent>* events,
+                                    int num_threads) {
   const int ne = model.num_edges;
-  std::vector<std::uint8_t>& mode = *scratch;
-  mode.resize(ne);
+  const int threads = std::max(1, num_threads);
+  scratch->failing.resize(threads);
+  for (auto& list : scratch->failing) list.clear();
   const std::uint8_t* intact = state->intact.data();
-  int failing = 0;
   const double tensile_Pa = material.tensile_strength_Pa;
-#pragma omp parallel for num_threads(num_threads) schedule(static) reduction(+ : failing)
-  for (int e = 0; e < ne; ++e) {
-    mode[e] = 0;
-    if (!intact[2 * e]) continue;  // both semi-springs of an edge break together here
-    const EdgeTraction t = edge_traction(model, block_stress, e);
-    // breaking_mode() judges tension first; below the bound it cannot find shear failure.
-    if (!(t.normal_Pa > tensile_Pa) && std::abs(t.shear_Pa) <= bound.at(t.pressure_Pa)) continue;
-    mode[e] =
-        static_cast<std::uint8_t>(breaking_mode(material, t.normal_Pa, t.shear_Pa, t.pressure_Pa));
-    failing += mode[e] != 0 ? 1 : 0;
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    auto& list = scratch->failing[t];
+    const int lo = static_cast<int>(static_cast<std::int64_t>(ne) * t / nt);
+    const int hi = static_cast<int>(static_cast<std::int64_t>(ne) * (t + 1) / nt);
+    for (int e = lo; e < hi; ++e) {
+      if (!intact[2 * e]) continue;  // both semi-springs of an edge break together here
+      const EdgeTraction tr = edge_traction(model, block_stress, e);
+      // breaking_mode() judges tension first; below the bound it cannot find shear failure.
+      if (!(tr.normal_Pa > tensile_Pa) && std::abs(tr.shear_Pa) <= bound.at(tr.pressure_Pa)) {
+        continue;
+      }
+      const FractureMode mode = breaking_mode(material, tr.normal_Pa, tr.shear_Pa, tr.pressure_Pa);
+      if (mode != FractureMode::none) list.emplace_back(e, mode);
+    }
   }
   std::vector<int> broken;
-  if (failing == 0) return broken;
-  for (int e = 0; e < ne; ++e) {
-    if (mode[e] == 0) continue;
-    const EdgeTraction t = edge_traction(model, block_stress, e);
-    for (int k = 0; k < 2; ++k) {
-      const int sp = 2 * e + k;
-      CrackEvent ev;
-      ev.spring = sp;
-      ev.time_s = time_s;
-      spring_position(model, sp, &ev.x_m, &ev.y_m);
-      ev.mode = static_cast<FractureMode>(mode[e]);
-      ev.normal_stress_Pa = t.normal_Pa;
-      ev.shear_stress_Pa = t.shear_Pa;
-      ev.pressure_Pa = t.pressure_Pa;
-      ev.energy_J = 0.0;
-      state->intact[sp] = 0;
-      state->weight[sp] = 0.0f;
-      state->mode[sp] = ev.mode;
-      events->push_back(ev);
+  for (const auto& list : scratch->failing) {
+    for (const auto& [e, mode] : list) {
+      const EdgeTraction t = edge_traction(model, block_stress, e);
+      for (int k = 0; k < 2; ++k) {
+        const int sp = 2 * e + k;
+        CrackEvent ev;
+        ev.spring = sp;
+        ev.time_s = time_s;
+        spring_position(model, sp, &ev.x_m, &ev.y_m);
+        ev.mode = mode;
+        ev.normal_stress_Pa = t.normal_Pa;
+        ev.shear_stress_Pa = t.shear_Pa;
+        ev.pressure_Pa = t.pressure_Pa;
+        ev.energy_J = 0.0;
+        state->intact[sp] = 0;
+        state->weight[sp] = 0.0f;
+        state->mode[sp] = ev.mode;
+        events->push_back(ev);
+      }
+      broken.push_back(e);
     }
-    broken.push_back(e);
   }
   return broken;
 }

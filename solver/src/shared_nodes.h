@@ -9,6 +9,7 @@
 // finite-element model of the mesh. When an interface breaks, the groups at its two vertices are
 // recomputed; the copies keep the group's velocity, so momentum is conserved.
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "kolsky/data/material.h"
@@ -80,11 +81,15 @@ class ShearStrengthBound {
 // ShearStrengthBound and the tensile strength skip breaking_mode() (same verdict, no exp()).
 // `block_stress` holds the block stresses at u_n (Pa; xx, yy, xy at 3 b + 0..2), `bound` is
 // ShearStrengthBound(material) (built once per run: 1024 evaluations of Eq. 5), `scratch` is
-// work space.
+// work space. Each thread checks a contiguous range of edges and lists its failing ones; the
+// lists are joined in thread order, so the result does not depend on the thread count.
+struct BreakScratch {
+  std::vector<std::vector<std::pair<int, FractureMode>>> failing;  // per thread
+};
 std::vector<int> break_shared_edges(const Model& model, const data::Material& material,
                                     const ShearStrengthBound& bound, double time_s,
                                     const double* block_stress, FractureState* state,
-                                    std::vector<std::uint8_t>* scratch,
-                                    std::vector<CrackEvent>* events, int num_threads);
+                                    BreakScratch* scratch, std::vector<CrackEvent>* events,
+                                    int num_threads);
 
 }  // namespace kolsky::solver::detail

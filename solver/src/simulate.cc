@@ -333,7 +333,7 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
   // Shared-nodes mode: groups of node copies, node forces, block stresses (for breaking).
   std::unique_ptr<detail::NodeGroups> groups;
   std::vector<double> node_fx, node_fy, block_stress;
-  std::vector<std::uint8_t> break_scratch;
+  detail::BreakScratch break_scratch;
   std::optional<detail::ShearStrengthBound> strength_bound;
   if (options.fracture && shared) strength_bound.emplace(*options.fracture);
   if (shared) {

@@ -425,7 +425,7 @@ TEST(SharedNodes, TheBreakingCheckFindsTheEdgesThatEqs3To6FindByHand) {
               tension, shear);
   for (const int threads : {1, 2}) {
     FractureState state(m);
-    std::vector<std::uint8_t> scratch;
+    detail::BreakScratch scratch;
     std::vector<CrackEvent> events;
     const std::vector<int> broken =
         detail::break_shared_edges(m, mat, detail::ShearStrengthBound(mat), 0.0, stress.data(),
