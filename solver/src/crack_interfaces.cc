@@ -111,9 +111,10 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
   side.cohesive = 1;
 }
 
-void CrackInterfaces::evaluate(Record& r, const SpringLaws* laws, const double* ux,
-                               const double* uy, const double* vx, const double* vy, double dt,
-                               FractureState* state, Result* out) const {
+// Inlined: once per record every step.
+__attribute__((always_inline)) inline void CrackInterfaces::evaluate(
+    Record& r, const SpringLaws* laws, const double* ux, const double* uy, const double* vx,
+    const double* vy, double dt, FractureState* state, Result* out) const {
   const double nx = r.nx, ny = r.ny;
   // Separations of the copies at the two vertices, b minus a.
   const double d0x = ux[r.b0] - ux[r.a0], d0y = uy[r.b0] - uy[r.a0];
@@ -167,10 +168,11 @@ void CrackInterfaces::evaluate(Record& r, const SpringLaws* laws, const double* 
       }
     }
     ContactPairState& st = s.pair;
-    // Open with its friction account closed: contact_force would return 0 and leave the state
-    // as it is, so the velocities are not read.
-    const bool idle = opening >= 0.0 && st.stick_slip_m == 0.0 && st.tangential_N == 0.0 &&
-                      st.stick_energy_J == 0.0;
+    // Open, or without stiffness (w = 1), with its friction account closed: contact_force would
+    // return 0 and leave the state as it is (or not be called), so the velocities are not read.
+    const bool closed =
+        st.stick_slip_m == 0.0 && st.tangential_N == 0.0 && st.stick_energy_J == 0.0;
+    const bool idle = closed && (opening >= 0.0 || !(s.weight < 1.0f));
     if (settings_.contact && !idle) {
       if (!velocities && vx != nullptr) {
         v0x = vx[r.b0] - vx[r.a0];
@@ -218,19 +220,12 @@ double CrackInterfaces::add_forces(const double* ux, const double* uy, const dou
   Record* __restrict records = records_.data();
   Result* __restrict results = results_.data();
   const SpringLaws* __restrict laws = laws_.data();
-  // 1. Per record (independent: each writes only its own record, result and springs).
-#pragma omp parallel for num_threads(settings_.num_threads) schedule(static) if (count > 2048)
-  for (int i = 0; i < count; ++i) {
-    const int e = edges[i];
-    evaluate(records[e], laws + 2 * e, ux, uy, vx, vy, dt, state, &results[e]);
-  }
-  // 2. Gathered in the records' order (serial, fixed).
   double friction = 0.0, stored = 0.0;
   int active = 0;
   bool full_open = false;
-  for (int i = 0; i < count; ++i) {
-    const Record& r = records[edges[i]];
-    const Result& res = results[edges[i]];
+  // Added in the records' order (serial, fixed). evaluate() reads no force, so evaluating all
+  // records before adding any gives the same sums as adding each as it is evaluated.
+  auto add = [&](const Record& r, const Result& res) {
     state->dissipated_J += res.dissipated_J;
     friction += res.friction_J;
     stored += res.stored_J;
@@ -244,6 +239,22 @@ double CrackInterfaces::add_forces(const double* ux, const double* uy, const dou
     fy[r.a0] -= res.f0y;
     fx[r.a1] -= res.f1x;
     fy[r.a1] -= res.f1y;
+  };
+  if (settings_.num_threads > 1 && count > kParallelRecords) {
+    // Per record in parallel (each writes only its own record, result and springs), then added.
+#pragma omp parallel for num_threads(settings_.num_threads) schedule(static)
+    for (int i = 0; i < count; ++i) {
+      const int e = edges[i];
+      evaluate(records[e], laws + 2 * e, ux, uy, vx, vy, dt, state, &results[e]);
+    }
+    for (int i = 0; i < count; ++i) add(records[edges[i]], results[edges[i]]);
+  } else {
+    for (int i = 0; i < count; ++i) {
+      const int e = edges[i];
+      Result res;
+      evaluate(records[e], laws + 2 * e, ux, uy, vx, vy, dt, state, &res);
+      add(records[e], res);
+    }
   }
   if (full_open) {
     std::vector<int>& list = state->softening;

@@ -128,6 +128,8 @@ class CrackInterfaces {
                 const double* vx, const double* vy, double dt, FractureState* state,
                 Result* out) const;
   ModeLaw mode_law(const SofteningLaw& law, bool has_energy) const;
+  // Below this many records the pass runs on one thread (a parallel region costs more).
+  static constexpr int kParallelRecords = 2048;
 
   const Model& model_;
   const data::Material& material_;
