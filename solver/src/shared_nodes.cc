@@ -159,7 +159,13 @@ std::vector<int> break_shared_edges(const Model& model, const data::Material& ma
                                     const double* block_stress, FractureState* state,
                                     BreakScratch* scratch, std::vector<CrackEvent>* events,
                                     int num_threads) {
-  const int ne = model.num_edges;
+  if (!scratch->filled) {
+    scratch->intact_edges.resize(model.num_edges);
+    std::iota(scratch->intact_edges.begin(), scratch->intact_edges.end(), 0);
+    scratch->filled = true;
+  }
+  const int* edges = scratch->intact_edges.data();
+  const int ne = static_cast<int>(scratch->intact_edges.size());
   const int threads = std::max(1, num_threads);
   scratch->failing.resize(threads);
   for (auto& list : scratch->failing) list.clear();
@@ -169,9 +175,15 @@ std::vector<int> break_shared_edges(const Model& model, const data::Material& ma
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     auto& list = scratch->failing[t];
-    const int lo = static_cast<int>(static_cast<std::int64_t>(ne) * t / nt);
-    const int hi = static_cast<int>(static_cast<std::int64_t>(ne) * (t + 1) / nt);
-    for (int e = lo; e < hi; ++e) {
+    // Thread t takes the listed edges of the t-th of nt equal edge ranges: the block ranges
+    // the other passes give it (the mesh is numbered along a space-filling curve).
+    auto first_at = [&](int part) {
+      const int edge = static_cast<int>(static_cast<std::int64_t>(model.num_edges) * part / nt);
+      return static_cast<int>(std::lower_bound(edges, edges + ne, edge) - edges);
+    };
+    const int lo = first_at(t), hi = first_at(t + 1);
+    for (int i = lo; i < hi; ++i) {
+      const int e = edges[i];
       if (!intact[2 * e]) continue;  // both semi-springs of an edge break together here
       const EdgeTraction tr = edge_traction(model, block_stress, e);
       // breaking_mode() judges tension first; below the bound it cannot find shear failure.
@@ -204,6 +216,11 @@ std::vector<int> break_shared_edges(const Model& model, const data::Material& ma
       }
       broken.push_back(e);
     }
+  }
+  if (!broken.empty()) {
+    std::vector<int>& list = scratch->intact_edges;
+    list.erase(std::remove_if(list.begin(), list.end(), [intact](int e) { return !intact[2 * e]; }),
+               list.end());
   }
   return broken;
 }

@@ -81,9 +81,12 @@ class ShearStrengthBound {
 // ShearStrengthBound and the tensile strength skip breaking_mode() (same verdict, no exp()).
 // `block_stress` holds the block stresses at u_n (Pa; xx, yy, xy at 3 b + 0..2), `bound` is
 // ShearStrengthBound(material) (built once per run: 1024 evaluations of Eq. 5), `scratch` is
-// work space. Each thread checks a contiguous range of edges and lists its failing ones; the
+// kept between the calls of one run (it lists the edges still intact: cracks never heal). Each
+// thread checks a contiguous range of that ascending list and lists its failing edges; the
 // lists are joined in thread order, so the result does not depend on the thread count.
 struct BreakScratch {
+  std::vector<int> intact_edges;  // ascending; filled at the first call
+  bool filled = false;
   std::vector<std::vector<std::pair<int, FractureMode>>> failing;  // per thread
 };
 std::vector<int> break_shared_edges(const Model& model, const data::Material& material,
