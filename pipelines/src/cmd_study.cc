@@ -440,8 +440,8 @@ void add_study_command(CLI::App& app) {
   cmd->add_option("--end-time-us", args->end_time_us, "End time (us), default 400");
   cmd->add_option("--threads", args->threads, "OpenMP threads per simulation (default 1)");
   cmd->add_option("--jobs", args->jobs,
-                  "Scenes run at once, each on --threads threads (default 1; 2 on a 2-core "
-                  "machine: the fracture scenes gain nothing from a second thread of their own)");
+                  "Scenes run at once, each on --threads threads (default 1; on a 2-core "
+                  "machine --jobs 2 uses both cores better than --threads 2, docs/study.md)");
   cmd->add_option("--intact-interfaces", args->intact_interfaces,
                   "springs or shared_nodes, replacing the scenarios' mesh.intact_interfaces "
                   "(docs/solver.md \"Shared nodes\")")
