@@ -10,6 +10,7 @@
 #include <string>
 
 #include "commands.h"
+#include "fracture_caveat.h"
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
 #include "kolsky/data/scenario.h"
@@ -82,6 +83,7 @@ void run_simulate(const SimulateArgs& a) {
     // (docs/fracture.md "Contact in the loop").
     opt.fracture = s.material;
     opt.contact.faces = !a.no_face_contact;
+    if (const auto note = springs_fracture_caveat(s)) std::cerr << "simulate: " << *note << '\n';
   } else if (a.no_face_contact) {
     throw data::InputError("", 0, "--no-face-contact", "applies only with --fracture");
   }

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "fracture_caveat.h"
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
 #include "kolsky/data/scenario.h"
@@ -160,6 +161,9 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene,
   opt.progress = [&](double t, double end) { progress.update(t, end); };
   std::cerr << "study: " << scene << ": " << model.num_blocks << " blocks, " << model.num_springs()
             << " semi-springs\n";
+  if (const auto note = springs_fracture_caveat(s)) {
+    std::cerr << "study: " << scene << ": " << *note << '\n';
+  }
   const solver::SimulationResult r = solver::simulate(model, s.bars, s.loading, opt);
   SceneRow row;
   row.scene = scene;
