@@ -13,9 +13,7 @@ CrackInterfaces::CrackInterfaces(const Model& model, const data::Material& mater
       settings_(settings),
       softens_(material.fracture_energy_I_J_m2.has_value() ||
                material.fracture_energy_II_J_m2.has_value()),
-      records_(model.num_edges),
-      results_(model.num_edges),
-      laws_(2 * static_cast<std::size_t>(model.num_edges)) {
+      num_edges_(model.num_edges) {
   // Semi-spring k of an edge sits at the fraction f of the edge from its own end vertex.
   const double f = model.semi_spring_fraction;
   point_w0_[0] = 1.0 - f;
@@ -69,6 +67,12 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
   const int sp = onset.spring, e = sp / 2, k = sp % 2;
   const double tau_s = spring_shear_strength_Pa(material_, onset.pressure_Pa);
   state->onset_shear_strength_Pa[sp] = tau_s;
+  if (records_.empty()) {
+    // At the first split (a run that never cracks allocates nothing).
+    records_.resize(num_edges_);
+    results_.resize(num_edges_);
+    laws_.resize(2 * static_cast<std::size_t>(num_edges_));
+  }
   const auto at = std::lower_bound(edges_.begin(), edges_.end(), e);
   if (at == edges_.end() || *at != e) {
     edges_.insert(at, e);

@@ -135,11 +135,12 @@ class CrackInterfaces {
   const data::Material& material_;
   CrackInterfaceSettings settings_;
   bool softens_;
-  double point_w0_[2];            // weight of copies 0 at semi-spring 0 and 1
+  double point_w0_[2];  // weight of copies 0 at semi-spring 0 and 1
+  int num_edges_;
   std::vector<int> edges_;        // the edges with a record, ascending
-  std::vector<Record> records_;   // per edge (used where the edge is in edges_)
-  std::vector<Result> results_;   // per edge
-  std::vector<SpringLaws> laws_;  // per semi-spring
+  std::vector<Record> records_;   // per edge from the first split (used where in edges_)
+  std::vector<Result> results_;   // per edge, likewise
+  std::vector<SpringLaws> laws_;  // per semi-spring, likewise
   double contact_stored_J_ = 0.0;
   int active_pairs_ = 0;
 };
