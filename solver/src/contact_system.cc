@@ -188,6 +188,7 @@ void ContactSystem::build(const double* ux, const double* uy, int step) {
   const Model& m = model_;
   last_build_ = step;
   ++builds_;
+  travel_m_ = 0.0;  // every candidate is new (awake): the running sum starts again
   new_edges_.clear();
   const int ns = static_cast<int>(surface_nodes_.size());
   admitted_nodes_ = surface_nodes_.size();
@@ -473,14 +474,18 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
     // Sleeping pairs (Candidate::wake_travel_m): a point of the block's triangle is a convex
     // combination of its nodes, so with every node moving at most the bound B per step the
     // distance from a node to the triangle falls by at most 2 B per step.
-    const double sleep_tolerance_m = 1e-12;  // far above the rounding of x0 + u (~1e-17 m)
+    // Margins: 1 nm on the distance, far above the rounding of the inside test (about 1e-19 m
+    // over the sine of a block's smallest angle: 1e-10 rad would still be covered) and far below
+    // a step's motion (um); a relative 1e-9 on the running sum, above the rounding its additions
+    // accumulate over 1e6 steps between builds.
+    const double sleep_tolerance_m = 1e-9, travel_slack = 1e-9;
     if (std::isfinite(max_node_step_m)) {
       travel_m_ += max_node_step_m;
     } else {
       for (Candidate& c : candidates_) c.wake_travel_m = 0.0;
     }
     for (Candidate& c : candidates_) {
-      if (travel_m_ < c.wake_travel_m) continue;
+      if (travel_m_ * (1.0 + travel_slack) < c.wake_travel_m) continue;
       const int i = c.node, be = c.block_edge;
       const int b = be / 3, j = be % 3;
       const int n0 = 3 * b + j, n1 = 3 * b + (j + 1) % 3;

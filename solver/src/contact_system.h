@@ -151,7 +151,7 @@ class ContactSystem {
   std::size_t admitted_nodes_ = 0;  // surface_nodes_[k] for k >= this: not in the grid yet
   double margin_ = 0.0;
   double drift_bound_ = 0.0;  // bound on the largest drift of a surface node from its reference
-  double travel_m_ = 0.0;     // sum of the finite per-step bounds given to forces()
+  double travel_m_ = 0.0;     // sum of the finite per-step bounds given since the last build
   double mean_edge_ = 0.0;
   double max_edge_ = 0.0;  // longest block edge of the reference mesh
   int last_build_ = -1;
