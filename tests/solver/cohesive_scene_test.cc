@@ -1,6 +1,6 @@
 // The study scene in the shared-nodes mode with the scenario's softening (issue 5): extrinsic
-// cohesive springs (solver/src/crack_interfaces.h), broken pairs and face contact; the energy account
-// closes at every frame, and one and two threads give the same run.
+// cohesive springs (solver/src/crack_interfaces.h), broken pairs and face contact; the energy
+// account closes at every frame, and one and two threads give the same run.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -129,10 +129,10 @@ TEST(Softening, DISABLED_CrackAcrossAStripDissipatesGTimesItsAreaAtTwoElementSiz
 }
 
 // The strip with intact interfaces as shared nodes: split edges soften as extrinsic cohesive
-// springs (solver/src/crack_interfaces.h). Set-up: the line x = 0 is notched 1 mm deep from both sides
-// (a 2 mm ligament). Without notches the cohesive traction, which peaks at f_t, leaves the crack
-// as a tension wave of amplitude f_t through the whole section, so any dispersive overshoot of
-// the lattice breaks springs far from the line by themselves (a far field at f_t: measured
+// springs (solver/src/crack_interfaces.h). Set-up: the line x = 0 is notched 1 mm deep from both
+// sides (a 2 mm ligament). Without notches the cohesive traction, which peaks at f_t, leaves the
+// crack as a tension wave of amplitude f_t through the whole section, so any dispersive overshoot
+// of the lattice breaks springs far from the line by themselves (a far field at f_t: measured
 // without notches at 01:33 UTC, 1 mm: -0.58 % of G A, 20 springs cracked; 0.5 mm: +10.6 %, 296
 // cracked); with the notches the far field carries about half of it.
 TEST(Softening, SharedNodesCrackAcrossAStripDissipatesGTimesItsAreaAtTwoElementSizes) {
