@@ -4,32 +4,9 @@
 #include <cmath>
 #include <limits>
 
+#include "edge_copies.h"
+
 namespace kolsky::solver::detail {
-namespace {
-
-// Weights of a semi-spring point on the edge of block a: spring 2 e + 0 sits near node
-// edge_local_a (weight 1 - s on it), 2 e + 1 near the other end.
-struct PairNodes {
-  int a0, a1, b0, b1;
-  double w0, w1;
-};
-
-PairNodes pair_nodes(const Model& m, int spring) {
-  const int e = spring / 2, k = spring % 2;
-  const int a = m.edge_block_a[e], b = m.edge_block_b[e];
-  const int ja = m.edge_local_a[e], jb = m.edge_local_b[e];
-  PairNodes p;
-  p.a0 = 3 * a + ja;
-  p.a1 = 3 * a + (ja + 1) % 3;
-  p.b0 = 3 * b + (jb + 1) % 3;  // coincides with a0
-  p.b1 = 3 * b + jb;            // coincides with a1
-  const double s = m.semi_spring_fraction;
-  p.w0 = k == 0 ? 1.0 - s : s;
-  p.w1 = 1.0 - p.w0;
-  return p;
-}
-
-}  // namespace
 
 ContactSystem::ContactSystem(const Model& model, const ContactSettings& settings)
     : model_(model), settings_(settings), penalty_(model.spring_penalty) {
@@ -83,18 +60,19 @@ double ContactSystem::add_broken_spring(int spring, float weight, const double* 
   if (!settings_.broken_pairs) return 0.0;
   PairGeometry pair;
   const int e = spring / 2;
-  const PairNodes p = pair_nodes(model_, spring);
+  const EdgeCopies p = edge_copies(model_, e);
+  const double w0 = point_w0(model_, spring % 2), w1 = 1.0 - w0;
   pair.a0 = p.a0;
   pair.a1 = p.a1;
   pair.b0 = p.b0;
   pair.b1 = p.b1;
-  pair.w0 = p.w0;
+  pair.w0 = w0;
   pair.nx = model_.edge_nx[e];
   pair.ny = model_.edge_ny[e];
   const PairStiffness stiffness{spring, model_.spring_kn[e], model_.spring_ks[e]};
   ContactPairState& st = pair.state;
-  const double dx = p.w0 * (ux[p.b0] - ux[p.a0]) + p.w1 * (ux[p.b1] - ux[p.a1]);
-  const double dy = p.w0 * (uy[p.b0] - uy[p.a0]) + p.w1 * (uy[p.b1] - uy[p.a1]);
+  const double dx = w0 * (ux[p.b0] - ux[p.a0]) + w1 * (ux[p.b1] - ux[p.a1]);
+  const double dy = w0 * (uy[p.b0] - uy[p.a0]) + w1 * (uy[p.b1] - uy[p.a1]);
   const double nx = pair.nx, ny = pair.ny;
   const double gn = dx * nx + dy * ny, gt = -dx * ny + dy * nx;
   const double lost = 1.0 - static_cast<double>(weight);

@@ -4,20 +4,37 @@
 #include <cassert>
 #include <cmath>
 
+#include "edge_copies.h"
+
 namespace kolsky::solver::detail {
+namespace {
+
+// Separations of an edge's copies at its two vertices, b minus a.
+struct VertexGaps {
+  double d0x, d0y, d1x, d1y;
+};
+
+inline VertexGaps vertex_gaps(int a0, int a1, int b0, int b1, const double* ux, const double* uy) {
+  return {ux[b0] - ux[a0], uy[b0] - uy[a0], ux[b1] - ux[a1], uy[b1] - uy[a1]};
+}
+
+// Opening (along n) and slip (along t = (-n_y, n_x)) of the semi-spring point with weight w0 on
+// the copies 0.
+inline void point_separation(const VertexGaps& g, double w0, double nx, double ny, double* opening,
+                             double* slip) {
+  const double w1 = 1.0 - w0;
+  const double dx = w0 * g.d0x + w1 * g.d1x, dy = w0 * g.d0y + w1 * g.d1y;
+  *opening = dx * nx + dy * ny;
+  *slip = -dx * ny + dy * nx;
+}
+
+}  // namespace
 
 CrackInterfaces::CrackInterfaces(const Model& model, const data::Material& material,
                                  const CrackInterfaceSettings& settings)
-    : model_(model),
-      material_(material),
-      settings_(settings),
-      softens_(material.fracture_energy_I_J_m2.has_value() ||
-               material.fracture_energy_II_J_m2.has_value()),
-      num_edges_(model.num_edges) {
-  // Semi-spring k of an edge sits at the fraction f of the edge from its own end vertex.
-  const double f = model.semi_spring_fraction;
-  point_w0_[0] = 1.0 - f;
-  point_w0_[1] = f;
+    : model_(model), material_(material), settings_(settings), num_edges_(model.num_edges) {
+  point_w0_[0] = point_w0(model, 0);
+  point_w0_[1] = point_w0(model, 1);
 }
 
 SofteningLaw CrackInterfaces::law(int spring, FractureMode mode, double shear_strength_Pa) const {
@@ -76,14 +93,13 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
   const auto at = std::lower_bound(edges_.begin(), edges_.end(), e);
   if (at == edges_.end() || *at != e) {
     edges_.insert(at, e);
-    const int a = m.edge_block_a[e], b = m.edge_block_b[e];
-    const int ja = m.edge_local_a[e], jb = m.edge_local_b[e];
+    const EdgeCopies copies = edge_copies(m, e);
     Record r;
     r.edge = e;
-    r.a0 = 3 * a + ja;
-    r.a1 = 3 * a + (ja + 1) % 3;
-    r.b0 = 3 * b + (jb + 1) % 3;  // coincides with a0
-    r.b1 = 3 * b + jb;            // coincides with a1
+    r.a0 = copies.a0;
+    r.a1 = copies.a1;
+    r.b0 = copies.b0;
+    r.b1 = copies.b1;
     r.nx = m.edge_nx[e];
     r.ny = m.edge_ny[e];
     r.kn = settings_.stiffness_scale * m.spring_kn[e];
@@ -97,7 +113,7 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
   const bool has_energy = tension ? material_.fracture_energy_I_J_m2.has_value()
                                   : material_.fracture_energy_II_J_m2.has_value();
   const SofteningLaw onset_law = law(sp, onset.mode, tau_s);
-  if (!softens_ || !has_energy || !(onset_law.strength_Pa > 0.0) || onset_law.brittle()) {
+  if (!has_energy || !(onset_law.strength_Pa > 0.0) || onset_law.brittle()) {
     state->weight[sp] = 0.0f;  // brittle: the copies are free at once
     side.weight = 0.0f;
     return;
@@ -120,9 +136,7 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
     Record& r, const SpringLaws* laws, const double* ux, const double* uy, const double* vx,
     const double* vy, double dt, FractureState* state, Result* out) const {
   const double nx = r.nx, ny = r.ny;
-  // Separations of the copies at the two vertices, b minus a.
-  const double d0x = ux[r.b0] - ux[r.a0], d0y = uy[r.b0] - uy[r.a0];
-  const double d1x = ux[r.b1] - ux[r.a1], d1y = uy[r.b1] - uy[r.a1];
+  const VertexGaps gaps = vertex_gaps(r.a0, r.a1, r.b0, r.b1, ux, uy);
   double v0x = 0.0, v0y = 0.0, v1x = 0.0, v1y = 0.0;
   bool velocities = false;
   Result res{};
@@ -132,9 +146,8 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
     if (!s.split) continue;
     const int sp = 2 * r.edge + k;
     const double w0 = point_w0_[k], w1 = 1.0 - w0;
-    const double dx = w0 * d0x + w1 * d1x, dy = w0 * d0y + w1 * d1y;
-    const double opening = dx * nx + dy * ny;
-    const double slip = -dx * ny + dy * nx;
+    double opening, slip;
+    point_separation(gaps, w0, nx, ny, &opening, &slip);
     double fn = 0.0, ft = 0.0;  // along n and t = (-n_y, n_x)
     if (s.cohesive) {
       const double open_max = std::max(s.max_opening_m, opening);
@@ -276,15 +289,13 @@ double CrackInterfaces::stored_J(const double* ux, const double* uy,
   double sum = 0.0;
   for (const int e : edges_) {
     const Record& r = records_[e];
-    const double d0x = ux[r.b0] - ux[r.a0], d0y = uy[r.b0] - uy[r.a0];
-    const double d1x = ux[r.b1] - ux[r.a1], d1y = uy[r.b1] - uy[r.a1];
+    const VertexGaps gaps = vertex_gaps(r.a0, r.a1, r.b0, r.b1, ux, uy);
     for (int k = 0; k < 2; ++k) {
       if (!r.side[k].split) continue;
       const double w = state.weight[2 * r.edge + k];
       if (!(w > 0.0)) continue;
-      const double w0 = point_w0_[k], w1 = 1.0 - w0;
-      const double dx = w0 * d0x + w1 * d1x, dy = w0 * d0y + w1 * d1y;
-      const double opening = dx * r.nx + dy * r.ny, slip = -dx * r.ny + dy * r.nx;
+      double opening, slip;
+      point_separation(gaps, point_w0_[k], r.nx, r.ny, &opening, &slip);
       sum += w * 0.5 * (r.kn * opening * opening + r.ks * slip * slip);
     }
   }

@@ -61,9 +61,6 @@ class CrackInterfaces {
   CrackInterfaces(const Model& model, const data::Material& material,
                   const CrackInterfaceSettings& settings);
 
-  // True when the material gives a fracture energy (otherwise every break is brittle).
-  bool softens() const { return softens_; }
-
   // Semi-spring `spring` just split (CrackEvent `onset`, state->intact already 0, its copies
   // coincident): becomes a cohesive spring (weight 1, appended to state->softening, onset shear
   // strength recorded) or, when its onset mode is brittle, breaks at once (weight 0); with
@@ -134,7 +131,6 @@ class CrackInterfaces {
   const Model& model_;
   const data::Material& material_;
   CrackInterfaceSettings settings_;
-  bool softens_;
   double point_w0_[2];  // weight of copies 0 at semi-spring 0 and 1
   int num_edges_;
   std::vector<int> edges_;        // the edges with a record, ascending
