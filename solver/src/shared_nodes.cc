@@ -134,6 +134,10 @@ EdgeTraction edge_traction(const Model& m, const double* stress, int e) {
   return t;
 }
 
+// Relative rounding margin of BlockScreen: the traction's few roundings are ~1e-16 of the
+// stress magnitude |centre| + R.
+constexpr double kScreenMargin = 1e-9;
+
 }  // namespace
 
 ShearStrengthBound::ShearStrengthBound(const data::Material& material) {
@@ -145,6 +149,7 @@ ShearStrengthBound::ShearStrengthBound(const data::Material& material) {
   // the study's granite): steps of P_HEL / 1024, 2.3 MPa there.
   first_Pa_ = -0.25 * p_hel;
   step_Pa_ = p_hel / kIntervals;
+  per_step_1_Pa_ = 1.0 / step_Pa_;
   double left = spring_shear_strength_Pa(material, first_Pa_);
   for (int i = 0; i < kIntervals; ++i) {
     const double right = spring_shear_strength_Pa(material, first_Pa_ + (i + 1) * step_Pa_);
@@ -171,10 +176,27 @@ std::vector<int> break_shared_edges(const Model& model, const data::Material& ma
   for (auto& list : scratch->failing) list.clear();
   const std::uint8_t* intact = state->intact.data();
   const double tensile_Pa = material.tensile_strength_Pa;
+  scratch->screen.resize(model.num_blocks);
+  BlockScreen* screen = scratch->screen.data();
+  const int nb = model.num_blocks;
+  const double pressure_per_centre =
+      -2.0 * (1.0 + (model.plane == data::PlaneModel::plane_strain ? model.poisson_ratio : 0.0)) /
+      3.0;
 #pragma omp parallel num_threads(threads)
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     auto& list = scratch->failing[t];
+#pragma omp for schedule(static)
+    for (int b = 0; b < nb; ++b) {
+      const double* s = block_stress + 3 * b;
+      const double centre = 0.5 * (s[0] + s[1]), half_difference = 0.5 * (s[0] - s[1]);
+      const double radius = std::sqrt(half_difference * half_difference + s[2] * s[2]);
+      const double margin = kScreenMargin * (std::abs(centre) + radius);
+      screen[b].top_Pa = centre + radius + margin;
+      screen[b].radius_Pa = radius + margin;
+      // block_pressure_Pa() without its division: within ulps, as at() allows.
+      screen[b].strength_Pa = bound.at(pressure_per_centre * centre);
+    }  // implicit barrier: every block's screen is ready
     // Thread t takes the listed edges of the t-th of nt equal edge ranges: the block ranges
     // the other passes give it (the mesh is numbered along a space-filling curve).
     auto first_at = [&](int part) {
@@ -185,6 +207,12 @@ std::vector<int> break_shared_edges(const Model& model, const data::Material& ma
     for (int i = lo; i < hi; ++i) {
       const int e = edges[i];
       if (!intact[2 * e]) continue;  // both semi-springs of an edge break together here
+      const BlockScreen& sa = screen[model.edge_block_a[e]];
+      const BlockScreen& sb = screen[model.edge_block_b[e]];
+      if (0.5 * (sa.top_Pa + sb.top_Pa) <= tensile_Pa &&
+          0.5 * (sa.radius_Pa + sb.radius_Pa) <= std::min(sa.strength_Pa, sb.strength_Pa)) {
+        continue;
+      }
       const EdgeTraction tr = edge_traction(model, block_stress, e);
       // breaking_mode() judges tension first; below the bound it cannot find shear failure.
       if (!(tr.normal_Pa > tensile_Pa) && std::abs(tr.shear_Pa) <= bound.at(tr.pressure_Pa)) {

@@ -58,7 +58,9 @@ class ShearStrengthBound {
   // A value no larger than spring_shear_strength_Pa(material, P) (0: no bound known).
   double at(double pressure_Pa) const {
     if (!enabled_) return 0.0;
-    const double x = (pressure_Pa - first_Pa_) / step_Pa_;
+    // By the reciprocal: a P within ulps of an interval's end may take the next interval, whose
+    // bound holds there too by far more than the rounding (the 1e-9 margin).
+    const double x = (pressure_Pa - first_Pa_) * per_step_1_Pa_;
     if (!(x >= 0.0 && x < kIntervals)) return 0.0;
     return bound_Pa_[static_cast<int>(x)];
   }
@@ -66,7 +68,7 @@ class ShearStrengthBound {
  private:
   static constexpr int kIntervals = 1024;
   bool enabled_ = false;
-  double first_Pa_ = 0.0, step_Pa_ = 1.0;
+  double first_Pa_ = 0.0, step_Pa_ = 1.0, per_step_1_Pa_ = 1.0;
   double bound_Pa_[kIntervals] = {};
 };
 
@@ -84,9 +86,21 @@ class ShearStrengthBound {
 // kept between the calls of one run (it lists the edges still intact: cracks never heal). Each
 // thread checks a contiguous range of that ascending list and lists its failing edges; the
 // lists are joined in thread order, so the result does not depend on the thread count.
+// Per block, a screen that clears an edge without its traction: for sigma_avg the mean of the
+// two blocks' stresses, sigma_n <= sigma_1(sigma_avg) <= (sigma_1a + sigma_1b) / 2 and |tau| <=
+// R(sigma_avg) <= (R_a + R_b) / 2 (R the radius of Mohr's circle; the principal stress is
+// convex, R a norm), and, tau_s being monotonic in P with the mean pressure between the two
+// blocks', tau_s(P_avg) >= min(bound(P_a), bound(P_b)). An edge whose two blocks pass both
+// inequalities (with a relative 1e-9 margin for rounding) cannot fail: same verdict, fewer loads.
+struct BlockScreen {
+  double top_Pa = 0.0;       // sigma_1 of the block, plus the margin
+  double radius_Pa = 0.0;    // R of the block, plus the margin
+  double strength_Pa = 0.0;  // ShearStrengthBound::at(block pressure), 0 when none is known
+};
 struct BreakScratch {
   std::vector<int> intact_edges;  // ascending; filled at the first call
   bool filled = false;
+  std::vector<BlockScreen> screen;  // per block, refreshed at every call
   std::vector<std::vector<std::pair<int, FractureMode>>> failing;  // per thread
 };
 std::vector<int> break_shared_edges(const Model& model, const data::Material& material,

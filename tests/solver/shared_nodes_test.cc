@@ -5,7 +5,8 @@
 // energy over 20,000 steps; the stable step (measured by running just below and above it,
 // refused above it, at least 0.3 h / c); the SHPB modulus; 1 and 2 threads; brittle tension
 // breaking at the tensile strength; the breaking check's strength bound (never above Eq. 5,
-// and the check's verdicts equal to Eqs. 3-6 evaluated here by hand).
+// and the check's verdicts equal to Eqs. 3-6 evaluated here by hand, also a hair either side
+// of the strength where its per-block screen is tight).
 #include <gtest/gtest.h>
 
 #include <Eigen/Sparse>
@@ -433,6 +434,53 @@ TEST(SharedNodes, TheBreakingCheckFindsTheEdgesThatEqs3To6FindByHand) {
     EXPECT_EQ(broken, expected) << threads << " threads";
     EXPECT_EQ(events.size(), 2 * expected.size());
   }
+}
+
+// The per-block screen of the breaking check (shared_nodes.h BlockScreen) may skip only edges
+// that cannot fail. With every block at uniaxial stress s along an edge's normal n (sigma =
+// s n n^T), that edge sees sigma_n = s, the screen's sigma_1 bound is tight; in pure shear
+// tau (n t^T + t n^T) it sees tau at P = 0, the screen's R bound is tight. So a state 1e-12
+// above the strength must break the edge and one 1e-12 below must not.
+TEST(SharedNodes, TheBreakingScreenSkipsNoEdgeAHairAboveTheStrength) {
+  data::Material mat = testing::granite();
+  const data::ExtendedMohrCoulombStrength law{1.15, -1.06, 1.78, 4.5e9};
+  mat.strength = law;
+  const Model m = rectangle_model(0.02, 0.01, 0.002);
+  const double f_t = mat.tensile_strength_Pa;
+  const double tau_0 = eq5_by_hand(law, mat.poisson_ratio, 0.0);
+  struct Case {
+    double normal_Pa, shear_Pa;
+    bool breaks;
+  };
+  const Case cases[] = {{f_t * (1.0 + 1e-12), 0.0, true},
+                        {f_t * (1.0 - 1e-12), 0.0, false},
+                        {0.0, tau_0 * (1.0 + 1e-12), true},
+                        {0.0, tau_0 * (1.0 - 1e-12), false}};
+  int checked = 0;
+  for (int e = 0; e < m.num_edges; e += 7) {
+    const double nx = m.edge_nx[e], ny = m.edge_ny[e], tx = -ny, ty = nx;
+    for (const Case& c : cases) {
+      const double sxx = c.normal_Pa * nx * nx + 2.0 * c.shear_Pa * nx * tx;
+      const double syy = c.normal_Pa * ny * ny + 2.0 * c.shear_Pa * ny * ty;
+      const double sxy = c.normal_Pa * nx * ny + c.shear_Pa * (nx * ty + ny * tx);
+      std::vector<double> stress(3 * static_cast<std::size_t>(m.num_blocks));
+      for (int b = 0; b < m.num_blocks; ++b) {
+        stress[3 * b] = sxx;
+        stress[3 * b + 1] = syy;
+        stress[3 * b + 2] = sxy;
+      }
+      FractureState state(m);
+      detail::BreakScratch scratch;
+      std::vector<CrackEvent> events;
+      const std::vector<int> broken =
+          detail::break_shared_edges(m, mat, detail::ShearStrengthBound(mat), 0.0, stress.data(),
+                                     &state, &scratch, &events, 1);
+      EXPECT_EQ(std::binary_search(broken.begin(), broken.end(), e), c.breaks)
+          << "edge " << e << ", normal " << c.normal_Pa << " Pa, shear " << c.shear_Pa << " Pa";
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 40);
 }
 
 }  // namespace
