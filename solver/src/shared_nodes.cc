@@ -23,6 +23,7 @@ NodeGroups::NodeGroups(const Model& model, const std::uint8_t* intact) : model_(
     for (int n = 0; n < nn; ++n) order[fill[model.vertex[n]]++] = n;  // ascending per vertex
   }
   group_begins.assign(nn, 0);
+  group_end.assign(nn, 0);
   group_mass.assign(nn, 0.0);
   group_inv_mass.assign(nn, 0.0);
   for (int v = 0; v < nv; ++v) regroup_vertex(v, intact);
@@ -84,6 +85,7 @@ void NodeGroups::regroup_vertex(int v, const std::uint8_t* intact) {
     for (int k = p; k < q; ++k) mass += m.node_mass[order[k] / 3];
     group_mass[p] = mass;
     group_inv_mass[p] = 1.0 / mass;
+    group_end[p] = q;
     p = q;
   }
   num_groups_ += after - before;

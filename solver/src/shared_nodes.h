@@ -30,10 +30,11 @@ class NodeGroups {
   int num_groups() const { return num_groups_; }
 
   // CSR: the copies at vertex v are order[vertex_start[v] .. vertex_start[v + 1]), each group
-  // a contiguous run that starts where group_begins is 1; mass and inverse mass are stored at
-  // the run's first position (kg, 1/kg).
+  // a contiguous run that starts where group_begins is 1; mass, inverse mass and the position
+  // one past the run's last (group_end) are stored at the run's first position (kg, 1/kg).
   std::vector<int> vertex_start, order;
   std::vector<std::uint8_t> group_begins;
+  std::vector<int> group_end;
   std::vector<double> group_mass, group_inv_mass;
 
  private:

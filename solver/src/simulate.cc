@@ -1,7 +1,10 @@
 #include "kolsky/solver/simulate.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -114,16 +117,16 @@ void step_groups(const detail::NodeGroups& groups, const double* __restrict fx,
   const int nv = groups.num_vertices();
   const int* __restrict vstart = groups.vertex_start.data();
   const int* __restrict order = groups.order.data();
-  const std::uint8_t* __restrict begins = groups.group_begins.data();
+  const int* __restrict group_end = groups.group_end.data();
   const double* __restrict inv_mass = groups.group_inv_mass.data();
   const double* __restrict mass = groups.group_mass.data();
-#pragma omp parallel for num_threads(threads) schedule(static) \
-    reduction(max : vmax) reduction(+ : dissipation, nonfinite)
-  for (int v = 0; v < nv; ++v) {
-    const int end = vstart[v + 1];
-    for (int p = vstart[v]; p < end;) {
-      int q = p + 1;
-      while (q < end && !begins[q]) ++q;
+#pragma omp parallel num_threads(threads) reduction(max : vmax) reduction(+ : dissipation, nonfinite)
+  {
+    // Thread t takes the groups of the t-th of nt equal vertex ranges, as one run of positions.
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const int p_end = vstart[static_cast<std::int64_t>(nv) * (t + 1) / nt];
+    for (int p = vstart[static_cast<std::int64_t>(nv) * t / nt], q; p < p_end; p = q) {
+      q = group_end[p];
       double sx = 0.0, sy = 0.0;
       for (int k = p; k < q; ++k) {
         sx += fx[order[k]];
@@ -148,7 +151,6 @@ void step_groups(const detail::NodeGroups& groups, const double* __restrict fx,
       const double speed = std::max(std::abs(nvx), std::abs(nvy));
       vmax = std::max(vmax, speed);
       nonfinite += std::isfinite(speed) ? 0 : 1;
-      p = q;
     }
   }
   *vmax_out = nonfinite > 0 ? std::numeric_limits<double>::quiet_NaN() : vmax;
