@@ -18,6 +18,7 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -117,6 +118,7 @@ struct SceneRow {
   double first_crack_us = std::numeric_limits<double>::quiet_NaN();
   int broken_tension = 0, broken_shear = 0;
   solver::CrackRegionCounts regions;
+  std::optional<solver::CrackRegionLengths> lengths;  // none when the run stopped before a step
   std::vector<PathPeak> paths;
 };
 
@@ -185,6 +187,9 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene,
     (c.mode == solver::FractureMode::shear ? row.broken_shear : row.broken_tension) += 1;
   }
   row.regions = solver::count_crack_regions(regions, r.cracks);
+  if (static_cast<int>(r.spring_weight.size()) == model.num_springs()) {
+    row.lengths = solver::crack_region_lengths(regions, model, r.cracks, r.spring_weight);
+  }
   const auto series = solver::scenario_stress_paths(s.stress_paths, s.specimen, model, r.frames);
   for (std::size_t i = 0; i < series.size(); ++i) {  // series[i] samples s.stress_paths[i]
     row.paths.push_back(path_peak(series[i], s.stress_paths[i], s, r.cracks));
@@ -238,6 +243,14 @@ std::vector<Column> summary_columns(const std::vector<SceneRow>& rows) {
   for (int k = 0; k < solver::kNumCrackRegions; ++k) {
     add(solver::crack_region_name(k) + "_broken",
         [k](const SceneRow& r) { return std::to_string(r.regions.total(k)); });
+  }
+  for (int k = 0; k < solver::kNumCrackRegions; ++k) {
+    add(solver::crack_region_name(k) + "_crack_mm",
+        [k](const SceneRow& r) { return r.lengths ? num(r.lengths->broken_m[k] * 1e3) : ""; });
+  }
+  for (int k = 0; k < solver::kNumCrackRegions; ++k) {
+    add(solver::crack_region_name(k) + "_open_mm",
+        [k](const SceneRow& r) { return r.lengths ? num(r.lengths->open_m[k] * 1e3) : ""; });
   }
   for (int k = 0; k < solver::kNumCrackRegions; ++k) {
     add(solver::crack_region_name(k) + "_first_us",

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <variant>
 
 #include "kolsky/data/error.h"
@@ -47,7 +49,11 @@ data::Point2 centre_of(const data::Flaw& f) {
 
 }  // namespace
 
-std::string crack_region_name(int region) { return "T" + std::to_string(region + 1); }
+std::string crack_region_name(int region) {
+  std::string name = "T";  // appended, not "T" + ...: GCC 12 warns falsely (-Wrestrict) on that
+  name += std::to_string(region + 1);
+  return name;
+}
 
 bool CrackRegionOptions::validate(std::string* message) const {
   if (perpendicular_flaw.empty() || hole.empty() || inclined_flaw.empty()) {
@@ -109,6 +115,29 @@ CrackRegionCounts count_crack_regions(const CrackRegionGeometry& geometry,
     if (!(c.first_time_s[r] <= e.time_s)) c.first_time_s[r] = e.time_s;
   }
   return c;
+}
+
+CrackRegionLengths crack_region_lengths(const CrackRegionGeometry& geometry, const Model& model,
+                                        const std::vector<CrackEvent>& cracks,
+                                        const std::vector<float>& final_weight) {
+  const int springs = model.num_springs();
+  if (static_cast<int>(final_weight.size()) != springs) {
+    throw std::invalid_argument("crack_region_lengths: " + std::to_string(final_weight.size()) +
+                                " final weights for " + std::to_string(springs) + " semi-springs");
+  }
+  CrackRegionLengths l;
+  for (const CrackEvent& e : cracks) {
+    if (e.spring < 0 || e.spring >= springs) {
+      throw std::invalid_argument("crack_region_lengths: crack event of semi-spring " +
+                                  std::to_string(e.spring) + ", the model has " +
+                                  std::to_string(springs));
+    }
+    const int r = crack_region(geometry, {e.x_m, e.y_m});
+    const double length_m = 0.5 * model.edge_length[e.spring / 2];
+    l.broken_m[r] += length_m;
+    if (!(final_weight[e.spring] > 0.0f)) l.open_m[r] += length_m;
+  }
+  return l;
 }
 
 }  // namespace kolsky::solver

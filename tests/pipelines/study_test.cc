@@ -138,6 +138,22 @@ TEST(Study, OneCoarseSceneGivesAStructuredAndSaneSummary) {
   }
   EXPECT_NEAR(in_regions, std::round((ft + fs) * springs), 1.0);
   EXPECT_NEAR(earliest, first, 1e-3);
+  // Crack lengths: a broken semi-spring is half an edge of at most the 3 mm element size; the
+  // fully open part is part of the cracked length.
+  for (const char* t : {"T1", "T2", "T3", "T4", "T5"}) {
+    SCOPED_TRACE(t);
+    const double broken = std::stod(r.at(std::string(t) + "_broken"));
+    const double crack_mm = std::stod(r.at(std::string(t) + "_crack_mm"));
+    const double open_mm = std::stod(r.at(std::string(t) + "_open_mm"));
+    EXPECT_GE(open_mm, 0.0);
+    EXPECT_LE(open_mm, crack_mm * (1.0 + 1e-3));  // summary printed with 4 digits
+    if (broken == 0.0) {
+      EXPECT_EQ(crack_mm, 0.0);
+    } else {
+      EXPECT_GT(crack_mm / broken, 0.05);
+      EXPECT_LT(crack_mm / broken, 3.0);
+    }
+  }
   const auto cracks = read_csv(dir / "specimen-III-150MPa" / "cracks.csv");
   EXPECT_NEAR(static_cast<double>(cracks.size()), in_regions, 0.5);
   // Both study paths: the peaks sit at one of the 11 points, and the path CSVs agree.

@@ -1,13 +1,19 @@
 // Crack regions T1-T5 (crack_regions.h, docs/study.md "Crack regions") on hand-made crack
-// records: broken springs placed by hand at positions whose region follows from the rule.
+// records: broken springs placed by hand at positions whose region follows from the rule; crack
+// lengths per region against the interior edge length of the mesh's triangles.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+#include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "kolsky/data/error.h"
 #include "kolsky/data/scenario.h"
 #include "kolsky/solver/crack_regions.h"
+#include "kolsky/solver/mesh.h"
+#include "kolsky/solver/model.h"
 #include "test_support.h"
 
 namespace kolsky::solver {
@@ -105,6 +111,61 @@ TEST(CrackRegions, MissingOrMisplacedFeaturesAreRefused) {
   EXPECT_FALSE(o.validate(&message));
   EXPECT_FALSE(message.empty());
   EXPECT_THROW(crack_region_geometry(s, o), data::InputError);
+}
+
+// Every semi-spring broken: the lengths add up to the mesh's interior edge length, found here
+// from the triangles' vertices (an edge shared by two triangles is interior), with half of them
+// fully open by their final weight; the regions split the total by the events' positions.
+TEST(CrackRegions, LengthsAddUpToTheInteriorEdgeLengthOfTheMesh) {
+  const data::Scenario s =
+      data::load_scenario(kolsky::testing::scenario_dir() / "study" / "specimen-III-100MPa.toml");
+  data::MeshSettings ms = s.mesh;
+  ms.max_element_size_m = 4e-3;
+  const Mesh mesh = mesh_specimen(s.specimen, ms);
+  const Model model = build_model(mesh, s.material, ms, s.specimen.thickness_m);
+  std::map<std::pair<int, int>, int> uses;
+  for (const auto& t : mesh.triangles) {
+    for (int i = 0; i < 3; ++i) {
+      const int a = t[i], b = t[(i + 1) % 3];
+      ++uses[{std::min(a, b), std::max(a, b)}];
+    }
+  }
+  double interior_m = 0.0;
+  for (const auto& [edge, count] : uses) {
+    if (count != 2) continue;
+    const data::Point2 a = mesh.vertices[edge.first], b = mesh.vertices[edge.second];
+    interior_m += std::hypot(b.x - a.x, b.y - a.y);
+  }
+  std::vector<CrackEvent> cracks;
+  std::vector<float> weight(model.num_springs(), 1.0f);
+  for (int sp = 0; sp < model.num_springs(); ++sp) {
+    CrackEvent e = crack(0.0, 0.0, 1.0, FractureMode::tension);
+    e.spring = sp;
+    spring_position(model, sp, &e.x_m, &e.y_m);
+    cracks.push_back(e);
+    if (sp % 4 < 2) weight[sp] = 0.0f;  // both semi-springs of every other edge open
+  }
+  const CrackRegionGeometry g = crack_region_geometry(s.specimen);
+  const CrackRegionLengths l = crack_region_lengths(g, model, cracks, weight);
+  double broken = 0.0, open = 0.0;
+  for (int k = 0; k < kNumCrackRegions; ++k) {
+    EXPECT_GT(l.broken_m[k], 0.0) << crack_region_name(k);
+    EXPECT_LE(l.open_m[k], l.broken_m[k]);
+    broken += l.broken_m[k];
+    open += l.open_m[k];
+  }
+  EXPECT_NEAR(broken, interior_m, 1e-12 * interior_m);
+  double open_by_hand = 0.0;
+  for (int e = 0; e < model.num_edges; e += 2) open_by_hand += model.edge_length[e];
+  EXPECT_NEAR(open, open_by_hand, 1e-12 * interior_m);
+  EXPECT_GT(open, 0.4 * broken);
+  EXPECT_LT(open, 0.6 * broken);
+  // One weight short, and an event of no semi-spring of the model: refused.
+  weight.pop_back();
+  EXPECT_THROW(crack_region_lengths(g, model, cracks, weight), std::invalid_argument);
+  weight.push_back(1.0f);
+  cracks.back().spring = model.num_springs();
+  EXPECT_THROW(crack_region_lengths(g, model, cracks, weight), std::invalid_argument);
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 
 #include "kolsky/data/specimen.h"
 #include "kolsky/solver/fracture.h"
+#include "kolsky/solver/model.h"
 
 namespace kolsky::solver {
 
@@ -63,5 +64,20 @@ struct CrackRegionCounts {
 
 CrackRegionCounts count_crack_regions(const CrackRegionGeometry& geometry,
                                       const std::vector<CrackEvent>& cracks);
+
+// Crack length per region, which unlike the counts does not scale with the element size: a
+// broken semi-spring stands for half of its edge (Model::edge_length; the two semi-springs of
+// an edge sit on its two halves), placed by the event's position as in count_crack_regions().
+// `open_m` takes those whose weight at the end (SimulationResult::spring_weight, 1 - damage) is
+// 0: fully open cracks with no cohesion left; the rest still carry a cohesive traction.
+struct CrackRegionLengths {
+  std::array<double, kNumCrackRegions> broken_m{};
+  std::array<double, kNumCrackRegions> open_m{};
+};
+// Throws std::invalid_argument when `final_weight` does not hold one weight per semi-spring of
+// `model` or an event's spring is not one of its semi-springs.
+CrackRegionLengths crack_region_lengths(const CrackRegionGeometry& geometry, const Model& model,
+                                        const std::vector<CrackEvent>& cracks,
+                                        const std::vector<float>& final_weight);
 
 }  // namespace kolsky::solver
