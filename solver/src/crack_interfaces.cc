@@ -131,92 +131,113 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
   side.cohesive = 1;
 }
 
-// Inlined: once per record every step.
+// Out of line: a cohesive side whose largest opening or slip grew (about 1 % of the calls).
+__attribute__((noinline)) void CrackInterfaces::advance_damage(Record& r, int k,
+                                                               const SpringLaws& laws,
+                                                               double opening, double slip,
+                                                               FractureState* state,
+                                                               Result* res) const {
+  Side& s = r.side[k];
+  const int sp = 2 * r.edge + k;
+  const double open_max = std::max(s.max_opening_m, opening);
+  const double slip_max = std::max(s.max_slip_m, std::abs(slip));
+  const float w_old = s.weight;
+  assert(w_old == state->weight[sp]);  // only this object changes a split spring's weight
+  s.max_opening_m = state->max_opening_m[sp] = open_max;
+  s.max_slip_m = state->max_slip_m[sp] = slip_max;
+  const double d1 = laws.opening.damage(open_max);
+  const double d2 = laws.slip.damage(slip_max);
+  // Rounded to the stored float first, so that the dissipation matches the weight kept.
+  const float w_new = std::min(w_old, static_cast<float>(1.0 - std::max(d1, d2)));
+  if (w_new < w_old) {
+    // Trapezoid work over the step less the stored change (header); in compression the normal
+    // part goes to the contact pair.
+    const double open = std::max(opening, 0.0);
+    const double open_last = std::max(s.last_opening_m, 0.0);
+    res->dissipated_J += (static_cast<double>(w_old) - static_cast<double>(w_new)) * 0.5 *
+                         (r.kn * open_last * open + r.ks * s.last_slip_m * slip);
+    state->weight[sp] = w_new;
+    s.weight = w_new;
+  }
+  if (!(w_new > 0.0f)) {
+    s.cohesive = 0;  // fully open: leaves the softening list
+    res->any_full_open = true;
+  }
+}
+
+// Out of line: the contact pair of a side in compression with pair stiffness, or with its
+// friction account open (about 20 % of the calls). Adds its force to (fn, ft).
+__attribute__((noinline)) void CrackInterfaces::contact_side(Record& r, int k, double opening,
+                                                             double slip, const double* vx,
+                                                             const double* vy, double dt,
+                                                             RelativeVelocities* rv, Result* res,
+                                                             double* fn, double* ft) const {
+  (void)slip;
+  Side& s = r.side[k];
+  const double nx = r.nx, ny = r.ny;
+  const double w0 = point_w0_[k], w1 = 1.0 - w0;
+  if (!rv->read && vx != nullptr) {
+    rv->v0x = vx[r.b0] - vx[r.a0];
+    rv->v0y = vy[r.b0] - vy[r.a0];
+    rv->v1x = vx[r.b1] - vx[r.a1];
+    rv->v1y = vy[r.b1] - vy[r.a1];
+  }
+  rv->read = true;
+  const double rvx = w0 * rv->v0x + w1 * rv->v1x, rvy = w0 * rv->v0y + w1 * rv->v1y;
+  const double ds = dt * (-rvx * ny + rvy * nx);
+  ContactPairState& st = s.pair;
+  if (opening >= 0.0) {
+    // Open: contact_force closes the friction account of a pair that touched (contact.h).
+    res->friction_J += contact_force(ContactLaw{}, opening, ds, &st).step_dissipated_J;
+  } else {
+    // The weight the pair sees (float) is the one the spring uses: together they keep k_c A.
+    const double lost = 1.0 - static_cast<double>(s.weight);
+    const ContactLaw law{lost * r.kn, lost * r.ks, settings_.friction_coefficient};
+    if (law.shear_stiffness_N_m > 0.0) {
+      const ContactForce f = contact_force(law, opening, ds, &st);
+      res->friction_J += f.step_dissipated_J;
+      res->stored_J += 0.5 * law.normal_stiffness_N_m * opening * opening +
+                       0.5 * law.shear_stiffness_N_m * st.stick_slip_m * st.stick_slip_m;
+      ++res->active;
+      *fn += f.normal_N;
+      *ft += f.tangential_N;
+    }
+  }
+  s.account_open = !(st.stick_slip_m == 0.0 && st.tangential_N == 0.0 && st.stick_energy_J == 0.0);
+}
+
+// Inlined: once per record every step. The common path of a side (cohesive or fully open, no
+// growth, no contact) stays here; advance_damage() and contact_side() hold the rest.
 __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
     Record& r, const SpringLaws* laws, const double* ux, const double* uy, const double* vx,
     const double* vy, double dt, FractureState* state, Result* out) const {
   const double nx = r.nx, ny = r.ny;
   const VertexGaps gaps = vertex_gaps(r.a0, r.a1, r.b0, r.b1, ux, uy);
-  double v0x = 0.0, v0y = 0.0, v1x = 0.0, v1y = 0.0;
-  bool velocities = false;
+  RelativeVelocities rv;
   Result res{};
   double force[2][2] = {{0.0, 0.0}, {0.0, 0.0}};  // on b's point of each semi-spring
   for (int k = 0; k < 2; ++k) {
     Side& s = r.side[k];
     if (!s.split) continue;
-    const int sp = 2 * r.edge + k;
-    const double w0 = point_w0_[k], w1 = 1.0 - w0;
     double opening, slip;
-    point_separation(gaps, w0, nx, ny, &opening, &slip);
+    point_separation(gaps, point_w0_[k], nx, ny, &opening, &slip);
     double fn = 0.0, ft = 0.0;  // along n and t = (-n_y, n_x)
     if (s.cohesive) {
-      const double open_max = std::max(s.max_opening_m, opening);
-      const double slip_max = std::max(s.max_slip_m, std::abs(slip));
-      const float w_old = s.weight;
-      assert(w_old == state->weight[sp]);  // only this object changes a split spring's weight
-      float w_new = w_old;
       // Damage depends only on the largest separations: unchanged when neither grew.
-      if (open_max > s.max_opening_m || slip_max > s.max_slip_m) {
-        s.max_opening_m = state->max_opening_m[sp] = open_max;
-        s.max_slip_m = state->max_slip_m[sp] = slip_max;
-        const double d1 = laws[k].opening.damage(open_max);
-        const double d2 = laws[k].slip.damage(slip_max);
-        // Rounded to the stored float first, so that the dissipation matches the weight kept.
-        w_new = std::min(w_old, static_cast<float>(1.0 - std::max(d1, d2)));
-      }
-      if (w_new < w_old) {
-        // Trapezoid work over the step less the stored change (header); in compression the
-        // normal part goes to the contact pair.
-        const double open = std::max(opening, 0.0);
-        const double open_last = std::max(s.last_opening_m, 0.0);
-        res.dissipated_J += (static_cast<double>(w_old) - static_cast<double>(w_new)) * 0.5 *
-                            (r.kn * open_last * open + r.ks * s.last_slip_m * slip);
-        state->weight[sp] = w_new;
-        s.weight = w_new;
+      if (opening > s.max_opening_m || std::abs(slip) > s.max_slip_m) [[unlikely]] {
+        advance_damage(r, k, laws[k], opening, slip, state, &res);
       }
       s.last_opening_m = opening;
       s.last_slip_m = slip;
-      const double w = w_new;
+      const double w = s.weight;
       fn = -w * r.kn * opening;
       ft = -w * r.ks * slip;
-      if (!(w_new > 0.0f)) {
-        s.cohesive = 0;  // fully open: leaves the softening list
-        res.any_full_open = true;
-      }
     }
-    ContactPairState& st = s.pair;
     // Open, or without stiffness (w = 1), with its friction account closed: contact_force would
     // return 0 and leave the state as it is (or not be called), so the velocities are not read.
-    const bool closed =
-        st.stick_slip_m == 0.0 && st.tangential_N == 0.0 && st.stick_energy_J == 0.0;
-    const bool idle = closed && (opening >= 0.0 || !(s.weight < 1.0f));
-    if (settings_.contact && !idle) {
-      if (!velocities && vx != nullptr) {
-        v0x = vx[r.b0] - vx[r.a0];
-        v0y = vy[r.b0] - vy[r.a0];
-        v1x = vx[r.b1] - vx[r.a1];
-        v1y = vy[r.b1] - vy[r.a1];
-      }
-      velocities = true;
-      const double rvx = w0 * v0x + w1 * v1x, rvy = w0 * v0y + w1 * v1y;
-      const double ds = dt * (-rvx * ny + rvy * nx);
-      if (opening >= 0.0) {
-        // Open: contact_force closes the friction account of a pair that touched (contact.h).
-        res.friction_J += contact_force(ContactLaw{}, opening, ds, &st).step_dissipated_J;
-      } else {
-        // The weight the pair sees (float) is the one the spring uses: together they keep k_c A.
-        const double lost = 1.0 - static_cast<double>(s.weight);
-        const ContactLaw law{lost * r.kn, lost * r.ks, settings_.friction_coefficient};
-        if (law.shear_stiffness_N_m > 0.0) {
-          const ContactForce f = contact_force(law, opening, ds, &st);
-          res.friction_J += f.step_dissipated_J;
-          res.stored_J += 0.5 * law.normal_stiffness_N_m * opening * opening +
-                          0.5 * law.shear_stiffness_N_m * st.stick_slip_m * st.stick_slip_m;
-          ++res.active;
-          fn += f.normal_N;
-          ft += f.tangential_N;
-        }
-      }
+    if (settings_.contact && (s.account_open || (!(opening >= 0.0) && s.weight < 1.0f)))
+        [[unlikely]] {
+      contact_side(r, k, opening, slip, vx, vy, dt, &rv, &res, &fn, &ft);
     }
     force[k][0] = fn * nx - ft * ny;
     force[k][1] = fn * ny + ft * nx;

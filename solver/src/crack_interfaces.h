@@ -106,6 +106,7 @@ class CrackInterfaces {
     float weight = 1.0f;        // FractureState::weight (only this object changes it once split)
     std::uint8_t split = 0;     // started (a record may hold one split and one intact side)
     std::uint8_t cohesive = 0;  // in the softening list (0 < weight)
+    std::uint8_t account_open = 0;  // pair holds a friction account (a state value not 0)
   };
   struct Record {
     int edge;
@@ -121,9 +122,19 @@ class CrackInterfaces {
     int active;
     bool any_full_open;
   };
+  // The copies' relative velocities, b minus a at vertex 0 and 1, read once per record.
+  struct RelativeVelocities {
+    bool read = false;
+    double v0x = 0.0, v0y = 0.0, v1x = 0.0, v1y = 0.0;
+  };
   void evaluate(Record& r, const SpringLaws* laws, const double* ux, const double* uy,
                 const double* vx, const double* vy, double dt, FractureState* state,
                 Result* out) const;
+  void advance_damage(Record& r, int k, const SpringLaws& laws, double opening, double slip,
+                      FractureState* state, Result* res) const;
+  void contact_side(Record& r, int k, double opening, double slip, const double* vx,
+                    const double* vy, double dt, RelativeVelocities* rv, Result* res, double* fn,
+                    double* ft) const;
   ModeLaw mode_law(const SofteningLaw& law, bool has_energy) const;
   // Below this many records the pass runs on one thread (a parallel region costs more).
   static constexpr int kParallelRecords = 2048;
