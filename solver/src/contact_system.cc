@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "contact_law.h"
 #include "edge_copies.h"
 
 namespace kolsky::solver::detail {
@@ -392,7 +393,7 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
     PairResult& res = result[q];
     if (gn >= 0.0) {
       // Open: contact_force closes the friction account of a pair that touched (contact.h).
-      res.friction_J = contact_force(ContactLaw{}, gn, ds, &st).step_dissipated_J;
+      res.friction_J = contact_force_inline(ContactLaw{}, gn, ds, &st).step_dissipated_J;
       flag[q] = pair_friction_only;
       continue;
     }
@@ -400,7 +401,7 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
     const double lost = 1.0 - static_cast<double>(weight[k.spring]);
     const ContactLaw law{lost * k.kn, lost * k.ks, mu};
     if (!(law.shear_stiffness_N_m > 0.0)) continue;
-    const ContactForce f = contact_force(law, gn, ds, &st);
+    const ContactForce f = contact_force_inline(law, gn, ds, &st);
     flag[q] = pair_active;
     res.friction_J = f.step_dissipated_J;
     res.stored_J = 0.5 * law.normal_stiffness_N_m * gn * gn +
@@ -482,7 +483,7 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
           const double xc = std::clamp(xi, 0.0, 1.0);
           const double rvx = vx[i] - ((1.0 - xc) * vx[n0] + xc * vx[n1]);
           const double rvy = vy[i] - ((1.0 - xc) * vy[n0] + xc * vy[n1]);
-          friction += contact_force(ContactLaw{}, 1.0, dt * (rvx * tx + rvy * ty), &c.state)
+          friction += contact_force_inline(ContactLaw{}, 1.0, dt * (rvx * tx + rvy * ty), &c.state)
                           .step_dissipated_J;
         }
         c.state.stick_slip_m = 0.0;
@@ -496,7 +497,7 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
       const double rvy = vy[i] - ((1.0 - xi) * vy[n0] + xi * vy[n1]);
       const double ds = dt * (rvx * tx + rvy * ty);
       const ContactLaw law{edge_k_n_[be], edge_k_t_[be], mu};
-      const ContactForce f = contact_force(law, gn, ds, &c.state);
+      const ContactForce f = contact_force_inline(law, gn, ds, &c.state);
       friction += f.step_dissipated_J;
       stored += 0.5 * law.normal_stiffness_N_m * gn * gn +
                 0.5 * law.shear_stiffness_N_m * c.state.stick_slip_m * c.state.stick_slip_m;

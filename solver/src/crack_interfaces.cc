@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "contact_law.h"
 #include "edge_copies.h"
 
 namespace kolsky::solver::detail {
@@ -188,13 +189,13 @@ __attribute__((noinline)) void CrackInterfaces::contact_side(Record& r, int k, d
   ContactPairState& st = s.pair;
   if (opening >= 0.0) {
     // Open: contact_force closes the friction account of a pair that touched (contact.h).
-    res->friction_J += contact_force(ContactLaw{}, opening, ds, &st).step_dissipated_J;
+    res->friction_J += contact_force_inline(ContactLaw{}, opening, ds, &st).step_dissipated_J;
   } else {
     // The weight the pair sees (float) is the one the spring uses: together they keep k_c A.
     const double lost = 1.0 - static_cast<double>(s.weight);
     const ContactLaw law{lost * r.kn, lost * r.ks, settings_.friction_coefficient};
     if (law.shear_stiffness_N_m > 0.0) {
-      const ContactForce f = contact_force(law, opening, ds, &st);
+      const ContactForce f = contact_force_inline(law, opening, ds, &st);
       res->friction_J += f.step_dissipated_J;
       res->stored_J += 0.5 * law.normal_stiffness_N_m * opening * opening +
                        0.5 * law.shear_stiffness_N_m * st.stick_slip_m * st.stick_slip_m;
