@@ -236,8 +236,11 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
     }
     // Open, or without stiffness (w = 1), with its friction account closed: contact_force would
     // return 0 and leave the state as it is (or not be called), so the velocities are not read.
-    if (settings_.contact && (s.account_open || (!(opening >= 0.0) && s.weight < 1.0f)))
-        [[unlikely]] {
+    // Bitwise, one branch: the opening's sign alone is close to a coin toss.
+    const bool pair_acts = static_cast<bool>(
+        static_cast<int>(s.account_open != 0) |
+        (static_cast<int>(!(opening >= 0.0)) & static_cast<int>(s.weight < 1.0f)));
+    if (settings_.contact && pair_acts) [[unlikely]] {
       contact_side(r, k, opening, slip, vx, vy, dt, &rv, &res, &fn, &ft);
     }
     force[k][0] = fn * nx - ft * ny;
