@@ -20,8 +20,9 @@
 namespace kolsky::solver {
 namespace {
 
-// A region "has cracks" when it holds at least this fraction of the broken springs: a few
-// isolated breaks are not a crack of the study's Fig. 9.
+// A region "has cracks" when it holds at least this fraction of the cracked length (crack_regions.h
+// crack_region_lengths: unlike a count of springs it does not grow where the mesh is finer): a
+// few isolated breaks are not a crack of the study's Fig. 9.
 constexpr double kRegionShare = 0.05;
 // Spread of the time of first crack over the three meshes, (max - min) / mean.
 constexpr double kFirstCrackSpread = 0.15;
@@ -32,6 +33,7 @@ struct MeshRun {
   int blocks = 0;
   double first_crack_us = 0.0;
   CrackRegionCounts regions;
+  CrackRegionLengths lengths;
   std::set<int> cracked;
 };
 
@@ -52,9 +54,13 @@ MeshRun run(const data::Scenario& base, double size_mm) {
   m.blocks = model.num_blocks;
   if (r.cracks.empty()) return m;
   m.first_crack_us = r.cracks.front().time_s * 1e6;
-  m.regions = count_crack_regions(crack_region_geometry(s.specimen), r.cracks);
+  const CrackRegionGeometry geometry = crack_region_geometry(s.specimen);
+  m.regions = count_crack_regions(geometry, r.cracks);
+  m.lengths = crack_region_lengths(geometry, model, r.cracks, r.spring_weight);
+  double total_m = 0.0;
+  for (const double l : m.lengths.broken_m) total_m += l;
   for (int k = 0; k < kNumCrackRegions; ++k) {
-    if (m.regions.total(k) >= kRegionShare * m.regions.total()) m.cracked.insert(k);
+    if (m.lengths.broken_m[k] >= kRegionShare * total_m) m.cracked.insert(k);
   }
   return m;
 }
@@ -68,6 +74,9 @@ std::vector<MeshRun> run_three_meshes() {
     std::printf("mesh %.1f mm (%d blocks): first crack %.2f us; broken T1-T5", m.size_mm, m.blocks,
                 m.first_crack_us);
     for (int k = 0; k < kNumCrackRegions; ++k) std::printf(" %d", m.regions.total(k));
+    std::printf(" (");
+    for (int k = 0; k < kNumCrackRegions; ++k) std::printf(" %.1f", m.lengths.broken_m[k] * 1e3);
+    std::printf(" mm)");
     std::printf("; regions with >= %.0f %%:", 100 * kRegionShare);
     for (int k : m.cracked) std::printf(" %s", crack_region_name(k).c_str());
     std::printf("\n");
