@@ -127,8 +127,10 @@ void step_groups(const detail::NodeGroups& groups, const double* __restrict fx,
     const int p_end = vstart[static_cast<std::int64_t>(nv) * (t + 1) / nt];
     for (int p = vstart[static_cast<std::int64_t>(nv) * t / nt], q; p < p_end; p = q) {
       q = group_end[p];
-      double sx = 0.0, sy = 0.0;
-      for (int k = p; k < q; ++k) {
+      // The first copy outside the loop: a group of one (most, once the disc has cracked)
+      // runs no loop.
+      double sx = 0.0 + fx[order[p]], sy = 0.0 + fy[order[p]];
+      for (int k = p + 1; k < q; ++k) {
         sx += fx[order[k]];
         sy += fy[order[k]];
       }
@@ -141,7 +143,11 @@ void step_groups(const detail::NodeGroups& groups, const double* __restrict fx,
         const double mx = 0.5 * (nvx + ovx), my = 0.5 * (nvy + ovy);
         dissipation += c.alpha * (mx * mx + my * my) * mass[p] * c.dt;
       }
-      for (int k = p; k < q; ++k) {
+      a.vx[n0] = nvx;
+      a.vy[n0] = nvy;
+      a.ux_next[n0] = a.ux[n0] + c.dt * nvx;
+      a.uy_next[n0] = a.uy[n0] + c.dt * nvy;
+      for (int k = p + 1; k < q; ++k) {
         const int n = order[k];
         a.vx[n] = nvx;
         a.vy[n] = nvy;
