@@ -169,11 +169,10 @@ __attribute__((noinline)) void CrackInterfaces::advance_damage(Record& r, int k,
 // Out of line: the contact pair of a side in compression with pair stiffness, or with its
 // friction account open (about 20 % of the calls). Adds its force to (fn, ft).
 __attribute__((noinline)) void CrackInterfaces::contact_side(Record& r, int k, double opening,
-                                                             double slip, const double* vx,
-                                                             const double* vy, double dt,
-                                                             RelativeVelocities* rv, Result* res,
-                                                             double* fn, double* ft) const {
-  (void)slip;
+                                                             const double* vx, const double* vy,
+                                                             double dt, RelativeVelocities* rv,
+                                                             Result* res, double* fn,
+                                                             double* ft) const {
   Side& s = r.side[k];
   const double nx = r.nx, ny = r.ny;
   const double w0 = point_w0_[k], w1 = 1.0 - w0;
@@ -241,7 +240,7 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
         static_cast<int>(s.account_open != 0) |
         (static_cast<int>(!(opening >= 0.0)) & static_cast<int>(s.weight < 1.0f)));
     if (settings_.contact && pair_acts) [[unlikely]] {
-      contact_side(r, k, opening, slip, vx, vy, dt, &rv, &res, &fn, &ft);
+      contact_side(r, k, opening, vx, vy, dt, &rv, &res, &fn, &ft);
     }
     force[k][0] = fn * nx - ft * ny;
     force[k][1] = fn * ny + ft * nx;

@@ -132,9 +132,8 @@ class CrackInterfaces {
                 Result* out) const;
   void advance_damage(Record& r, int k, const SpringLaws& laws, double opening, double slip,
                       FractureState* state, Result* res) const;
-  void contact_side(Record& r, int k, double opening, double slip, const double* vx,
-                    const double* vy, double dt, RelativeVelocities* rv, Result* res, double* fn,
-                    double* ft) const;
+  void contact_side(Record& r, int k, double opening, const double* vx, const double* vy, double dt,
+                    RelativeVelocities* rv, Result* res, double* fn, double* ft) const;
   ModeLaw mode_law(const SofteningLaw& law, bool has_energy) const;
   // Below this many records the pass runs on one thread (a parallel region costs more).
   static constexpr int kParallelRecords = 2048;
