@@ -79,9 +79,7 @@ PlatenStep apply_kinematic_platen(const Model& model, const NodeGroups& groups,
       const double before = 0.5 * (vx[n0] + v_old), after = 0.5 * (vx[n0] + dv + v_old);
       *dissipation_J += alpha * mass * dt * (after * after - before * before);
     }
-    int end = cand.start + 1;
-    while (end < groups.vertex_start[model.vertex[n0] + 1] && !groups.group_begins[end]) ++end;
-    for (int p = cand.start; p < end; ++p) {
+    for (int p = cand.start; p < groups.group_end[cand.start]; ++p) {
       const int n = groups.order[p];
       vx[n] += dv;
       ux_next[n] = x_new - model.x0[n];

@@ -95,9 +95,8 @@ void unify_group_velocities(const NodeGroups& groups, const Model& model, double
   const int nv = groups.num_vertices();
   for (int v = 0; v < nv; ++v) {
     const int end = groups.vertex_start[v + 1];
-    for (int p = groups.vertex_start[v]; p < end;) {
-      int q = p + 1;
-      while (q < end && !groups.group_begins[q]) ++q;
+    for (int p = groups.vertex_start[v], q; p < end; p = q) {
+      q = groups.group_end[p];
       double px = 0.0, py = 0.0;
       for (int k = p; k < q; ++k) {
         const int n = groups.order[k];
@@ -109,7 +108,6 @@ void unify_group_velocities(const NodeGroups& groups, const Model& model, double
         vx[groups.order[k]] = gx;
         vy[groups.order[k]] = gy;
       }
-      p = q;
     }
   }
 }
@@ -181,9 +179,8 @@ std::vector<int> break_shared_edges(const Model& model, const data::Material& ma
   scratch->screen.resize(model.num_blocks);
   BlockScreen* screen = scratch->screen.data();
   const int nb = model.num_blocks;
-  const double pressure_per_centre =
-      -2.0 * (1.0 + (model.plane == data::PlaneModel::plane_strain ? model.poisson_ratio : 0.0)) /
-      3.0;
+  // Eq. 6 pressure per unit centre (s_xx = s_yy = 1), so that a block's is one product.
+  const double pressure_per_centre = block_pressure_Pa(1.0, 1.0, model.plane, model.poisson_ratio);
 #pragma omp parallel num_threads(threads)
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
