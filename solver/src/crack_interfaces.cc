@@ -88,8 +88,8 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
   if (records_.empty()) {
     // At the first split (a run that never cracks allocates nothing).
     records_.resize(num_edges_);
-    results_.resize(num_edges_);
     laws_.resize(2 * static_cast<std::size_t>(num_edges_));
+    edge_forces_.assign(3 * static_cast<std::size_t>(m.num_blocks), BlockEdgeForce{});
   }
   const auto at = std::lower_bound(edges_.begin(), edges_.end(), e);
   if (at == edges_.end() || *at != e) {
@@ -101,6 +101,8 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
     r.a1 = copies.a1;
     r.b0 = copies.b0;
     r.b1 = copies.b1;
+    r.edge_a = 3 * m.edge_block_a[e] + m.edge_local_a[e];
+    r.edge_b = 3 * m.edge_block_b[e] + m.edge_local_b[e];
     r.nx = m.edge_nx[e];
     r.ny = m.edge_ny[e];
     r.kn = settings_.stiffness_scale * m.spring_kn[e];
@@ -210,11 +212,12 @@ __attribute__((noinline)) void CrackInterfaces::contact_side(Record& r, int k, d
 // growth, no contact) stays here; advance_damage() and contact_side() hold the rest.
 __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
     Record& r, const SpringLaws* laws, const double* ux, const double* uy, const double* vx,
-    const double* vy, double dt, FractureState* state, Result* out) const {
+    const double* vy, double dt, FractureState* state, BlockEdgeForce* edge_forces,
+    Result* sums) const {
   const double nx = r.nx, ny = r.ny;
   const VertexGaps gaps = vertex_gaps(r.a0, r.a1, r.b0, r.b1, ux, uy);
   RelativeVelocities rv;
-  Result res{};
+  Result& res = *sums;
   double force[2][2] = {{0.0, 0.0}, {0.0, 0.0}};  // on b's point of each semi-spring
   for (int k = 0; k < 2; ++k) {
     Side& s = r.side[k];
@@ -245,57 +248,47 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
     force[k][0] = fn * nx - ft * ny;
     force[k][1] = fn * ny + ft * nx;
   }
-  // Each semi-spring's force spreads over the copies by its point's weights.
-  res.f0x = point_w0_[0] * force[0][0] + point_w0_[1] * force[1][0];
-  res.f0y = point_w0_[0] * force[0][1] + point_w0_[1] * force[1][1];
-  res.f1x = (1.0 - point_w0_[0]) * force[0][0] + (1.0 - point_w0_[1]) * force[1][0];
-  res.f1y = (1.0 - point_w0_[0]) * force[0][1] + (1.0 - point_w0_[1]) * force[1][1];
-  *out = res;
+  // Each semi-spring's force spreads over the copies by its point's weights: (f0, f1) on b0 and
+  // b1, the opposite on a0 and a1.
+  const double f0x = point_w0_[0] * force[0][0] + point_w0_[1] * force[1][0];
+  const double f0y = point_w0_[0] * force[0][1] + point_w0_[1] * force[1][1];
+  const double f1x = (1.0 - point_w0_[0]) * force[0][0] + (1.0 - point_w0_[1]) * force[1][0];
+  const double f1y = (1.0 - point_w0_[0]) * force[0][1] + (1.0 - point_w0_[1]) * force[1][1];
+  edge_forces[r.edge_a] = {-f0x, -f0y, -f1x, -f1y};  // a0 starts block edge a, a1 ends it
+  edge_forces[r.edge_b] = {f1x, f1y, f0x, f0y};      // b1 starts block edge b, b0 ends it
 }
 
-double CrackInterfaces::add_forces(const double* ux, const double* uy, const double* vx,
-                                   const double* vy, double dt, FractureState* state, double* fx,
-                                   double* fy) {
+double CrackInterfaces::compute_forces(const double* ux, const double* uy, const double* vx,
+                                       const double* vy, double dt, FractureState* state) {
   const int count = static_cast<int>(edges_.size());
   const int* __restrict edges = edges_.data();
   Record* __restrict records = records_.data();
-  Result* __restrict results = results_.data();
   const SpringLaws* __restrict laws = laws_.data();
+  BlockEdgeForce* __restrict edge_forces = edge_forces_.data();
+  const int chunks = (count + kChunkRecords - 1) / kChunkRecords;
+  chunk_sums_.assign(chunks, Result{});
+  Result* __restrict sums = chunk_sums_.data();
+  // Each record writes only its own record, springs, block edges and chunk's sums.
+  const int threads = count > kParallelRecords ? settings_.num_threads : 1;
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
+  for (int c = 0; c < chunks; ++c) {
+    const int end = std::min(count, (c + 1) * kChunkRecords);
+    Result sum;
+    for (int i = c * kChunkRecords; i < end; ++i) {
+      const int e = edges[i];
+      evaluate(records[e], laws + 2 * e, ux, uy, vx, vy, dt, state, edge_forces, &sum);
+    }
+    sums[c] = sum;
+  }
   double friction = 0.0, stored = 0.0;
   int active = 0;
   bool full_open = false;
-  // Added in the records' order (serial, fixed). evaluate() reads no force, so evaluating all
-  // records before adding any gives the same sums as adding each as it is evaluated.
-  auto add = [&](const Record& r, const Result& res) {
-    state->dissipated_J += res.dissipated_J;
-    friction += res.friction_J;
-    stored += res.stored_J;
-    active += res.active;
-    full_open = full_open || res.any_full_open;
-    fx[r.b0] += res.f0x;
-    fy[r.b0] += res.f0y;
-    fx[r.b1] += res.f1x;
-    fy[r.b1] += res.f1y;
-    fx[r.a0] -= res.f0x;
-    fy[r.a0] -= res.f0y;
-    fx[r.a1] -= res.f1x;
-    fy[r.a1] -= res.f1y;
-  };
-  if (settings_.num_threads > 1 && count > kParallelRecords) {
-    // Per record in parallel (each writes only its own record, result and springs), then added.
-#pragma omp parallel for num_threads(settings_.num_threads) schedule(static)
-    for (int i = 0; i < count; ++i) {
-      const int e = edges[i];
-      evaluate(records[e], laws + 2 * e, ux, uy, vx, vy, dt, state, &results[e]);
-    }
-    for (int i = 0; i < count; ++i) add(records[edges[i]], results[edges[i]]);
-  } else {
-    for (int i = 0; i < count; ++i) {
-      const int e = edges[i];
-      Result res;
-      evaluate(records[e], laws + 2 * e, ux, uy, vx, vy, dt, state, &res);
-      add(records[e], res);
-    }
+  for (int c = 0; c < chunks; ++c) {  // in chunk order
+    state->dissipated_J += sums[c].dissipated_J;
+    friction += sums[c].friction_J;
+    stored += sums[c].stored_J;
+    active += sums[c].active;
+    full_open = full_open || sums[c].any_full_open;
   }
   if (full_open) {
     std::vector<int>& list = state->softening;
@@ -305,6 +298,22 @@ double CrackInterfaces::add_forces(const double* ux, const double* uy, const dou
   }
   contact_stored_J_ = stored;
   active_pairs_ = active;
+  return friction;
+}
+
+double CrackInterfaces::add_forces(const double* ux, const double* uy, const double* vx,
+                                   const double* vy, double dt, FractureState* state, double* fx,
+                                   double* fy) {
+  const double friction = compute_forces(ux, uy, vx, vy, dt, state);
+  const int num_block_edges = static_cast<int>(edge_forces_.size());
+  for (int be = 0; be < num_block_edges; ++be) {
+    const BlockEdgeForce& f = edge_forces_[be];
+    const int start = be, end = 3 * (be / 3) + (be % 3 + 1) % 3;
+    fx[start] += f.start_x;
+    fy[start] += f.start_y;
+    fx[end] += f.end_x;
+    fy[end] += f.end_y;
+  }
   return friction;
 }
 

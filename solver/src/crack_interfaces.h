@@ -32,11 +32,13 @@
 // spring lost, (1 - w) k_c A normal and tangential, so in compression the interface keeps k_c A.
 //
 // One record per broken edge holds both semi-springs (they share the four copies): per step the
-// copies are read once, the cohesive and contact forces of both semi-springs computed (in
-// parallel, each record writing only its own results) and added to the copies serially in edge
-// order, so the result does not depend on the thread count. Records are stored and visited in
-// edge order (the mesh is numbered along a space-filling curve, model.h), so that a thread's
-// share of them touches the nodes its share of the block loop owns.
+// copies are read once and the cohesive and contact forces of both semi-springs computed, in
+// parallel. No record adds to a node: each writes its forces to its own two block edges' entries
+// of block_edge_forces(), which the block-force pass (or add_forces()) gathers per node, and its
+// energies to a fixed chunk of records, summed in chunk order; so the result does not depend on
+// the thread count. Records are stored and visited in edge order (the mesh is numbered along a
+// space-filling curve, model.h), so that a thread's share of them touches the nodes its share of
+// the block loop owns.
 #include <cstdint>
 #include <vector>
 
@@ -67,11 +69,26 @@ class CrackInterfaces {
   // contact on, it is a contact pair from now on.
   void start(const CrackEvent& onset, FractureState* state);
 
+  // The interface forces of block edge 3 b + j (local edge j of block b, from its node j to its
+  // node (j + 1) % 3) on those two nodes (N); zero where the edge has no record.
+  struct BlockEdgeForce {
+    double start_x, start_y, end_x, end_y;
+  };
+
   // At u_n (v holds v_{n-1/2}: slip increments dt times the relative velocity; vx = vy =
   // nullptr: at rest): advances the damage of the cohesive springs (dissipation into
   // state->dissipated_J; fully open springs, w = 0, leave state->softening), then the contact
-  // pairs at the new weights, and adds both forces to (fx, fy). Returns the frictional work of
-  // this increment (contact.h D_step).
+  // pairs at the new weights, and writes both forces to block_edge_forces(). Returns the
+  // frictional work of this increment (contact.h D_step). A record started since the last call
+  // may be left out: its copies still coincide, so its forces and state changes are zero.
+  double compute_forces(const double* ux, const double* uy, const double* vx, const double* vy,
+                        double dt, FractureState* state);
+  // Per block edge (3 num_blocks entries) after compute_forces(); nullptr before the first
+  // split. The force on node 3 b + j is [3 b + j].start + [3 b + (j + 2) % 3].end.
+  const BlockEdgeForce* block_edge_forces() const {
+    return edge_forces_.empty() ? nullptr : edge_forces_.data();
+  }
+  // compute_forces(), then the forces added to (fx, fy).
   double add_forces(const double* ux, const double* uy, const double* vx, const double* vy,
                     double dt, FractureState* state, double* fx, double* fy);
 
@@ -111,25 +128,26 @@ class CrackInterfaces {
   struct Record {
     int edge;
     int a0, a1, b0, b1;  // copies: a0 / b0 at the edge's first vertex, a1 / b1 at the second
+    int edge_a, edge_b;  // block edges 3 a + ja (a0 to a1) and 3 b + jb (b1 to b0)
     double nx, ny;       // unit normal out of block a
     double kn, ks;       // k_c A: stiffness_scale * K_n, K_s (N/m)
     Side side[2];        // semi-springs 2 edge + 0 and + 1
   };
-  // Results of the parallel pass, gathered serially.
+  // Energies and counts of a chunk of records (or of one record while it is evaluated).
   struct Result {
-    double f0x, f0y, f1x, f1y;  // on copies b0, b1 (a0, a1 get the opposite)
-    double dissipated_J, friction_J, stored_J;
-    int active;
-    bool any_full_open;
+    double dissipated_J = 0.0, friction_J = 0.0, stored_J = 0.0;
+    int active = 0;
+    bool any_full_open = false;
   };
   // The copies' relative velocities, b minus a at vertex 0 and 1, read once per record.
   struct RelativeVelocities {
     bool read = false;
     double v0x = 0.0, v0y = 0.0, v1x = 0.0, v1y = 0.0;
   };
+  // Adds the record's energies to *sums and writes its forces to edge_forces.
   void evaluate(Record& r, const SpringLaws* laws, const double* ux, const double* uy,
                 const double* vx, const double* vy, double dt, FractureState* state,
-                Result* out) const;
+                BlockEdgeForce* edge_forces, Result* sums) const;
   void advance_damage(Record& r, int k, const SpringLaws& laws, double opening, double slip,
                       FractureState* state, Result* res) const;
   void contact_side(Record& r, int k, double opening, const double* vx, const double* vy, double dt,
@@ -137,16 +155,19 @@ class CrackInterfaces {
   ModeLaw mode_law(const SofteningLaw& law, bool has_energy) const;
   // Below this many records the pass runs on one thread (a parallel region costs more).
   static constexpr int kParallelRecords = 2048;
+  // Records per chunk of the energy sums (fixed: the sums do not depend on the thread count).
+  static constexpr int kChunkRecords = 256;
 
   const Model& model_;
   const data::Material& material_;
   CrackInterfaceSettings settings_;
   double point_w0_[2];  // weight of copies 0 at semi-spring 0 and 1
   int num_edges_;
-  std::vector<int> edges_;        // the edges with a record, ascending
-  std::vector<Record> records_;   // per edge from the first split (used where in edges_)
-  std::vector<Result> results_;   // per edge, likewise
-  std::vector<SpringLaws> laws_;  // per semi-spring, likewise
+  std::vector<int> edges_;       // the edges with a record, ascending
+  std::vector<Record> records_;  // per edge from the first split (used where in edges_)
+  std::vector<Result> chunk_sums_;
+  std::vector<BlockEdgeForce> edge_forces_;  // per block edge, from the first split
+  std::vector<SpringLaws> laws_;             // per semi-spring, likewise
   double contact_stored_J_ = 0.0;
   int active_pairs_ = 0;
 };

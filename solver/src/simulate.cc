@@ -96,13 +96,34 @@ void step_blocks(const detail::KernelView& kernel, const float* intact, const St
 }
 
 // Shared-nodes mode, part 1: the blocks' own CST forces at u_n on their node copies (and the
-// block stresses when `stress` is given). Block-local: no neighbour is read.
+// block stresses when `stress` is given), plus the crack interfaces' forces per block edge when
+// `edge_forces` is given (CrackInterfaces::block_edge_forces()). Block-local: no neighbour is
+// read.
 void shared_block_forces(const detail::KernelView& kernel, const double* ux, const double* uy,
-                         int nb, int threads, double* fx, double* fy, double* stress) {
+                         int nb, int threads, double* fx, double* fy, double* stress,
+                         const detail::CrackInterfaces::BlockEdgeForce* edge_forces) {
+  if (edge_forces == nullptr) {
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (int b = 0; b < nb; ++b) {
+      detail::block_forces_cst(kernel, ux, uy, b, fx + 3 * b, fy + 3 * b,
+                               stress != nullptr ? stress + 3 * b : nullptr);
+    }
+    return;
+  }
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (int b = 0; b < nb; ++b) {
-    detail::block_forces_cst(kernel, ux, uy, b, fx + 3 * b, fy + 3 * b,
+    double* bfx = fx + 3 * b;
+    double* bfy = fy + 3 * b;
+    detail::block_forces_cst(kernel, ux, uy, b, bfx, bfy,
                              stress != nullptr ? stress + 3 * b : nullptr);
+    const detail::CrackInterfaces::BlockEdgeForce* e = edge_forces + 3 * b;
+    // Node j starts block edge j and ends block edge (j + 2) % 3.
+    bfx[0] += e[0].start_x + e[2].end_x;
+    bfy[0] += e[0].start_y + e[2].end_y;
+    bfx[1] += e[1].start_x + e[0].end_x;
+    bfy[1] += e[1].start_y + e[0].end_y;
+    bfx[2] += e[2].start_x + e[1].end_x;
+    bfy[2] += e[2].start_y + e[1].end_y;
   }
 }
 
@@ -401,10 +422,16 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
   for (int n = 0;; ++n) {
     const double t = n * dt;
     if (shared) {
-      // Block forces (and stresses) at u_n first: they do not depend on the grouping, and the
-      // breaking check below needs the stresses.
+      // The crack interfaces' forces at u_n, then the block forces (and stresses) at u_n with
+      // them: they do not depend on the grouping, and the breaking check below needs the
+      // stresses. An interface split below starts with coincident copies: no force this step.
+      if (interfaces) {
+        friction +=
+            interfaces->compute_forces(ux.data(), uy.data(), vx.data(), vy.data(), dt, &fracture);
+      }
       shared_block_forces(kernel, ux.data(), uy.data(), nb, options.num_threads, node_fx.data(),
-                          node_fy.data(), options.fracture ? block_stress.data() : nullptr);
+                          node_fy.data(), options.fracture ? block_stress.data() : nullptr,
+                          interfaces ? interfaces->block_edge_forces() : nullptr);
     }
     if (options.fracture && shared) {
       const std::size_t before = r.cracks.size();
@@ -422,8 +449,6 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
         interfaces->start(r.cracks[k], &fracture);
         if (contacts) contacts->add_surface_edge(r.cracks[k].spring / 2);
       }
-      friction += interfaces->add_forces(ux.data(), uy.data(), vx.data(), vy.data(), dt, &fracture,
-                                         node_fx.data(), node_fy.data());
     } else if (options.fracture) {
       const std::size_t before = r.cracks.size();
       update_fracture(model, *options.fracture, t, ux.data(), uy.data(), &fracture,

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <random>
 #include <vector>
 
 #include "../../solver/src/crack_interfaces.h"
@@ -355,6 +357,98 @@ TEST(CrackInterfaces, ABrittleCrackUnderCompressionSlidesAtTheCoulombLimitAndDis
   EXPECT_NEAR(friction, mu * normal * (slid - stick), kFrictionTolerance * mu * normal * slid);
   EXPECT_NEAR(ci.contact_stored_J(), 0.5 * kn * delta * delta + 0.5 * stick * stick * kt,
               1e-6 * (0.5 * kn * delta * delta + 0.5 * stick * stick * kt));
+}
+
+// A grid of nx x ny squares of side kH, two triangles each.
+Mesh square_grid(int nx, int ny) {
+  Mesh m;
+  for (int j = 0; j <= ny; ++j) {
+    for (int i = 0; i <= nx; ++i) m.vertices.push_back({i * kH, j * kH});
+  }
+  auto v = [nx](int i, int j) { return j * (nx + 1) + i; };
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      m.triangles.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1)});
+      m.triangles.push_back({v(i, j), v(i + 1, j + 1), v(i, j + 1)});
+    }
+  }
+  m.x_min = 0.0;
+  m.x_max = nx * kH;
+  return m;
+}
+
+// Every interior edge of a 40 x 30 grid split (tension onsets soften, shear onsets are brittle),
+// then 30 steps of random separations up to 2 um and random velocities: enough records (3530)
+// for the parallel pass. One and two threads give the same forces, energies and states, bit for
+// bit; the forces are internal (they sum to zero, and so does their moment about the origin at
+// the reference positions, where each force's partner acts at the same vertex).
+TEST(CrackInterfaces, ManyInterfacesGiveTheSameResultOnOneAndTwoThreadsAndOnlyInternalForces) {
+  data::Material mat = opening_softens();
+  const Model m = build_model(square_grid(40, 30), mat, testing::mesh_settings(kH), kThickness);
+  std::vector<detail::CrackInterfaceSettings> settings(2, with_contact(m, 0.6));
+  settings[1].num_threads = 2;
+  std::vector<detail::CrackInterfaces> ci;
+  std::vector<FractureState> st;
+  for (int t = 0; t < 2; ++t) {
+    ci.emplace_back(m, mat, settings[t]);
+    st.emplace_back(m);
+  }
+  int records = 0;
+  for (int e = 0; e < m.num_edges; ++e) {
+    ++records;
+    for (int k = 0; k < 2; ++k) {
+      const int sp = 2 * e + k;
+      for (int t = 0; t < 2; ++t) {
+        st[t].intact[sp] = 0;
+        ci[t].start(onset(sp, e % 3 == 0 ? FractureMode::shear : FractureMode::tension), &st[t]);
+      }
+    }
+  }
+  std::printf("%d records\n", records);
+  ASSERT_GT(records, 3000);
+  std::mt19937 rng(20261220);
+  std::uniform_real_distribution<double> gap(-2e-6, 2e-6), speed(-1.0, 1.0);
+  const int nn = m.num_nodes();
+  std::vector<double> ux(nn), uy(nn), vx(nn), vy(nn);
+  double force_scale = 0.0, worst_sum = 0.0, worst_moment = 0.0;
+  for (int step = 0; step < 30; ++step) {
+    for (int n = 0; n < nn; ++n) {
+      ux[n] = gap(rng);
+      uy[n] = gap(rng);
+      vx[n] = speed(rng);
+      vy[n] = speed(rng);
+    }
+    std::vector<std::vector<double>> fx(2, std::vector<double>(nn, 0.0)), fy = fx;
+    double friction[2];
+    for (int t = 0; t < 2; ++t) {
+      friction[t] = ci[t].add_forces(ux.data(), uy.data(), vx.data(), vy.data(), 1e-8, &st[t],
+                                     fx[t].data(), fy[t].data());
+    }
+    ASSERT_EQ(fx[0], fx[1]) << "step " << step;
+    ASSERT_EQ(fy[0], fy[1]) << "step " << step;
+    ASSERT_EQ(friction[0], friction[1]) << "step " << step;
+    ASSERT_EQ(st[0].dissipated_J, st[1].dissipated_J) << "step " << step;
+    ASSERT_EQ(st[0].weight, st[1].weight) << "step " << step;
+    ASSERT_EQ(st[0].softening, st[1].softening) << "step " << step;
+    ASSERT_EQ(ci[0].contact_stored_J(), ci[1].contact_stored_J()) << "step " << step;
+    ASSERT_EQ(ci[0].active_pairs(), ci[1].active_pairs()) << "step " << step;
+    double sx = 0.0, sy = 0.0, moment = 0.0;
+    for (int n = 0; n < nn; ++n) {
+      sx += fx[0][n];
+      sy += fy[0][n];
+      moment += m.x0[n] * fy[0][n] - m.y0[n] * fx[0][n];
+      force_scale = std::max(force_scale, std::hypot(fx[0][n], fy[0][n]));
+    }
+    worst_sum = std::max(worst_sum, std::hypot(sx, sy));
+    worst_moment = std::max(worst_moment, std::abs(moment));
+  }
+  // The state must have moved on for the comparison to mean anything.
+  EXPECT_GT(st[0].dissipated_J, 0.0);
+  EXPECT_GT(ci[0].active_pairs(), 0);
+  EXPECT_GT(force_scale, 0.0);
+  // Round-off of sums over ~10^4 forces of up to force_scale.
+  EXPECT_LT(worst_sum, 1e-10 * force_scale);
+  EXPECT_LT(worst_moment, 1e-10 * force_scale * 40 * kH);
 }
 
 }  // namespace
