@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -45,11 +46,12 @@ struct ContactSums {
   double energy = 0.0;     // J
 };
 
+// u_n and u_{n+1}: distinct arrays (step_blocks), or the same (step_groups: in place).
 struct StepArrays {
-  const double* __restrict ux;
-  const double* __restrict uy;
-  double* __restrict ux_next;
-  double* __restrict uy_next;
+  const double* ux;
+  const double* uy;
+  double* ux_next;
+  double* uy_next;
   double* __restrict vx;
   double* __restrict vy;
   const double* __restrict inv_mass;
@@ -65,13 +67,18 @@ template <bool kAllIntact>
 void step_blocks(const detail::KernelView& kernel, const float* intact, const StepArrays& a,
                  const StepConstants& c, int nb, int threads, double* vmax_out,
                  double* dissipation_out) {
+  assert(a.ux_next != a.ux && a.uy_next != a.uy);
+  const double* __restrict ux = a.ux;
+  const double* __restrict uy = a.uy;
+  double* __restrict ux_next = a.ux_next;
+  double* __restrict uy_next = a.uy_next;
   double vmax = 0.0, dissipation = 0.0;
   int nonfinite = 0;
 #pragma omp parallel for num_threads(threads) schedule(static) \
     reduction(max : vmax) reduction(+ : dissipation, nonfinite)
   for (int b = 0; b < nb; ++b) {
     double fx[3], fy[3];
-    detail::block_forces<kAllIntact>(kernel, intact, a.ux, a.uy, b, fx, fy);
+    detail::block_forces<kAllIntact>(kernel, intact, ux, uy, b, fx, fy);
     const double im = a.inv_mass[b];
     for (int i = 0; i < 3; ++i) {
       const int node = 3 * b + i;
@@ -84,8 +91,8 @@ void step_blocks(const detail::KernelView& kernel, const float* intact, const St
       }
       a.vx[node] = nvx;
       a.vy[node] = nvy;
-      a.ux_next[node] = a.ux[node] + c.dt * nvx;
-      a.uy_next[node] = a.uy[node] + c.dt * nvy;
+      ux_next[node] = ux[node] + c.dt * nvx;
+      uy_next[node] = uy[node] + c.dt * nvy;
       const double speed = std::max(std::abs(nvx), std::abs(nvy));
       vmax = std::max(vmax, speed);
       nonfinite += std::isfinite(speed) ? 0 : 1;  // std::max drops NaN
@@ -129,10 +136,15 @@ void shared_block_forces(const detail::KernelView& kernel, const double* ux, con
 
 // Shared-nodes mode, part 2: per group F = sum of its copies' forces, M = sum of their masses,
 // one central-difference velocity update, written to every copy (gather: each group is read
-// and written by one thread, so the result does not depend on the thread count).
+// and written by one thread, so the result does not depend on the thread count). Displacements
+// in place (a.ux_next == a.ux, a.uy_next == a.uy: after the forces at u_n nothing reads u_n; one
+// stream fewer for this memory-bound pass), velocities likewise.
 void step_groups(const detail::NodeGroups& groups, const double* __restrict fx,
                  const double* __restrict fy, const StepArrays& a, const StepConstants& c,
                  int threads, double* vmax_out, double* dissipation_out) {
+  assert(a.ux_next == a.ux && a.uy_next == a.uy);
+  double* __restrict ux = a.ux_next;
+  double* __restrict uy = a.uy_next;
   double vmax = 0.0, dissipation = 0.0;
   int nonfinite = 0;
   const int nv = groups.num_vertices();
@@ -166,14 +178,14 @@ void step_groups(const detail::NodeGroups& groups, const double* __restrict fx,
       }
       a.vx[n0] = nvx;
       a.vy[n0] = nvy;
-      a.ux_next[n0] = a.ux[n0] + c.dt * nvx;
-      a.uy_next[n0] = a.uy[n0] + c.dt * nvy;
+      ux[n0] += c.dt * nvx;
+      uy[n0] += c.dt * nvy;
       for (int k = p + 1; k < q; ++k) {
         const int n = order[k];
         a.vx[n] = nvx;
         a.vy[n] = nvy;
-        a.ux_next[n] = a.ux[n] + c.dt * nvx;
-        a.uy_next[n] = a.uy[n] + c.dt * nvy;
+        ux[n] += c.dt * nvx;
+        uy[n] += c.dt * nvy;
       }
       const double speed = std::max(std::abs(nvx), std::abs(nvy));
       vmax = std::max(vmax, speed);
@@ -317,7 +329,11 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
   std::sort(schedule.begin(), schedule.end());
   std::size_t next_frame = 0;
 
-  std::vector<double> ux(nn, 0.0), uy(nn, 0.0), ux_next(nn, 0.0), uy_next(nn, 0.0);
+  std::vector<double> ux(nn, 0.0), uy(nn, 0.0), ux_next, uy_next;  // u_next: springs mode
+  if (!shared) {
+    ux_next.assign(nn, 0.0);
+    uy_next.assign(nn, 0.0);
+  }
   std::vector<double> vx = options.initial_vx, vy = options.initial_vy;
   vx.resize(nn, 0.0);
   vy.resize(nn, 0.0);
@@ -565,8 +581,10 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
     }
     // Central differences over all blocks (Eqs. 9-10); each block writes only its nodes.
     double vmax = 0.0, dissipation = 0.0;
-    StepArrays arrays{ux.data(), uy.data(), ux_next.data(), uy_next.data(),
-                      vx.data(), vy.data(), inv_mass.data()};
+    // The shared-nodes mode updates u in place (step_groups); the springs mode into u_next.
+    double* const un_x = shared ? ux.data() : ux_next.data();
+    double* const un_y = shared ? uy.data() : uy_next.data();
+    StepArrays arrays{ux.data(), uy.data(), un_x, un_y, vx.data(), vy.data(), inv_mass.data()};
     const double ax = options.body_acceleration_x_m_s2 ? options.body_acceleration_x_m_s2(t) : 0.0;
     const double ay = options.body_acceleration_y_m_s2 ? options.body_acceleration_y_m_s2(t) : 0.0;
     const StepConstants constants{c_old, c_force, dt, alpha, ax, ay};
@@ -608,7 +626,7 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
         if (fcx[i] == 0.0) continue;
         const double dv = c_force * inv_mass[i / 3] * fcx[i];
         vx[i] += dv;
-        ux_next[i] += dt * dv;
+        un_x[i] += dt * dv;
         if (!std::isfinite(vx[i])) vmax = std::numeric_limits<double>::quiet_NaN();
         if (std::abs(vx[i]) > vmax) vmax = std::abs(vx[i]);
         if (alpha > 0.0) {
@@ -634,8 +652,8 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
       }
       vx[i] += dvx;
       vy[i] += dvy;
-      ux_next[i] += dt * dvx;
-      uy_next[i] += dt * dvy;
+      un_x[i] += dt * dvx;
+      un_y[i] += dt * dvy;
       const double speed = std::max(std::abs(vx[i]), std::abs(vy[i]));
       if (!std::isfinite(speed)) vmax = std::numeric_limits<double>::quiet_NaN();
       if (speed > vmax) vmax = speed;
@@ -658,7 +676,7 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
         }
         const detail::PlatenStep p = detail::apply_kinematic_platen(
             model, *groups, model.incident_contact_nodes, +1, x_free, compliance, dt, c_force,
-            alpha, incident_old_vx.data(), vx.data(), ux_next.data(), &dissipation);
+            alpha, incident_old_vx.data(), vx.data(), un_x, &dissipation);
         x1_next = p.position_m;
         f1 = p.force_N;
       }
@@ -671,7 +689,7 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
         }
         const detail::PlatenStep p = detail::apply_kinematic_platen(
             model, *groups, model.transmitted_contact_nodes, -1, x_free, compliance, dt, c_force,
-            alpha, transmitted_old_vx.data(), vx.data(), ux_next.data(), &dissipation);
+            alpha, transmitted_old_vx.data(), vx.data(), un_x, &dissipation);
         x2_next = p.position_m;
         f2 = p.force_N;
       }
@@ -797,8 +815,10 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
       x1 = x1_next;
       x2 = x2_next;
     }
-    std::swap(ux, ux_next);
-    std::swap(uy, uy_next);
+    if (!shared) {
+      std::swap(ux, ux_next);
+      std::swap(uy, uy_next);
+    }
     if (options.progress && (n + 1) % options.progress_interval_steps == 0) {
       options.progress(t + dt, options.end_time_s);
     }
