@@ -29,7 +29,7 @@ struct SimulateArgs {
   std::string out;
   std::string gauges_csv;
   std::string stress_paths_csv;
-  int threads = 1;
+  int threads = 2;  // both cores of the 2-core reference machine; the result does not depend on it
   double element_size_mm = 0.0;
   double end_time_us = 0.0;
   double time_step_ns = 0.0;
@@ -146,7 +146,8 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--stress-paths-csv", args->stress_paths_csv,
                   "Also write the scenario's [[stress_path]]s, one CSV per path, into this "
                   "folder (time_s, point, x_mm, y_mm, max_principal_MPa, max_shear_MPa)");
-  cmd->add_option("--threads", args->threads, "OpenMP threads (default 1)");
+  cmd->add_option("--threads", args->threads,
+                  "OpenMP threads (default 2; the result does not depend on it)");
   cmd->add_option("--element-size-mm", args->element_size_mm,
                   "Maximum element size (mm), replacing mesh.max_element_size_mm");
   cmd->add_option("--end-time-us", args->end_time_us,
