@@ -119,8 +119,13 @@ struct SceneRow {
   int broken_tension = 0, broken_shear = 0;
   solver::CrackRegionCounts regions;
   std::optional<solver::CrackRegionLengths> lengths;  // none when the run stopped before a step
+  std::optional<solver::OpenCracks> open_cracks;      // likewise
   std::vector<PathPeak> paths;
 };
+
+// An open crack of the summary is at least this many elements long (solver::open_cracks):
+// shorter chains of fully open edges are damage, not a crack.
+constexpr double kOpenCrackMinElements = 2.0;
 
 std::string num(double v, int precision = 4) {
   if (!std::isfinite(v)) return "";
@@ -189,6 +194,8 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene,
   row.regions = solver::count_crack_regions(regions, r.cracks);
   if (static_cast<int>(r.spring_weight.size()) == model.num_springs()) {
     row.lengths = solver::crack_region_lengths(regions, model, r.cracks, r.spring_weight);
+    row.open_cracks = solver::open_cracks(regions, model, r.spring_weight,
+                                          kOpenCrackMinElements * s.mesh.max_element_size_m);
   }
   const auto series = solver::scenario_stress_paths(s.stress_paths, s.specimen, model, r.frames);
   for (std::size_t i = 0; i < series.size(); ++i) {  // series[i] samples s.stress_paths[i]
@@ -251,6 +258,16 @@ std::vector<Column> summary_columns(const std::vector<SceneRow>& rows) {
   for (int k = 0; k < solver::kNumCrackRegions; ++k) {
     add(solver::crack_region_name(k) + "_open_mm",
         [k](const SceneRow& r) { return r.lengths ? num(r.lengths->open_m[k] * 1e3) : ""; });
+  }
+  for (int k = 0; k < solver::kNumCrackRegions; ++k) {
+    add(solver::crack_region_name(k) + "_open_cracks", [k](const SceneRow& r) {
+      return r.open_cracks ? std::to_string(r.open_cracks->count[k]) : std::string();
+    });
+  }
+  for (int k = 0; k < solver::kNumCrackRegions; ++k) {
+    add(solver::crack_region_name(k) + "_longest_open_mm", [k](const SceneRow& r) {
+      return r.open_cracks ? num(r.open_cracks->longest_m[k] * 1e3) : std::string();
+    });
   }
   for (int k = 0; k < solver::kNumCrackRegions; ++k) {
     add(solver::crack_region_name(k) + "_first_us",

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 #include <variant>
 
+#include "edge_copies.h"
 #include "kolsky/data/error.h"
 #include "kolsky/data/geometry.h"
 
@@ -138,6 +140,63 @@ CrackRegionLengths crack_region_lengths(const CrackRegionGeometry& geometry, con
     if (!(final_weight[e.spring] > 0.0f)) l.open_m[r] += length_m;
   }
   return l;
+}
+
+OpenCracks open_cracks(const CrackRegionGeometry& geometry, const Model& model,
+                       const std::vector<float>& final_weight, double min_length_m) {
+  const int springs = model.num_springs();
+  if (static_cast<int>(final_weight.size()) != springs) {
+    throw std::invalid_argument("open_cracks: " + std::to_string(final_weight.size()) +
+                                " final weights for " + std::to_string(springs) + " semi-springs");
+  }
+  if (!(min_length_m >= 0.0) || !std::isfinite(min_length_m)) {
+    throw std::invalid_argument("open_cracks: the minimum length must be finite and not negative");
+  }
+  int num_vertices = 0;
+  for (const int v : model.vertex) num_vertices = std::max(num_vertices, v + 1);
+  std::vector<int> parent(num_vertices);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  struct OpenEdge {
+    int v0, v1, region;
+    double length_m;
+  };
+  std::vector<OpenEdge> open;
+  for (int e = 0; e < model.num_edges; ++e) {
+    if (final_weight[2 * e] > 0.0f || final_weight[2 * e + 1] > 0.0f) continue;
+    const detail::EdgeCopies c = detail::edge_copies(model, e);
+    const data::Point2 mid{0.5 * (model.x0[c.a0] + model.x0[c.a1]),
+                           0.5 * (model.y0[c.a0] + model.y0[c.a1])};
+    const OpenEdge o{model.vertex[c.a0], model.vertex[c.a1], crack_region(geometry, mid),
+                     model.edge_length[e]};
+    const int r0 = find(o.v0), r1 = find(o.v1);
+    if (r0 != r1) parent[std::max(r0, r1)] = std::min(r0, r1);
+    open.push_back(o);
+  }
+  // Per crack (labelled by its root vertex): its length in each region.
+  std::vector<int> crack_of(num_vertices, -1);
+  std::vector<std::array<double, kNumCrackRegions>> by_region;
+  for (const OpenEdge& o : open) {
+    int& id = crack_of[find(o.v0)];
+    if (id < 0) {
+      id = static_cast<int>(by_region.size());
+      by_region.push_back({});
+    }
+    by_region[id][o.region] += o.length_m;
+  }
+  OpenCracks out;
+  for (const auto& lengths : by_region) {
+    const double total = std::accumulate(lengths.begin(), lengths.end(), 0.0);
+    if (total < min_length_m) continue;
+    const int region =
+        static_cast<int>(std::max_element(lengths.begin(), lengths.end()) - lengths.begin());
+    ++out.count[region];
+    out.longest_m[region] = std::max(out.longest_m[region], total);
+  }
+  return out;
 }
 
 }  // namespace kolsky::solver

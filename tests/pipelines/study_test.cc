@@ -154,6 +154,24 @@ TEST(Study, OneCoarseSceneGivesAStructuredAndSaneSummary) {
       EXPECT_LT(crack_mm / broken, 3.0);
     }
   }
+  // Open cracks: a count, and the longest one at least two 3 mm elements long; no crack longer
+  // than all the fully open length there is.
+  double all_open_mm = 0.0;
+  for (const char* t : {"T1", "T2", "T3", "T4", "T5"}) {
+    all_open_mm += std::stod(r.at(std::string(t) + "_open_mm"));
+  }
+  for (const char* t : {"T1", "T2", "T3", "T4", "T5"}) {
+    SCOPED_TRACE(t);
+    const int count = std::stoi(r.at(std::string(t) + "_open_cracks"));
+    const double longest_mm = std::stod(r.at(std::string(t) + "_longest_open_mm"));
+    EXPECT_GE(count, 0);
+    if (count == 0) {
+      EXPECT_EQ(longest_mm, 0.0);
+    } else {
+      EXPECT_GE(longest_mm, 6.0 * (1.0 - 1e-3));
+      EXPECT_LE(longest_mm, all_open_mm * (1.0 + 1e-3));
+    }
+  }
   const auto cracks = read_csv(dir / "specimen-III-150MPa" / "cracks.csv");
   EXPECT_NEAR(static_cast<double>(cracks.size()), in_regions, 0.5);
   // Both study paths: the peaks sit at one of the 11 points, and the path CSVs agree.

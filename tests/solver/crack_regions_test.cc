@@ -3,6 +3,7 @@
 // lengths per region against the interior edge length of the mesh's triangles.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -166,6 +167,100 @@ TEST(CrackRegions, LengthsAddUpToTheInteriorEdgeLengthOfTheMesh) {
   weight.push_back(1.0f);
   cracks.back().spring = model.num_springs();
   EXPECT_THROW(crack_region_lengths(g, model, cracks, weight), std::invalid_argument);
+}
+
+// Open cracks (open_cracks) on a structured 1 mm grid over the disc's extent, regions from
+// Specimen III (flaw centres at x = -18 and +18 mm, hole at 0): straight chains of grid edges
+// opened by hand, their lengths and regions known by construction.
+Mesh square_grid_mm(int x0_mm, int x1_mm, int y0_mm, int y1_mm) {
+  Mesh m;
+  const int nx = x1_mm - x0_mm, ny = y1_mm - y0_mm;
+  for (int j = 0; j <= ny; ++j) {
+    for (int i = 0; i <= nx; ++i) m.vertices.push_back({(x0_mm + i) * 1e-3, (y0_mm + j) * 1e-3});
+  }
+  auto v = [nx](int i, int j) { return j * (nx + 1) + i; };
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      m.triangles.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1)});
+      m.triangles.push_back({v(i, j), v(i + 1, j + 1), v(i, j + 1)});
+    }
+  }
+  m.x_min = x0_mm * 1e-3;
+  m.x_max = x1_mm * 1e-3;
+  return m;
+}
+
+// Opens both semi-springs of the grid edges on the horizontal line y = y_mm from x_from_mm to
+// x_to_mm (or, with `vertical`, on the line x = y_mm from x_from_mm to x_to_mm in y). Returns
+// how many edges it opened.
+int open_line(const Model& m, double y_mm, double from_mm, double to_mm, bool vertical,
+              std::vector<float>* weight) {
+  int opened = 0;
+  for (int e = 0; e < m.num_edges; ++e) {
+    const int a = 3 * m.edge_block_a[e] + m.edge_local_a[e];
+    const int b = 3 * m.edge_block_a[e] + (m.edge_local_a[e] + 1) % 3;
+    const double ax = (vertical ? m.y0[a] : m.x0[a]) * 1e3,
+                 ay = (vertical ? m.x0[a] : m.y0[a]) * 1e3;
+    const double bx = (vertical ? m.y0[b] : m.x0[b]) * 1e3,
+                 by = (vertical ? m.x0[b] : m.y0[b]) * 1e3;
+    if (std::abs(ay - y_mm) > 1e-9 || std::abs(by - y_mm) > 1e-9) continue;
+    if (std::min(ax, bx) < from_mm - 1e-9 || std::max(ax, bx) > to_mm + 1e-9) continue;
+    (*weight)[2 * e] = (*weight)[2 * e + 1] = 0.0f;
+    ++opened;
+  }
+  return opened;
+}
+
+TEST(CrackRegions, OpenCracksAreChainsOfFullyOpenEdgesPlacedByTheirLongestPart) {
+  const CrackRegionGeometry g = crack_region_geometry(study_specimen("specimen-III-100MPa.toml"));
+  data::Material mat;
+  mat.density_kg_m3 = 2650;
+  mat.youngs_modulus_Pa = 60e9;
+  mat.poisson_ratio = 0.25;
+  data::MeshSettings ms;
+  ms.max_element_size_m = 1e-3;
+  const Model model = build_model(square_grid_mm(-38, 38, -22, 22), mat, ms, 0.01);
+  std::vector<float> weight(model.num_springs(), 1.0f);
+  // T1: 10 mm along y = 15 mm, plus a 4 mm branch down from its middle (one crack of 14 mm).
+  ASSERT_EQ(open_line(model, 15.0, -34.0, -24.0, false, &weight), 10);
+  ASSERT_EQ(open_line(model, -29.0, 11.0, 15.0, true, &weight), 4);
+  // T1 again: 3 mm along y = 13 mm, no vertex in common with the first (a second crack).
+  ASSERT_EQ(open_line(model, 13.0, -34.0, -31.0, false, &weight), 3);
+  // Across the T4 / T5 boundary (x = 18 mm): 2 mm in T4, 6 mm in T5, so T5's.
+  ASSERT_EQ(open_line(model, 18.0, 16.0, 24.0, false, &weight), 8);
+  // T5: 10 mm along y = -15 mm.
+  ASSERT_EQ(open_line(model, -15.0, 24.0, 34.0, false, &weight), 10);
+  // One isolated open edge beside the hole (T3), and a half-open edge in T2: one semi-spring
+  // at weight 0 keeps the other's cohesion, so it is no part of an open crack.
+  ASSERT_EQ(open_line(model, 0.0, -7.0, -6.0, false, &weight), 1);
+  int half_open = -1;
+  for (int e = 0; e < model.num_edges && half_open < 0; ++e) {
+    const int a = 3 * model.edge_block_a[e] + model.edge_local_a[e];
+    if (std::abs(model.x0[a] + 15e-3) < 1e-9 && std::abs(model.y0[a] - 8e-3) < 1e-9) half_open = e;
+  }
+  ASSERT_GE(half_open, 0);
+  weight[2 * half_open] = 0.0f;
+  ASSERT_EQ(crack_region(g, {-6.5e-3, 0.0}), 2);
+  ASSERT_EQ(crack_region(g, {-15e-3, 8e-3}), 1);
+
+  const OpenCracks c = open_cracks(g, model, weight, 2e-3);
+  const std::array<int, kNumCrackRegions> count{2, 0, 0, 0, 2};
+  const std::array<double, kNumCrackRegions> longest{14e-3, 0.0, 0.0, 0.0, 10e-3};
+  for (int k = 0; k < kNumCrackRegions; ++k) {
+    EXPECT_EQ(c.count[k], count[k]) << crack_region_name(k);
+    EXPECT_NEAR(c.longest_m[k], longest[k], 1e-12) << crack_region_name(k);
+  }
+  // Without a minimum length the isolated edge is a crack of T3 too; the half-open one is not.
+  const OpenCracks all = open_cracks(g, model, weight, 0.0);
+  EXPECT_EQ(all.count[1], 0);
+  EXPECT_EQ(all.count[2], 1);
+  EXPECT_NEAR(all.longest_m[2], 1e-3, 1e-12);
+  EXPECT_EQ(all.count[0], 2);
+
+  weight.pop_back();
+  EXPECT_THROW(open_cracks(g, model, weight, 2e-3), std::invalid_argument);
+  weight.push_back(1.0f);
+  EXPECT_THROW(open_cracks(g, model, weight, -1.0), std::invalid_argument);
 }
 
 }  // namespace

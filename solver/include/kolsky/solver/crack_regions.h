@@ -80,4 +80,20 @@ CrackRegionLengths crack_region_lengths(const CrackRegionGeometry& geometry, con
                                         const std::vector<CrackEvent>& cracks,
                                         const std::vector<float>& final_weight);
 
+// Open cracks: the connected chains of fully open edges (both semi-springs at weight 0 at the
+// end: no cohesion left along the whole edge) joined at shared mesh vertices, so that a branched
+// crack is one crack and two chains that share no vertex are two. A crack's length is the sum of
+// its edges' reference lengths; it belongs to the region holding the largest part of that
+// length (each edge placed by its midpoint as crack_region() places a point; ties to the lower
+// region). Only cracks at least `min_length_m` long count (isolated open edges are damage, not
+// a crack). Unlike CrackRegionLengths this separates one crack from another.
+struct OpenCracks {
+  std::array<int, kNumCrackRegions> count{};         // cracks per region
+  std::array<double, kNumCrackRegions> longest_m{};  // the longest one's length, 0 when none
+};
+// Throws std::invalid_argument when `final_weight` does not hold one weight per semi-spring of
+// `model` or `min_length_m` is negative or not finite.
+OpenCracks open_cracks(const CrackRegionGeometry& geometry, const Model& model,
+                       const std::vector<float>& final_weight, double min_length_m);
+
 }  // namespace kolsky::solver
