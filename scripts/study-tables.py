@@ -4,7 +4,7 @@
 Usage: scripts/study-tables.py DIR   (DIR as given to `kolsky study --out DIR`)
 
 Tables: crack counts and first times per region; crack length per region (cracked, fully open,
-open share); stress-path peaks in the pre-failure window and over the whole run; sigma_1 and
+open share); open cracks per region and the longest; stress-path peaks in the pre-failure window and over the whole run; sigma_1 and
 tau_max profiles at the last frame of the pre-failure window, 100 MPa scenes. Only the standard
 library: the numbers come from DIR/summary.csv and DIR/SCENE/stress_paths/PATH.csv as written.
 """
@@ -82,6 +82,16 @@ def main():
         print(f"| {scene_label(r['scene'])} | {' / '.join(f'{v:.0f}' for v in cracked)} | "
               f"{' / '.join(f'{v:.0f}' for v in opened)} | "
               f"{' / '.join(f'{v:.1f}' for v in share)} |")
+
+    print()
+    print("| scene | open cracks T1 / T2 / T3 / T4 / T5 | longest open crack (mm) "
+          "T1 / T2 / T3 / T4 / T5 |")
+    print("|---|---|---|")
+    for i, r in enumerate(rows, start=2):
+        where = f"{summary}, line {i}"
+        counts = " / ".join(f"{v:.0f}" for v in regions(r, "open_cracks", where))
+        longest = " / ".join(f"{v:.1f}" for v in regions(r, "longest_open_mm", where))
+        print(f"| {scene_label(r['scene'])} | {counts} | {longest} |")
 
     print()
     print("| scene | perpendicular: window end (us) | sigma_1 peak (point, us) | "
