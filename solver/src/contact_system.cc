@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <omp.h>
+
 #include "contact_law.h"
 #include "edge_copies.h"
 
@@ -204,19 +206,29 @@ void ContactSystem::build(const double* ux, const double* uy, int step) {
     insert_in_grid(k, m.x0[i] + ux[i], m.y0[i] + uy[i]);
   }
   const std::int64_t nn = m.num_nodes();
-  for (const int be : surface_edges_) {
-    const int b = be / 3, j = be % 3;
-    const int n0 = 3 * b + j, n1 = 3 * b + (j + 1) % 3;
-    const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];
-    const double x1 = m.x0[n1] + ux[n1], y1 = m.y0[n1] + uy[n1];
-    for_nodes_in_box(std::min(x0, x1) - margin_, std::min(y0, y1) - margin_,
-                     std::max(x0, x1) + margin_, std::max(y0, y1) + margin_, [&](int k) {
-                       const int i = surface_nodes_[k];
-                       if (pair_within(i, be, margin_, ux, uy)) {
-                         candidates_.push_back({i, be, {}});
-                       }
-                     });
+  // The pair search per surface edge in parallel (each thread lists its edges' pairs); the
+  // sort by (node, edge) below makes the list's order independent of the thread count.
+  const int num_surface_edges = static_cast<int>(surface_edges_.size());
+  const int threads = num_surface_edges > kParallelQueries ? settings_.num_threads : 1;
+  std::vector<std::vector<Candidate>> found(threads);
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+    std::vector<Candidate>& mine = found[omp_get_thread_num()];
+#pragma omp for schedule(static)
+    for (int q = 0; q < num_surface_edges; ++q) {
+      const int be = surface_edges_[q];
+      const int b = be / 3, j = be % 3;
+      const int n0 = 3 * b + j, n1 = 3 * b + (j + 1) % 3;
+      const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];
+      const double x1 = m.x0[n1] + ux[n1], y1 = m.y0[n1] + uy[n1];
+      for_nodes_in_box(std::min(x0, x1) - margin_, std::min(y0, y1) - margin_,
+                       std::max(x0, x1) + margin_, std::max(y0, y1) + margin_, [&](int k) {
+                         const int i = surface_nodes_[k];
+                         if (pair_within(i, be, margin_, ux, uy)) mine.push_back({i, be, {}});
+                       });
+    }
   }
+  for (const auto& list : found) candidates_.insert(candidates_.end(), list.begin(), list.end());
   std::sort(candidates_.begin(), candidates_.end(), [nn](const Candidate& l, const Candidate& r) {
     return key(l.node, l.block_edge, nn) < key(r.node, r.block_edge, nn);
   });
@@ -258,39 +270,55 @@ void ContactSystem::admit_new_surface(const double* ux, const double* uy) {
   // edge: m / 2 + m. Pairs farther apart than that now cannot touch before the next build
   // (docs/fracture.md "Broad phase"). Grid boxes are widened by m / 2, the drift.
   const double edge_radius = 2.0 * margin_, node_radius = 1.5 * margin_, slack = 0.5 * margin_;
-  std::vector<Candidate> added;
-  auto consider = [&](int i, int be, double radius) {
-    if (!edge_is_surface_[be] || !pair_within(i, be, radius, ux, uy)) return;
-    if (!candidate_keys_.insert(key(i, be, nn)).second) return;  // listed already
-    added.push_back({i, be, {}});
-  };
-  for (const int be : new_edges_) {
-    const int b = be / 3, j = be % 3;
-    const int n0 = 3 * b + j, n1 = 3 * b + (j + 1) % 3;
-    const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];
-    const double x1 = m.x0[n1] + ux[n1], y1 = m.y0[n1] + uy[n1];
-    const double r = edge_radius + slack;
-    for_nodes_in_box(std::min(x0, x1) - r, std::min(y0, y1) - r, std::max(x0, x1) + r,
-                     std::max(y0, y1) + r,
-                     [&](int k) { consider(surface_nodes_[k], be, edge_radius); });
-  }
   // A surface edge within the radius of a new node has an end within radius + L / 2 of it.
   // Assumed: no edge is stretched beyond 1.5 times the mesh's longest edge (L <= 1.5 max_edge_).
   const double reach = node_radius + 0.75 * max_edge_ + slack;
-  for (std::size_t k = first_new; k < ns; ++k) {
-    const int i = surface_nodes_[k];
-    const double x = m.x0[i] + ux[i], y = m.y0[i] + uy[i];
-    for_nodes_in_box(x - reach, y - reach, x + reach, y + reach, [&](int q) {
-      const int end = surface_nodes_[q], b = end / 3, j = end % 3;
-      consider(i, 3 * b + j, node_radius);            // the block edge that starts at `end`
-      consider(i, 3 * b + (j + 2) % 3, node_radius);  // the one that ends there
-    });
+  // The queries (new edges, then new nodes) in parallel, each thread listing the pairs in reach;
+  // then, in (node, edge) order, the pairs not listed yet join: the same list for any thread
+  // count.
+  const int num_new_edges = static_cast<int>(new_edges_.size());
+  const int queries = num_new_edges + static_cast<int>(ns - first_new);
+  const int threads = queries > kParallelQueries ? settings_.num_threads : 1;
+  std::vector<std::vector<Candidate>> found(threads);
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+    std::vector<Candidate>& mine = found[omp_get_thread_num()];
+    auto consider = [&](int i, int be, double radius) {
+      if (edge_is_surface_[be] && pair_within(i, be, radius, ux, uy)) mine.push_back({i, be, {}});
+    };
+#pragma omp for schedule(static)
+    for (int q = 0; q < queries; ++q) {
+      if (q < num_new_edges) {
+        const int be = new_edges_[q];
+        const int b = be / 3, j = be % 3;
+        const int n0 = 3 * b + j, n1 = 3 * b + (j + 1) % 3;
+        const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];
+        const double x1 = m.x0[n1] + ux[n1], y1 = m.y0[n1] + uy[n1];
+        const double r = edge_radius + slack;
+        for_nodes_in_box(std::min(x0, x1) - r, std::min(y0, y1) - r, std::max(x0, x1) + r,
+                         std::max(y0, y1) + r,
+                         [&](int k) { consider(surface_nodes_[k], be, edge_radius); });
+        continue;
+      }
+      const int i = surface_nodes_[first_new + (q - num_new_edges)];
+      const double x = m.x0[i] + ux[i], y = m.y0[i] + uy[i];
+      for_nodes_in_box(x - reach, y - reach, x + reach, y + reach, [&](int p) {
+        const int end = surface_nodes_[p], b = end / 3, j = end % 3;
+        consider(i, 3 * b + j, node_radius);            // the block edge that starts at `end`
+        consider(i, 3 * b + (j + 2) % 3, node_radius);  // the one that ends there
+      });
+    }
   }
-  new_edges_.clear();
+  std::vector<Candidate> added;
+  for (const auto& list : found) added.insert(added.end(), list.begin(), list.end());
   std::sort(added.begin(), added.end(), [nn](const Candidate& l, const Candidate& r) {
     return key(l.node, l.block_edge, nn) < key(r.node, r.block_edge, nn);
   });
-  candidates_.insert(candidates_.end(), added.begin(), added.end());
+  new_edges_.clear();
+  for (const Candidate& c : added) {
+    // Found twice (from both ends, or by an edge and a node query), or listed already.
+    if (candidate_keys_.insert(key(c.node, c.block_edge, nn)).second) candidates_.push_back(c);
+  }
 }
 
 bool ContactSystem::penetrates_through(int node, int block_edge, const double* ux,

@@ -108,6 +108,8 @@ class ContactSystem {
   // either orientation): 0 on or inside it.
   double distance_to_block(int node, int block, const double* ux, const double* uy) const;
   void add_force(int node, double fx, double fy, double* ax, double* ay, std::vector<int>* touched);
+  // Below this many box queries a build or an admission runs on one thread.
+  static constexpr int kParallelQueries = 64;
 
   const Model& model_;
   ContactSettings settings_;

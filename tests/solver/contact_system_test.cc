@@ -148,6 +148,82 @@ TEST(ContactBroadPhase, IncrementalListFindsEveryTouchOfAnAllPairsSearch) {
   EXPECT_LT(10 * listed, all);
 }
 
+// Full builds and admissions search their pairs in parallel (above 64 box queries); the list
+// and the forces must not depend on the thread count. A 40 x 40 grid whose 40 edges across the
+// middle become surface at once (80 block edges and their new nodes: over 64 queries), then 40
+// random interior edges at once; the upper half slides and the body drifts (full builds with
+// over 64 surface edges).
+TEST(ContactBroadPhase, OneAndTwoThreadsListTheSamePairsAndForces) {
+  const int n = 40;
+  const double h = 1e-3, side = n * h, thickness = 0.01;
+  const Model model =
+      build_model(square_grid(n, h), testing::granite(), testing::mesh_settings(h), thickness);
+  const int nn = model.num_nodes(), nb = model.num_blocks;
+  std::vector<int> upper(nb);
+  for (int b = 0; b < nb; ++b) {
+    const double yc = (model.y0[3 * b] + model.y0[3 * b + 1] + model.y0[3 * b + 2]) / 3.0;
+    upper[b] = yc > 0.5 * side ? 1 : 0;
+  }
+  std::vector<int> cut, interior;
+  for (int e = 0; e < model.num_edges; ++e) {
+    (upper[model.edge_block_a[e]] != upper[model.edge_block_b[e]] ? cut : interior).push_back(e);
+  }
+  ASSERT_GT(2 * cut.size(), 64u);
+  std::mt19937 rng(11);
+  std::shuffle(interior.begin(), interior.end(), rng);
+  interior.resize(40);
+  detail::ContactSettings one;
+  one.faces = true;
+  one.broken_pairs = false;
+  one.friction_coefficient = 0.5;
+  detail::ContactSettings two = one;
+  two.num_threads = 2;
+  detail::ContactSystem serial(model, one), parallel(model, two);
+  const int steps = 200;
+  const double dt = 1e-8;
+  std::vector<double> ux(nn, 0.0), uy(nn, 0.0), vx(nn, 0.0), vy(nn, 0.0);
+  std::vector<float> weight(model.num_springs(), 1.0f);
+  std::vector<double> f1x(nn), f1y(nn), f2x(nn), f2y(nn);
+  std::vector<int> touched1, touched2;
+  int touching_steps = 0;
+  for (int step = 0; step < steps; ++step) {
+    const double s = static_cast<double>(step) / steps;
+    double node_step = 0.0;
+    for (int i = 0; i < nn; ++i) {
+      const double nux = upper[i / 3] ? 2.0 * h * s : 0.0;
+      const double nuy = 3e-3 * s - (upper[i / 3] ? 0.05 * h * s : 0.0);
+      vx[i] = (nux - ux[i]) / dt;
+      vy[i] = (nuy - uy[i]) / dt;
+      node_step = std::max(node_step, std::hypot(nux - ux[i], nuy - uy[i]));
+      ux[i] = nux;
+      uy[i] = nuy;
+    }
+    for (detail::ContactSystem* cs : {&serial, &parallel}) {
+      if (step == 1) {  // after the first build: an admission
+        for (const int e : cut) cs->add_surface_edge(e);
+      }
+      if (step == 60) {
+        for (const int e : interior) cs->add_surface_edge(e);
+      }
+    }
+    std::fill(f1x.begin(), f1x.end(), 0.0);
+    std::fill(f1y.begin(), f1y.end(), 0.0);
+    std::fill(f2x.begin(), f2x.end(), 0.0);
+    std::fill(f2y.begin(), f2y.end(), 0.0);
+    const double w1 = serial.forces(weight.data(), ux.data(), uy.data(), vx.data(), vy.data(), dt,
+                                    step, node_step, f1x.data(), f1y.data(), &touched1);
+    const double w2 = parallel.forces(weight.data(), ux.data(), uy.data(), vx.data(), vy.data(), dt,
+                                      step, node_step, f2x.data(), f2y.data(), &touched2);
+    ASSERT_EQ(serial.candidate_pairs(), parallel.candidate_pairs()) << "step " << step;
+    ASSERT_EQ(f1x, f2x) << "step " << step;
+    ASSERT_EQ(f1y, f2y) << "step " << step;
+    ASSERT_EQ(w1, w2) << "step " << step;
+    if (serial.active_pairs() > 0) ++touching_steps;
+  }
+  EXPECT_GT(touching_steps, steps / 4);
+  EXPECT_GE(serial.builds(), 3);
+}
+
 // The worst case of the admission bound: a block edge becomes surface while both its ends are
 // surface already (the block's other edges are outline), 1.66 m from an outline node of another
 // block; then both bodies move back along the edge's normal by up to 0.96 m each, through their
