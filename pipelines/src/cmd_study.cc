@@ -50,7 +50,7 @@ struct StudyArgs {
   double element_size_mm = 1.0;
   double end_time_us = 400.0;
   int threads = 1;
-  int jobs = 1;  // scenes run at once
+  int jobs = 2;  // scenes run at once: both cores of the 2-core reference machine
   bool case_files = false;
   std::string intact_interfaces;  // empty: the scenarios'
   bool no_face_contact = false;
@@ -401,6 +401,9 @@ void run_study(const StudyArgs& a) {
       throw data::InputError(file.string(), 0, "--scenarios", "the scene file does not exist");
     }
   }
+  // The scenes that run at once: no more than there are (one scene keeps its terminal line).
+  StudyArgs run_args = a;
+  run_args.jobs = static_cast<int>(std::min<std::size_t>(a.jobs, scenes.size()));
   std::vector<std::unique_ptr<SceneRow>> done(scenes.size());
   std::mutex done_mutex;
   std::atomic<std::size_t> next{0};
@@ -412,7 +415,7 @@ void run_study(const StudyArgs& a) {
       const std::size_t k = next++;
       if (k >= scenes.size()) return;
       try {
-        auto row = std::make_unique<SceneRow>(run_scene(a, scenes[k], interrupt.flag()));
+        auto row = std::make_unique<SceneRow>(run_scene(run_args, scenes[k], interrupt.flag()));
         const std::lock_guard<std::mutex> lock(done_mutex);
         const SceneRow& r = *row;
         std::cout << "study: " << r.scene << ": first crack "
@@ -437,7 +440,7 @@ void run_study(const StudyArgs& a) {
       }
     }
   };
-  const int jobs = static_cast<int>(std::min<std::size_t>(a.jobs, scenes.size()));
+  const int jobs = run_args.jobs;
   if (jobs <= 1) {
     worker();
   } else {
@@ -474,8 +477,9 @@ void add_study_command(CLI::App& app) {
   cmd->add_option("--end-time-us", args->end_time_us, "End time (us), default 400");
   cmd->add_option("--threads", args->threads, "OpenMP threads per simulation (default 1)");
   cmd->add_option("--jobs", args->jobs,
-                  "Scenes run at once, each on --threads threads (default 1; on a 2-core "
-                  "machine --jobs 2 uses both cores better than --threads 2, docs/study.md)");
+                  "Scenes run at once, each on --threads threads (default 2: on a 2-core "
+                  "machine that uses both cores better than --threads 2, docs/study.md; the "
+                  "summary does not depend on it)");
   cmd->add_option("--intact-interfaces", args->intact_interfaces,
                   "springs or shared_nodes, replacing the scenarios' mesh.intact_interfaces "
                   "(docs/solver.md \"Shared nodes\")")

@@ -216,7 +216,7 @@ TEST(InterruptDic, CtrlCBetweenFramesWritesTheFramesDoneMarkedAndExits130) {
 TEST(InterruptStudy, CtrlCKeepsTheRunningSceneAsAnInterruptedRowAndStartsNoOther) {
   testing::ScratchDir dir("interrupt-study");
   const ChildRun run = run_and_interrupt(
-      {"study", "--scene", "specimen-III-100MPa", "--scene", "specimen-I-100MPa",
+      {"study", "--scene", "specimen-III-100MPa", "--scene", "specimen-I-100MPa", "--jobs", "1",
        "--element-size-mm", "3", "--end-time-us", std::to_string(kSimulatedEndUs), "--out",
        (dir / "out").string()},
       dir / "stdout.txt", std::regex(R"(^study: specimen-III-100MPa: [0-9.]+ % )"));
