@@ -22,45 +22,38 @@ namespace {
 // of the sums.
 constexpr double kForceAgreement = 1e-12;  // relative to the largest nodal force
 
-// An n x n grid of squares of side h (two triangles each), one mesh.
-Mesh square_grid(int n, double h) {
-  Mesh m;
-  for (int j = 0; j <= n; ++j) {
-    for (int i = 0; i <= n; ++i) m.vertices.push_back({i * h, j * h});
+// The blocks above y = side / 2 (upper[b] = 1) and the edges: those across that line (`cut`)
+// and the rest (`interior`).
+struct HalfSplit {
+  std::vector<int> upper, cut, interior;
+};
+HalfSplit split_at_half_height(const Model& model, double side) {
+  HalfSplit h;
+  h.upper.resize(model.num_blocks);
+  for (int b = 0; b < model.num_blocks; ++b) {
+    const double yc = (model.y0[3 * b] + model.y0[3 * b + 1] + model.y0[3 * b + 2]) / 3.0;
+    h.upper[b] = yc > 0.5 * side ? 1 : 0;
   }
-  auto v = [&](int i, int j) { return j * (n + 1) + i; };
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      m.triangles.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1)});
-      m.triangles.push_back({v(i, j), v(i + 1, j + 1), v(i, j + 1)});
-    }
+  for (int e = 0; e < model.num_edges; ++e) {
+    const bool across = h.upper[model.edge_block_a[e]] != h.upper[model.edge_block_b[e]];
+    (across ? h.cut : h.interior).push_back(e);
   }
-  m.x_min = 0.0;
-  m.x_max = n * h;
-  return m;
+  return h;
 }
 
 TEST(ContactBroadPhase, IncrementalListFindsEveryTouchOfAnAllPairsSearch) {
   const int n = 12;
   const double h = 1e-3, side = n * h, thickness = 0.01;
-  const Model model =
-      build_model(square_grid(n, h), testing::granite(), testing::mesh_settings(h), thickness);
-  const int nn = model.num_nodes(), nb = model.num_blocks;
+  const Model model = build_model(testing::square_grid(n, n, h), testing::granite(),
+                                  testing::mesh_settings(h), thickness);
+  const int nn = model.num_nodes();
 
   // A shear crack: the edges on the line y = side / 2 become surface one by one (every 16
   // steps) while the upper half slides along it by up to 2.5 h, sinks into the lower half by up
   // to 0.05 h and turns by 2 mrad; the whole body drifts by 3 mm, which forces full builds.
   // After a slide of one element its nodes press on edges that were never their neighbours'.
   // Random interior edges become surface too (admissions that touch nothing).
-  std::vector<int> upper(nb);
-  for (int b = 0; b < nb; ++b) {
-    const double yc = (model.y0[3 * b] + model.y0[3 * b + 1] + model.y0[3 * b + 2]) / 3.0;
-    upper[b] = yc > 0.5 * side ? 1 : 0;
-  }
-  std::vector<int> cut, interior;
-  for (int e = 0; e < model.num_edges; ++e) {
-    (upper[model.edge_block_a[e]] != upper[model.edge_block_b[e]] ? cut : interior).push_back(e);
-  }
+  auto [upper, cut, interior] = split_at_half_height(model, side);
   std::mt19937 rng(7);
   std::shuffle(interior.begin(), interior.end(), rng);
   interior.resize(24);
@@ -156,18 +149,10 @@ TEST(ContactBroadPhase, IncrementalListFindsEveryTouchOfAnAllPairsSearch) {
 TEST(ContactBroadPhase, OneAndTwoThreadsListTheSamePairsAndForces) {
   const int n = 40;
   const double h = 1e-3, side = n * h, thickness = 0.01;
-  const Model model =
-      build_model(square_grid(n, h), testing::granite(), testing::mesh_settings(h), thickness);
-  const int nn = model.num_nodes(), nb = model.num_blocks;
-  std::vector<int> upper(nb);
-  for (int b = 0; b < nb; ++b) {
-    const double yc = (model.y0[3 * b] + model.y0[3 * b + 1] + model.y0[3 * b + 2]) / 3.0;
-    upper[b] = yc > 0.5 * side ? 1 : 0;
-  }
-  std::vector<int> cut, interior;
-  for (int e = 0; e < model.num_edges; ++e) {
-    (upper[model.edge_block_a[e]] != upper[model.edge_block_b[e]] ? cut : interior).push_back(e);
-  }
+  const Model model = build_model(testing::square_grid(n, n, h), testing::granite(),
+                                  testing::mesh_settings(h), thickness);
+  const int nn = model.num_nodes();
+  auto [upper, cut, interior] = split_at_half_height(model, side);
   ASSERT_GT(2 * cut.size(), 64u);
   std::mt19937 rng(11);
   std::shuffle(interior.begin(), interior.end(), rng);
@@ -232,8 +217,8 @@ TEST(ContactBroadPhase, OneAndTwoThreadsListTheSamePairsAndForces) {
 // for 14 steps; at 2 m it is found when the all-pairs list finds it.
 TEST(ContactBroadPhase, ANewEdgeWithOldEndsAndAReversingNodeIsFoundInTime) {
   const double h = 1e-3, m = 0.5 * h;  // margin: half the mean outline edge (h)
-  const Model model =
-      build_model(square_grid(3, h), testing::granite(), testing::mesh_settings(h), 0.01);
+  const Model model = build_model(testing::square_grid(3, 3, h), testing::granite(),
+                                  testing::mesh_settings(h), 0.01);
   const int nn = model.num_nodes(), nb = model.num_blocks;
   auto block_near = [&](double x, double y) {
     int best = -1;

@@ -359,24 +359,6 @@ TEST(CrackInterfaces, ABrittleCrackUnderCompressionSlidesAtTheCoulombLimitAndDis
               1e-6 * (0.5 * kn * delta * delta + 0.5 * stick * stick * kt));
 }
 
-// A grid of nx x ny squares of side kH, two triangles each.
-Mesh square_grid(int nx, int ny) {
-  Mesh m;
-  for (int j = 0; j <= ny; ++j) {
-    for (int i = 0; i <= nx; ++i) m.vertices.push_back({i * kH, j * kH});
-  }
-  auto v = [nx](int i, int j) { return j * (nx + 1) + i; };
-  for (int j = 0; j < ny; ++j) {
-    for (int i = 0; i < nx; ++i) {
-      m.triangles.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1)});
-      m.triangles.push_back({v(i, j), v(i + 1, j + 1), v(i, j + 1)});
-    }
-  }
-  m.x_min = 0.0;
-  m.x_max = nx * kH;
-  return m;
-}
-
 // Every interior edge of a 40 x 30 grid split (tension onsets soften, shear onsets are brittle),
 // then 30 steps of random separations up to 2 um and random velocities: enough records (3530)
 // for the parallel pass. One and two threads give the same forces, energies and states, bit for
@@ -384,7 +366,8 @@ Mesh square_grid(int nx, int ny) {
 // the reference positions, where each force's partner acts at the same vertex).
 TEST(CrackInterfaces, ManyInterfacesGiveTheSameResultOnOneAndTwoThreadsAndOnlyInternalForces) {
   data::Material mat = opening_softens();
-  const Model m = build_model(square_grid(40, 30), mat, testing::mesh_settings(kH), kThickness);
+  const Model m =
+      build_model(testing::square_grid(40, 30, kH), mat, testing::mesh_settings(kH), kThickness);
   std::vector<detail::CrackInterfaceSettings> settings(2, with_contact(m, 0.6));
   settings[1].num_threads = 2;
   std::vector<detail::CrackInterfaces> ci;

@@ -15,6 +15,7 @@
 #include "kolsky/solver/crack_regions.h"
 #include "kolsky/solver/mesh.h"
 #include "kolsky/solver/model.h"
+#include "solver_test_util.h"
 #include "test_support.h"
 
 namespace kolsky::solver {
@@ -172,24 +173,6 @@ TEST(CrackRegions, LengthsAddUpToTheInteriorEdgeLengthOfTheMesh) {
 // Open cracks (open_cracks) on a structured 1 mm grid over the disc's extent, regions from
 // Specimen III (flaw centres at x = -18 and +18 mm, hole at 0): straight chains of grid edges
 // opened by hand, their lengths and regions known by construction.
-Mesh square_grid_mm(int x0_mm, int x1_mm, int y0_mm, int y1_mm) {
-  Mesh m;
-  const int nx = x1_mm - x0_mm, ny = y1_mm - y0_mm;
-  for (int j = 0; j <= ny; ++j) {
-    for (int i = 0; i <= nx; ++i) m.vertices.push_back({(x0_mm + i) * 1e-3, (y0_mm + j) * 1e-3});
-  }
-  auto v = [nx](int i, int j) { return j * (nx + 1) + i; };
-  for (int j = 0; j < ny; ++j) {
-    for (int i = 0; i < nx; ++i) {
-      m.triangles.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1)});
-      m.triangles.push_back({v(i, j), v(i + 1, j + 1), v(i, j + 1)});
-    }
-  }
-  m.x_min = x0_mm * 1e-3;
-  m.x_max = x1_mm * 1e-3;
-  return m;
-}
-
 // Opens both semi-springs of the grid edges on the horizontal line y = y_mm from x_from_mm to
 // x_to_mm (or, with `vertical`, on the line x = y_mm from x_from_mm to x_to_mm in y). Returns
 // how many edges it opened.
@@ -219,7 +202,8 @@ TEST(CrackRegions, OpenCracksAreChainsOfFullyOpenEdgesPlacedByTheirLongestPart) 
   mat.poisson_ratio = 0.25;
   data::MeshSettings ms;
   ms.max_element_size_m = 1e-3;
-  const Model model = build_model(square_grid_mm(-38, 38, -22, 22), mat, ms, 0.01);
+  const Model model =
+      build_model(testing::square_grid(76, 44, 1e-3, -38e-3, -22e-3), mat, ms, 0.01);
   std::vector<float> weight(model.num_springs(), 1.0f);
   // T1: 10 mm along y = 15 mm, plus a 4 mm branch down from its middle (one crack of 14 mm).
   ASSERT_EQ(open_line(model, 15.0, -34.0, -24.0, false, &weight), 10);

@@ -38,6 +38,25 @@ inline data::Specimen disc(double diameter_m, double thickness_m) {
   return s;
 }
 
+// A structured mesh of nx x ny squares of side h from (x0, y0), two triangles each (the
+// diagonal from the lower left corner), counter-clockwise.
+inline Mesh square_grid(int nx, int ny, double h, double x0_m = 0.0, double y0_m = 0.0) {
+  Mesh m;
+  for (int j = 0; j <= ny; ++j) {
+    for (int i = 0; i <= nx; ++i) m.vertices.push_back({x0_m + i * h, y0_m + j * h});
+  }
+  auto v = [nx](int i, int j) { return j * (nx + 1) + i; };
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      m.triangles.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1)});
+      m.triangles.push_back({v(i, j), v(i + 1, j + 1), v(i, j + 1)});
+    }
+  }
+  m.x_min = x0_m;
+  m.x_max = x0_m + nx * h;
+  return m;
+}
+
 inline data::MeshSettings mesh_settings(double size_m) {
   data::MeshSettings m;
   m.max_element_size_m = size_m;
