@@ -305,14 +305,9 @@ double CrackInterfaces::add_forces(const double* ux, const double* uy, const dou
                                    const double* vy, double dt, FractureState* state, double* fx,
                                    double* fy) {
   const double friction = compute_forces(ux, uy, vx, vy, dt, state);
-  const int num_block_edges = static_cast<int>(edge_forces_.size());
-  for (int be = 0; be < num_block_edges; ++be) {
-    const BlockEdgeForce& f = edge_forces_[be];
-    const int start = be, end = 3 * (be / 3) + (be % 3 + 1) % 3;
-    fx[start] += f.start_x;
-    fy[start] += f.start_y;
-    fx[end] += f.end_x;
-    fy[end] += f.end_y;
+  const int num_blocks = static_cast<int>(edge_forces_.size()) / 3;
+  for (int b = 0; b < num_blocks; ++b) {
+    add_block_edge_forces(edge_forces_.data() + 3 * b, fx + 3 * b, fy + 3 * b);
   }
   return friction;
 }

@@ -172,4 +172,18 @@ class CrackInterfaces {
   int active_pairs_ = 0;
 };
 
+// Adds the interface forces of block b's three edges (e = block_edge_forces() + 3 b) to its three
+// nodes (fx, fy: the block's, fx[j] for node 3 b + j): node j starts block edge j and ends block
+// edge (j + 2) % 3. The one place that maps block edges to nodes (simulate's block-force pass
+// and add_forces() both use it).
+inline void add_block_edge_forces(const CrackInterfaces::BlockEdgeForce* e, double* fx,
+                                  double* fy) {
+  fx[0] += e[0].start_x + e[2].end_x;
+  fy[0] += e[0].start_y + e[2].end_y;
+  fx[1] += e[1].start_x + e[0].end_x;
+  fy[1] += e[1].start_y + e[0].end_y;
+  fx[2] += e[2].start_x + e[1].end_x;
+  fy[2] += e[2].start_y + e[1].end_y;
+}
+
 }  // namespace kolsky::solver::detail

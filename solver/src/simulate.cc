@@ -123,14 +123,7 @@ void shared_block_forces(const detail::KernelView& kernel, const double* ux, con
     double* bfy = fy + 3 * b;
     detail::block_forces_cst(kernel, ux, uy, b, bfx, bfy,
                              stress != nullptr ? stress + 3 * b : nullptr);
-    const detail::CrackInterfaces::BlockEdgeForce* e = edge_forces + 3 * b;
-    // Node j starts block edge j and ends block edge (j + 2) % 3.
-    bfx[0] += e[0].start_x + e[2].end_x;
-    bfy[0] += e[0].start_y + e[2].end_y;
-    bfx[1] += e[1].start_x + e[0].end_x;
-    bfy[1] += e[1].start_y + e[0].end_y;
-    bfx[2] += e[2].start_x + e[1].end_x;
-    bfy[2] += e[2].start_y + e[1].end_y;
+    detail::add_block_edge_forces(edge_forces + 3 * b, bfx, bfy);
   }
 }
 
