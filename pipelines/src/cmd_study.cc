@@ -1,5 +1,6 @@
 // `kolsky study [--scenarios DIR] [--scene NAME]... [--element-size-mm X] [--end-time-us T]
-//  [--threads N] [--jobs N] [--case-files] --out DIR`: the study of PAPER.md (docs/study.md).
+//  [--threads N] [--jobs N] [--without-hole] [--case-files] --out DIR`: the study of PAPER.md
+//  (docs/study.md).
 // Runs the nine scenes specimen-{I,II,III}-{050,100,150}MPa.toml with fracture on and writes
 //   DIR/summary.csv, DIR/summary.md, DIR/summary.html   one row per scene
 //   DIR/SCENE/cracks.csv                                every broken spring with its region
@@ -54,6 +55,7 @@ struct StudyArgs {
   bool case_files = false;
   std::string intact_interfaces;  // empty: the scenarios'
   bool no_face_contact = false;
+  bool without_hole = false;  // each scene's hole removed (its outline still divides T2-T4)
 };
 
 // The nine scenes of the study, in the order of the summary.
@@ -113,6 +115,7 @@ PathPeak path_peak(const solver::StressPathSeries& s, const data::StressPathSpec
 struct SceneRow {
   std::string scene;
   std::string status, message;
+  bool hole = true;  // false: run without the hole (--without-hole)
   int blocks = 0, springs = 0, steps = 0;
   double element_size_mm = 0.0, end_time_us = 0.0, peak_MPa = 0.0, wall_s = 0.0;
   double first_crack_us = std::numeric_limits<double>::quiet_NaN();
@@ -124,8 +127,23 @@ struct SceneRow {
 };
 
 // An open crack of the summary is at least this many elements long (solver::open_cracks):
-// shorter chains of fully open edges are damage, not a crack.
+// shorter chains of fully open edges are damage, not a crack. It reaches a feature (links)
+// when it ends within one element size of it.
 constexpr double kOpenCrackMinElements = 2.0;
+constexpr double kOpenCrackReachElements = 1.0;
+
+// The scenario without the feature named `hole` (--without-hole); a scene without one is bad
+// input.
+void remove_hole(const fs::path& file, const std::string& hole, data::Specimen* specimen) {
+  auto& flaws = specimen->flaws;
+  const auto it = std::find_if(flaws.begin(), flaws.end(),
+                               [&](const data::Flaw& f) { return data::flaw_name(f) == hole; });
+  if (it == flaws.end()) {
+    throw data::InputError(file.string(), 0, "--without-hole",
+                           "the scene has no feature named '" + hole + "'");
+  }
+  flaws.erase(it);
+}
 
 std::string num(double v, int precision = 4) {
   if (!std::isfinite(v)) return "";
@@ -147,7 +165,11 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene,
     overrides.push_back({"mesh.intact_interfaces", a.intact_interfaces});
   }
   s = data::override_scenario(s, overrides);
-  const solver::CrackRegionGeometry regions = solver::crack_region_geometry(s.specimen);
+  // The regions from the scene as shipped: without the hole its outline still divides them.
+  const solver::CrackRegionOptions region_options;
+  const solver::CrackRegionGeometry regions =
+      solver::crack_region_geometry(s.specimen, region_options);
+  if (a.without_hole) remove_hole(file, region_options.hole, &s.specimen);
   const solver::Mesh mesh = solver::mesh_specimen(s.specimen, s.mesh);
   const solver::Model model = solver::build_model(mesh, s.material, s.mesh, s.specimen.thickness_m);
   solver::SimulationOptions opt = solver::scenario_simulation_options(s);
@@ -174,6 +196,7 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene,
   const solver::SimulationResult r = solver::simulate(model, s.bars, s.loading, opt);
   SceneRow row;
   row.scene = scene;
+  row.hole = !a.without_hole;
   // A run that stopped is a row with its reason (and what it computed until then), not the end
   // of the study.
   const bool interrupted = r.termination == solver::Termination::interrupted;
@@ -195,7 +218,8 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene,
   if (static_cast<int>(r.spring_weight.size()) == model.num_springs()) {
     row.lengths = solver::crack_region_lengths(regions, model, r.cracks, r.spring_weight);
     row.open_cracks = solver::open_cracks(regions, model, r.spring_weight,
-                                          kOpenCrackMinElements * s.mesh.max_element_size_m);
+                                          kOpenCrackMinElements * s.mesh.max_element_size_m,
+                                          kOpenCrackReachElements * s.mesh.max_element_size_m);
   }
   const auto series = solver::scenario_stress_paths(s.stress_paths, s.specimen, model, r.frames);
   for (std::size_t i = 0; i < series.size(); ++i) {  // series[i] samples s.stress_paths[i]
@@ -237,6 +261,7 @@ std::vector<Column> summary_columns(const std::vector<SceneRow>& rows) {
   };
   add("scene", [](const SceneRow& r) { return r.scene; });
   add("status", [](const SceneRow& r) { return r.status; });
+  add("hole", [](const SceneRow& r) { return std::string(r.hole ? "kept" : "removed"); });
   add("peak_MPa", [](const SceneRow& r) { return num(r.peak_MPa); });
   add("element_size_mm", [](const SceneRow& r) { return num(r.element_size_mm); });
   add("end_time_us", [](const SceneRow& r) { return num(r.end_time_us); });
@@ -269,6 +294,16 @@ std::vector<Column> summary_columns(const std::vector<SceneRow>& rows) {
       return r.open_cracks ? num(r.open_cracks->longest_m[k] * 1e3) : std::string();
     });
   }
+  // Open cracks that link two features (a removed hole links nothing: empty cells).
+  auto links = [&](const std::string& name, bool needs_hole, int solver::OpenCrackLinks::*which) {
+    add("open_cracks_" + name, [=](const SceneRow& r) {
+      if (!r.open_cracks || (needs_hole && !r.hole)) return std::string();
+      return std::to_string(r.open_cracks->links.*which);
+    });
+  };
+  links("perpendicular_to_hole", true, &solver::OpenCrackLinks::perpendicular_hole);
+  links("hole_to_inclined", true, &solver::OpenCrackLinks::hole_inclined);
+  links("flaw_to_flaw", false, &solver::OpenCrackLinks::perpendicular_inclined);
   for (int k = 0; k < solver::kNumCrackRegions; ++k) {
     add(solver::crack_region_name(k) + "_first_us",
         [k](const SceneRow& r) { return num(r.regions.first_time_s[k] * 1e6); });
@@ -487,6 +522,9 @@ void add_study_command(CLI::App& app) {
   cmd->add_flag("--no-face-contact", args->no_face_contact,
                 "Contact of broken pairs only: no node-to-face contact of flaw faces, the outline "
                 "and broken edges (on by default)");
+  cmd->add_flag("--without-hole", args->without_hole,
+                "Remove each scene's hole (PAPER.md: the hole shields the flaws); its outline "
+                "still divides the regions T2-T4 (docs/study.md \"The hole's shielding\")");
   cmd->add_flag("--case-files", args->case_files,
                 "Also write one case file per scene (large: every frame of the run)");
   cmd->callback([args] { run_study(*args); });

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -86,6 +87,7 @@ CrackRegionGeometry crack_region_geometry(const data::Specimen& specimen,
   }
   g.perpendicular_boundary = data::flaw_polygon(perp, kPolygonChordError);
   g.hole_boundary = data::flaw_polygon(hole, kPolygonChordError);
+  g.inclined_boundary = data::flaw_polygon(incl, kPolygonChordError);
   return g;
 }
 
@@ -143,7 +145,8 @@ CrackRegionLengths crack_region_lengths(const CrackRegionGeometry& geometry, con
 }
 
 OpenCracks open_cracks(const CrackRegionGeometry& geometry, const Model& model,
-                       const std::vector<float>& final_weight, double min_length_m) {
+                       const std::vector<float>& final_weight, double min_length_m,
+                       double link_reach_m) {
   const int springs = model.num_springs();
   if (static_cast<int>(final_weight.size()) != springs) {
     throw std::invalid_argument("open_cracks: " + std::to_string(final_weight.size()) +
@@ -151,6 +154,9 @@ OpenCracks open_cracks(const CrackRegionGeometry& geometry, const Model& model,
   }
   if (!(min_length_m >= 0.0) || !std::isfinite(min_length_m)) {
     throw std::invalid_argument("open_cracks: the minimum length must be finite and not negative");
+  }
+  if (!(link_reach_m >= 0.0) || !std::isfinite(link_reach_m)) {
+    throw std::invalid_argument("open_cracks: the link reach must be finite and not negative");
   }
   int num_vertices = 0;
   for (const int v : model.vertex) num_vertices = std::max(num_vertices, v + 1);
@@ -163,15 +169,41 @@ OpenCracks open_cracks(const CrackRegionGeometry& geometry, const Model& model,
   struct OpenEdge {
     int v0, v1, region;
     double length_m;
+    std::uint8_t reaches;  // bit f: an end within the reach of feature f (`features` order)
+  };
+  // The features a point lies within the reach of, as bits; the exact distance only inside
+  // the feature's bounding box widened by the reach.
+  const std::vector<data::Point2>* features[] = {
+      &geometry.perpendicular_boundary, &geometry.hole_boundary, &geometry.inclined_boundary};
+  struct Box {
+    double x0, y0, x1, y1;
+  };
+  Box boxes[3];
+  for (int f = 0; f < 3; ++f) {
+    Box b{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+          -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+    for (const data::Point2& q : *features[f]) {
+      b = {std::min(b.x0, q.x), std::min(b.y0, q.y), std::max(b.x1, q.x), std::max(b.y1, q.y)};
+    }
+    boxes[f] = {b.x0 - link_reach_m, b.y0 - link_reach_m, b.x1 + link_reach_m, b.y1 + link_reach_m};
+  }
+  auto reaches = [&](data::Point2 p) {
+    std::uint8_t bits = 0;
+    for (int f = 0; f < 3; ++f) {
+      const Box& b = boxes[f];
+      if (p.x < b.x0 || p.x > b.x1 || p.y < b.y0 || p.y > b.y1) continue;
+      if (distance_to_polygon(*features[f], p) <= link_reach_m) bits |= 1u << f;
+    }
+    return bits;
   };
   std::vector<OpenEdge> open;
   for (int e = 0; e < model.num_edges; ++e) {
     if (final_weight[2 * e] > 0.0f || final_weight[2 * e + 1] > 0.0f) continue;
     const detail::EdgeCopies c = detail::edge_copies(model, e);
-    const data::Point2 mid{0.5 * (model.x0[c.a0] + model.x0[c.a1]),
-                           0.5 * (model.y0[c.a0] + model.y0[c.a1])};
+    const data::Point2 p0{model.x0[c.a0], model.y0[c.a0]}, p1{model.x0[c.a1], model.y0[c.a1]};
+    const data::Point2 mid{0.5 * (p0.x + p1.x), 0.5 * (p0.y + p1.y)};
     const OpenEdge o{model.vertex[c.a0], model.vertex[c.a1], crack_region(geometry, mid),
-                     model.edge_length[e]};
+                     model.edge_length[e], static_cast<std::uint8_t>(reaches(p0) | reaches(p1))};
     const int r0 = find(o.v0), r1 = find(o.v1);
     if (r0 != r1) parent[std::max(r0, r1)] = std::min(r0, r1);
     open.push_back(o);
@@ -179,22 +211,32 @@ OpenCracks open_cracks(const CrackRegionGeometry& geometry, const Model& model,
   // Per crack (labelled by its root vertex): its length in each region.
   std::vector<int> crack_of(num_vertices, -1);
   std::vector<std::array<double, kNumCrackRegions>> by_region;
+  std::vector<std::uint8_t> reached;  // per crack: the features it reaches, as bits
   for (const OpenEdge& o : open) {
     int& id = crack_of[find(o.v0)];
     if (id < 0) {
       id = static_cast<int>(by_region.size());
       by_region.push_back({});
+      reached.push_back(0);
     }
     by_region[id][o.region] += o.length_m;
+    reached[id] |= o.reaches;
   }
   OpenCracks out;
-  for (const auto& lengths : by_region) {
+  for (std::size_t id = 0; id < by_region.size(); ++id) {
+    const auto& lengths = by_region[id];
     const double total = std::accumulate(lengths.begin(), lengths.end(), 0.0);
     if (total < min_length_m) continue;
     const int region =
         static_cast<int>(std::max_element(lengths.begin(), lengths.end()) - lengths.begin());
     ++out.count[region];
     out.longest_m[region] = std::max(out.longest_m[region], total);
+    const auto both = [&](int f, int g) {
+      return (reached[id] >> f & 1u) && (reached[id] >> g & 1u);
+    };
+    out.links.perpendicular_hole += both(0, 1) ? 1 : 0;
+    out.links.hole_inclined += both(1, 2) ? 1 : 0;
+    out.links.perpendicular_inclined += both(0, 2) ? 1 : 0;
   }
   return out;
 }

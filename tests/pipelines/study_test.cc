@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/scenario.h"
 #include "test_support.h"
@@ -172,6 +174,18 @@ TEST(Study, OneCoarseSceneGivesAStructuredAndSaneSummary) {
       EXPECT_LE(longest_mm, all_open_mm * (1.0 + 1e-3));
     }
   }
+  // Links: each counts open cracks, so no more of them than there are.
+  EXPECT_EQ(r.at("hole"), "kept");
+  int all_open_cracks = 0;
+  for (const char* t : {"T1", "T2", "T3", "T4", "T5"}) {
+    all_open_cracks += std::stoi(r.at(std::string(t) + "_open_cracks"));
+  }
+  for (const char* link : {"perpendicular_to_hole", "hole_to_inclined", "flaw_to_flaw"}) {
+    SCOPED_TRACE(link);
+    const int n = std::stoi(r.at(std::string("open_cracks_") + link));
+    EXPECT_GE(n, 0);
+    EXPECT_LE(n, all_open_cracks);
+  }
   const auto cracks = read_csv(dir / "specimen-III-150MPa" / "cracks.csv");
   EXPECT_NEAR(static_cast<double>(cracks.size()), in_regions, 0.5);
   // Both study paths: the peaks sit at one of the 11 points, and the path CSVs agree.
@@ -324,6 +338,55 @@ TEST(Study, ShippedScenesRunSharedNodesWithoutAFlagAndTheFlagOverrides) {
       << study_step[0] << " s against " << study_step[1] << " s";
   EXPECT_GT(simulate_step[0], kSharedOverSpringsStepAtLeast * simulate_step[1])
       << simulate_step[0] << " s against " << simulate_step[1] << " s";
+}
+
+// Blocks of a case file's mesh whose centroid lies inside Specimen III's hole (the ellipse
+// of 10 x 6 mm axes at the origin).
+int blocks_inside_the_hole(const std::filesystem::path& case_path) {
+  const data::CaseReader reader(case_path);
+  const auto nodes = reader.read_matrix("/simulation/mesh/nodes");
+  const auto triangles = reader.read_int_matrix("/simulation/mesh/triangles");
+  int inside = 0;
+  for (Eigen::Index b = 0; b < triangles.rows(); ++b) {
+    double x = 0.0, y = 0.0;
+    for (int j = 0; j < 3; ++j) {
+      x += nodes(triangles(b, j), 0) / 3.0;
+      y += nodes(triangles(b, j), 1) / 3.0;
+    }
+    if (std::pow(x / 5e-3, 2) + std::pow(y / 3e-3, 2) < 1.0) ++inside;
+  }
+  return inside;
+}
+
+// --without-hole meshes the hole's area, marks the row and leaves the links to the hole empty;
+// the regions keep the hole's outline.
+TEST(Study, WithoutHoleMeshesTheHoleAndLeavesItsLinksEmpty) {
+  std::map<std::string, std::map<std::string, std::string>> rows;
+  std::map<std::string, int> inside;
+  for (const std::string flag : {"", " --without-hole"}) {
+    const std::string key = flag.empty() ? "kept" : "removed";
+    kolsky::testing::ScratchDir dir("study-hole-" + key);
+    const auto result = kolsky::testing::run_kolsky(
+        "study --scene specimen-III-150MPa --element-size-mm 3 --end-time-us 5 --case-files" +
+        flag + " --out " + dir.path().string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    const auto summary = read_csv(dir / "summary.csv");
+    ASSERT_EQ(summary.size(), 1u);
+    rows[key] = summary[0];
+    inside[key] = blocks_inside_the_hole(dir / "specimen-III-150MPa.h5");
+  }
+  const auto& kept = rows.at("kept");
+  const auto& removed = rows.at("removed");
+  EXPECT_EQ(kept.at("hole"), "kept");
+  EXPECT_EQ(removed.at("hole"), "removed");
+  EXPECT_EQ(inside.at("kept"), 0);
+  // 47 mm^2 of 3 mm elements (at most 3.9 mm^2 each).
+  EXPECT_GE(inside.at("removed"), 12);
+  for (const char* link : {"open_cracks_perpendicular_to_hole", "open_cracks_hole_to_inclined"}) {
+    EXPECT_EQ(removed.at(link), "") << link;
+    EXPECT_NE(kept.at(link), "") << link;
+  }
+  EXPECT_NE(removed.at("open_cracks_flaw_to_flaw"), "");
 }
 
 // --jobs runs scenes at once (worker threads, each simulation on its own): the summary is the

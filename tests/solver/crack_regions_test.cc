@@ -227,7 +227,7 @@ TEST(CrackRegions, OpenCracksAreChainsOfFullyOpenEdgesPlacedByTheirLongestPart) 
   ASSERT_EQ(crack_region(g, {-6.5e-3, 0.0}), 2);
   ASSERT_EQ(crack_region(g, {-15e-3, 8e-3}), 1);
 
-  const OpenCracks c = open_cracks(g, model, weight, 2e-3);
+  const OpenCracks c = open_cracks(g, model, weight, 2e-3, 0.0);
   const std::array<int, kNumCrackRegions> count{2, 0, 0, 0, 2};
   const std::array<double, kNumCrackRegions> longest{14e-3, 0.0, 0.0, 0.0, 10e-3};
   for (int k = 0; k < kNumCrackRegions; ++k) {
@@ -235,16 +235,55 @@ TEST(CrackRegions, OpenCracksAreChainsOfFullyOpenEdgesPlacedByTheirLongestPart) 
     EXPECT_NEAR(c.longest_m[k], longest[k], 1e-12) << crack_region_name(k);
   }
   // Without a minimum length the isolated edge is a crack of T3 too; the half-open one is not.
-  const OpenCracks all = open_cracks(g, model, weight, 0.0);
+  const OpenCracks all = open_cracks(g, model, weight, 0.0, 0.0);
   EXPECT_EQ(all.count[1], 0);
   EXPECT_EQ(all.count[2], 1);
   EXPECT_NEAR(all.longest_m[2], 1e-3, 1e-12);
   EXPECT_EQ(all.count[0], 2);
 
   weight.pop_back();
-  EXPECT_THROW(open_cracks(g, model, weight, 2e-3), std::invalid_argument);
+  EXPECT_THROW(open_cracks(g, model, weight, 2e-3, 0.0), std::invalid_argument);
   weight.push_back(1.0f);
-  EXPECT_THROW(open_cracks(g, model, weight, -1.0), std::invalid_argument);
+  EXPECT_THROW(open_cracks(g, model, weight, -1.0, 0.0), std::invalid_argument);
+  EXPECT_THROW(open_cracks(g, model, weight, 2e-3, -1e-3), std::invalid_argument);
+}
+
+TEST(CrackRegions, OpenCracksLinkTheFeaturesTheyReach) {
+  // Specimen III: perpendicular flaw faces at x = -18.5 / -17.5 mm (|y| <= 7.5 mm), the hole
+  // x^2 / 25 + y^2 / 9 = 1 (mm), the inclined flaw through (18, 0) at 60 deg, 1 mm wide.
+  const CrackRegionGeometry g = crack_region_geometry(study_specimen("specimen-III-100MPa.toml"));
+  data::Material mat;
+  mat.density_kg_m3 = 2650;
+  mat.youngs_modulus_Pa = 60e9;
+  mat.poisson_ratio = 0.25;
+  data::MeshSettings ms;
+  ms.max_element_size_m = 1e-3;
+  const Model model =
+      build_model(testing::square_grid(76, 44, 1e-3, -38e-3, -22e-3), mat, ms, 0.01);
+  std::vector<float> weight(model.num_springs(), 1.0f);
+  // Flaw to hole along y = 0: 0.5 mm from the flaw's face, ending on the hole's vertex.
+  ASSERT_EQ(open_line(model, 0.0, -17.0, -5.0, false, &weight), 12);
+  // Hole to inclined flaw along y = -1 mm: 0.28 mm from the hole, 0.73 mm from the flaw's face.
+  ASSERT_EQ(open_line(model, -1.0, 5.0, 16.0, false, &weight), 11);
+  // Flaw to flaw along y = 6 mm, 3 mm above the hole: 0.5 and 0.77 mm from the two faces.
+  ASSERT_EQ(open_line(model, 6.0, -17.0, 20.0, false, &weight), 37);
+  // Reaching the perpendicular flaw only, and nothing (3.7 mm from the flaw's end).
+  ASSERT_EQ(open_line(model, -5.0, -17.0, -12.0, false, &weight), 5);
+  ASSERT_EQ(open_line(model, -10.0, -15.0, -8.0, false, &weight), 7);
+
+  const OpenCracks c = open_cracks(g, model, weight, 2e-3, 1e-3);
+  EXPECT_EQ(c.links.perpendicular_hole, 1);
+  EXPECT_EQ(c.links.hole_inclined, 1);
+  EXPECT_EQ(c.links.perpendicular_inclined, 1);
+  // At 0.2 mm only the first crack's end on the hole is close enough: no link.
+  const OpenCracks near = open_cracks(g, model, weight, 2e-3, 0.2e-3);
+  EXPECT_EQ(near.links.perpendicular_hole, 0);
+  EXPECT_EQ(near.links.hole_inclined, 0);
+  EXPECT_EQ(near.links.perpendicular_inclined, 0);
+  // A link is a crack: below the minimum length (all five are shorter than 40 mm) none counts.
+  const OpenCracks long_only = open_cracks(g, model, weight, 40e-3, 1e-3);
+  EXPECT_EQ(long_only.links.perpendicular_inclined, 0);
+  EXPECT_EQ(long_only.links.perpendicular_hole, 0);
 }
 
 }  // namespace

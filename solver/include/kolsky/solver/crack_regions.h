@@ -41,7 +41,8 @@ struct CrackRegionOptions {
 // The features located in a specimen.
 struct CrackRegionGeometry {
   double perpendicular_x_m = 0.0, hole_x_m = 0.0, inclined_x_m = 0.0;
-  std::vector<data::Point2> perpendicular_boundary, hole_boundary;  // closed polygons
+  // Closed polygons of the three features.
+  std::vector<data::Point2> perpendicular_boundary, hole_boundary, inclined_boundary;
 };
 
 // Throws data::InputError when a named feature is missing, is of the wrong kind (the flaws
@@ -87,13 +88,25 @@ CrackRegionLengths crack_region_lengths(const CrackRegionGeometry& geometry, con
 // length (each edge placed by its midpoint as crack_region() places a point; ties to the lower
 // region). Only cracks at least `min_length_m` long count (isolated open edges are damage, not
 // a crack). Unlike CrackRegionLengths this separates one crack from another.
+// Coalescence (PAPER.md's shielding and "T2 no longer stops at the hole"): a crack reaches a
+// feature when one of its vertices lies within `link_reach_m` of the feature's boundary
+// (CrackRegionGeometry's polygons, so a feature removed from the mesh keeps its outline); a crack
+// that reaches two features links them. A chain cannot cross the hole (no edges there): cracks
+// on its two sides that meet only at the hole are two cracks, each linking the hole to a flaw.
+struct OpenCrackLinks {
+  int perpendicular_hole = 0;      // cracks that reach the perpendicular flaw and the hole
+  int hole_inclined = 0;           // the hole and the inclined flaw
+  int perpendicular_inclined = 0;  // both flaws: flaw-to-flaw coalescence by one crack
+};
 struct OpenCracks {
   std::array<int, kNumCrackRegions> count{};         // cracks per region
   std::array<double, kNumCrackRegions> longest_m{};  // the longest one's length, 0 when none
+  OpenCrackLinks links;
 };
 // Throws std::invalid_argument when `final_weight` does not hold one weight per semi-spring of
-// `model` or `min_length_m` is negative or not finite.
+// `model`, or `min_length_m` or `link_reach_m` is negative or not finite.
 OpenCracks open_cracks(const CrackRegionGeometry& geometry, const Model& model,
-                       const std::vector<float>& final_weight, double min_length_m);
+                       const std::vector<float>& final_weight, double min_length_m,
+                       double link_reach_m);
 
 }  // namespace kolsky::solver
