@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Prints the tables of docs/study.md ("The nine scenes") from a `kolsky study` output folder.
 
-Usage: scripts/study-tables.py DIR   (DIR as given to `kolsky study --out DIR`)
+Usage: scripts/study-tables.py DIR [NO_HOLE_DIR]
+  DIR as given to `kolsky study --out DIR`; NO_HOLE_DIR that of `kolsky study --without-hole`,
+  which adds the table of "The hole's shielding" (the two runs side by side, scene by scene).
 
 Tables: crack counts and first times per region; crack length per region (cracked, fully open,
 open share); open cracks per region and the longest; stress-path peaks in the pre-failure window and over the whole run; sigma_1 and
@@ -45,10 +47,7 @@ def regions(row, suffix, where):
     return [num(row, f"T{k}_{suffix}", where) for k in range(1, 6)]
 
 
-def main():
-    if len(sys.argv) != 2:
-        fail("usage: scripts/study-tables.py DIR")
-    root = Path(sys.argv[1])
+def read_summary(root):
     summary = root / "summary.csv"
     if not summary.is_file():
         fail(f"no summary at '{summary}'")
@@ -56,6 +55,40 @@ def main():
         rows = list(csv.DictReader(f))
     if not rows:
         fail(f"'{summary}' has no scene")
+    return summary, rows
+
+
+def shielding_table(summary, rows, bare_summary, bare_rows):
+    """The scenes with the hole and without it (--without-hole), one line per scene."""
+    bare = {r.get("scene"): (i, r) for i, r in enumerate(bare_rows, start=2)}
+    print("| scene | hole | open cracks: flaw to hole / hole to flaw / flaw to flaw | "
+          "inclined flaw: first crack (us), sigma_1 peak before it (MPa) | "
+          "cracked T2 / T3 / T4 (mm) | cracked of all semi-springs |")
+    print("|---|---|---|---|---|---|")
+    for i, r in enumerate(rows, start=2):
+        if r["scene"] not in bare:
+            fail(f"{bare_summary}: no row for {r['scene']}")
+        j, b = bare[r["scene"]]
+        for row, where, expected in ((r, f"{summary}, line {i}", "kept"),
+                                     (b, f"{bare_summary}, line {j}", "removed")):
+            if row.get("hole") != expected:
+                fail(f"{where}: column 'hole' is '{row.get('hole')}', expected '{expected}'")
+            links = " / ".join(row[f"open_cracks_{k}"] or "-" for k in
+                               ("perpendicular_to_hole", "hole_to_inclined", "flaw_to_flaw"))
+            end = row.get("inclined_flaw_prefailure_end_us", "")
+            first = f"{float(end):.1f}" if end else "none"
+            peak = num(row, "inclined_flaw_prefailure_peak_principal_MPa", where)
+            cracked = " / ".join(f"{v:.0f}" for v in regions(row, "crack_mm", where)[1:4])
+            fraction = (num(row, "broken_tension_fraction", where) +
+                        num(row, "broken_shear_fraction", where))
+            print(f"| {scene_label(row['scene'])} | {expected} | {links} | {first}, {peak:.2f} | "
+                  f"{cracked} | {100.0 * fraction:.1f} % |")
+
+def main():
+    if len(sys.argv) not in (2, 3):
+        fail("usage: scripts/study-tables.py DIR [NO_HOLE_DIR]")
+    root = Path(sys.argv[1])
+    summary, rows = read_summary(root)
 
     print("| scene | first crack (us) | cracked of all semi-springs (tension + shear) | "
           "T1 / T2 / T3 / T4 / T5 cracked | T1 / T2 / T3 / T4 / T5 first (us) | wall (s) |")
@@ -152,6 +185,10 @@ def main():
             sigma = " ".join(f"{v[0]:.1f}" for v in points)
             tau = " ".join(f"{v[1]:.1f}" for v in points)
             print(f"| {name}, {label}, {t_us:.0f} us | {sigma} | {tau} |")
+
+    if len(sys.argv) == 3:
+        print()
+        shielding_table(summary, rows, *read_summary(Path(sys.argv[2])))
 
 
 if __name__ == "__main__":
