@@ -121,8 +121,9 @@ struct SceneRow {
   double first_crack_us = std::numeric_limits<double>::quiet_NaN();
   int broken_tension = 0, broken_shear = 0;
   solver::CrackRegionCounts regions;
-  std::optional<solver::CrackRegionLengths> lengths;  // none when the run stopped before a step
-  std::optional<solver::OpenCracks> open_cracks;      // likewise
+  std::optional<solver::CrackRegionLengths> lengths;     // none when the run stopped before a step
+  std::optional<solver::OpenCracks> open_cracks;         // likewise
+  std::optional<solver::OpenCrackLinkTimes> link_times;  // likewise
   std::vector<PathPeak> paths;
 };
 
@@ -220,6 +221,9 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene,
     row.open_cracks = solver::open_cracks(regions, model, r.spring_weight,
                                           kOpenCrackMinElements * s.mesh.max_element_size_m,
                                           kOpenCrackReachElements * s.mesh.max_element_size_m);
+    row.link_times = solver::open_crack_link_times(
+        regions, model, r.spring_open_time_s, kOpenCrackMinElements * s.mesh.max_element_size_m,
+        kOpenCrackReachElements * s.mesh.max_element_size_m);
   }
   const auto series = solver::scenario_stress_paths(s.stress_paths, s.specimen, model, r.frames);
   for (std::size_t i = 0; i < series.size(); ++i) {  // series[i] samples s.stress_paths[i]
@@ -304,6 +308,17 @@ std::vector<Column> summary_columns(const std::vector<SceneRow>& rows) {
   links("perpendicular_to_hole", true, &solver::OpenCrackLinks::perpendicular_hole);
   links("hole_to_inclined", true, &solver::OpenCrackLinks::hole_inclined);
   links("flaw_to_flaw", false, &solver::OpenCrackLinks::perpendicular_inclined);
+  // When each link first formed (empty: not by the end, or no hole).
+  auto link_time = [&](const std::string& name, bool needs_hole,
+                       double solver::OpenCrackLinkTimes::*which) {
+    add(name + "_link_us", [=](const SceneRow& r) {
+      if (!r.link_times || (needs_hole && !r.hole)) return std::string();
+      return num((*r.link_times).*which * 1e6);  // num() leaves +infinity empty
+    });
+  };
+  link_time("perpendicular_to_hole", true, &solver::OpenCrackLinkTimes::perpendicular_hole_s);
+  link_time("hole_to_inclined", true, &solver::OpenCrackLinkTimes::hole_inclined_s);
+  link_time("flaw_to_flaw", false, &solver::OpenCrackLinkTimes::perpendicular_inclined_s);
   for (int k = 0; k < solver::kNumCrackRegions; ++k) {
     add(solver::crack_region_name(k) + "_first_us",
         [k](const SceneRow& r) { return num(r.regions.first_time_s[k] * 1e6); });

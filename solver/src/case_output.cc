@@ -160,7 +160,13 @@ void write_simulation_case(const std::filesystem::path& case_path, const Mesh& m
     sim.set_attribute("message", r.message);
     write_mesh(sim, mesh, model);
     std::vector<std::int64_t> intact(r.spring_intact.begin(), r.spring_intact.end());
-    sim.subgroup("springs").write("intact", intact, "1");
+    data::GroupWriter springs = sim.subgroup("springs");
+    springs.write("intact", intact, "1");
+    if (!r.spring_weight.empty()) {
+      springs.write("weight", std::vector<double>(r.spring_weight.begin(), r.spring_weight.end()),
+                    "1");
+      springs.write("open_time", r.spring_open_time_s, "s");
+    }
 
     data::GroupWriter frames = sim.subgroup("frames");
     std::vector<double> times, samples;

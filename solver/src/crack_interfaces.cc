@@ -118,6 +118,7 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
   const SofteningLaw onset_law = law(sp, onset.mode, tau_s);
   if (!has_energy || !(onset_law.strength_Pa > 0.0) || onset_law.brittle()) {
     state->weight[sp] = 0.0f;  // brittle: the copies are free at once
+    state->open_time_s[sp] = onset.time_s;
     side.weight = 0.0f;
     return;
   }
@@ -258,8 +259,9 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
   edge_forces[r.edge_b] = {f1x, f1y, f0x, f0y};      // b1 starts block edge b, b0 ends it
 }
 
-double CrackInterfaces::compute_forces(const double* ux, const double* uy, const double* vx,
-                                       const double* vy, double dt, FractureState* state) {
+double CrackInterfaces::compute_forces(double time_s, const double* ux, const double* uy,
+                                       const double* vx, const double* vy, double dt,
+                                       FractureState* state) {
   const int count = static_cast<int>(edges_.size());
   const int* __restrict edges = edges_.data();
   Record* __restrict records = records_.data();
@@ -293,7 +295,11 @@ double CrackInterfaces::compute_forces(const double* ux, const double* uy, const
   if (full_open) {
     std::vector<int>& list = state->softening;
     list.erase(std::remove_if(list.begin(), list.end(),
-                              [state](int sp) { return !(state->weight[sp] > 0.0f); }),
+                              [state, time_s](int sp) {
+                                if (state->weight[sp] > 0.0f) return false;
+                                state->open_time_s[sp] = time_s;
+                                return true;
+                              }),
                list.end());
   }
   contact_stored_J_ = stored;
@@ -301,10 +307,10 @@ double CrackInterfaces::compute_forces(const double* ux, const double* uy, const
   return friction;
 }
 
-double CrackInterfaces::add_forces(const double* ux, const double* uy, const double* vx,
-                                   const double* vy, double dt, FractureState* state, double* fx,
-                                   double* fy) {
-  const double friction = compute_forces(ux, uy, vx, vy, dt, state);
+double CrackInterfaces::add_forces(double time_s, const double* ux, const double* uy,
+                                   const double* vx, const double* vy, double dt,
+                                   FractureState* state, double* fx, double* fy) {
+  const double friction = compute_forces(time_s, ux, uy, vx, vy, dt, state);
   const int num_blocks = static_cast<int>(edge_forces_.size()) / 3;
   for (int b = 0; b < num_blocks; ++b) {
     add_block_edge_forces(edge_forces_.data() + 3 * b, fx + 3 * b, fy + 3 * b);

@@ -65,7 +65,8 @@ class CrackInterfaces {
 
   // Semi-spring `spring` just split (CrackEvent `onset`, state->intact already 0, its copies
   // coincident): becomes a cohesive spring (weight 1, appended to state->softening, onset shear
-  // strength recorded) or, when its onset mode is brittle, breaks at once (weight 0); with
+  // strength recorded) or, when its onset mode is brittle, breaks at once (weight 0, open at the
+  // onset's time); with
   // contact on, it is a contact pair from now on.
   void start(const CrackEvent& onset, FractureState* state);
 
@@ -75,22 +76,23 @@ class CrackInterfaces {
     double start_x, start_y, end_x, end_y;
   };
 
-  // At u_n (v holds v_{n-1/2}: slip increments dt times the relative velocity; vx = vy =
-  // nullptr: at rest): advances the damage of the cohesive springs (dissipation into
-  // state->dissipated_J; fully open springs, w = 0, leave state->softening), then the contact
+  // At u_n, time t_n = time_s (v holds v_{n-1/2}: slip increments dt times the relative
+  // velocity; vx = vy = nullptr: at rest): advances the damage of the cohesive springs
+  // (dissipation into state->dissipated_J; fully open springs, w = 0, leave state->softening
+  // with state->open_time_s = time_s), then the contact
   // pairs at the new weights, and writes both forces to block_edge_forces(). Returns the
   // frictional work of this increment (contact.h D_step). A record started since the last call
   // may be left out: its copies still coincide, so its forces and state changes are zero.
-  double compute_forces(const double* ux, const double* uy, const double* vx, const double* vy,
-                        double dt, FractureState* state);
+  double compute_forces(double time_s, const double* ux, const double* uy, const double* vx,
+                        const double* vy, double dt, FractureState* state);
   // Per block edge (3 num_blocks entries) after compute_forces(); nullptr before the first
   // split. The force on node 3 b + j is [3 b + j].start + [3 b + (j + 2) % 3].end.
   const BlockEdgeForce* block_edge_forces() const {
     return edge_forces_.empty() ? nullptr : edge_forces_.data();
   }
   // compute_forces(), then the forces added to (fx, fy).
-  double add_forces(const double* ux, const double* uy, const double* vx, const double* vy,
-                    double dt, FractureState* state, double* fx, double* fy);
+  double add_forces(double time_s, const double* ux, const double* uy, const double* vx,
+                    const double* vy, double dt, FractureState* state, double* fx, double* fy);
 
   // Elastic energy held by the cohesive springs at u: sum w k_c A (delta_n^2 + delta_s^2) / 2.
   double stored_J(const double* ux, const double* uy, const FractureState& state) const;

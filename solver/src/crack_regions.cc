@@ -7,6 +7,7 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <variant>
 
 #include "edge_copies.h"
@@ -144,6 +145,104 @@ CrackRegionLengths crack_region_lengths(const CrackRegionGeometry& geometry, con
   return l;
 }
 
+namespace {
+
+// The features (perpendicular flaw, hole, inclined flaw: bits 0, 1, 2) a point lies within
+// `reach_m` of; the exact distance only inside a feature's bounding box widened by the reach.
+class FeatureReach {
+ public:
+  FeatureReach(const CrackRegionGeometry& g, double reach_m)
+      : features_{&g.perpendicular_boundary, &g.hole_boundary, &g.inclined_boundary},
+        reach_m_(reach_m) {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    for (int f = 0; f < 3; ++f) {
+      Box b{inf, inf, -inf, -inf};
+      for (const data::Point2& q : *features_[f]) {
+        b = {std::min(b.x0, q.x), std::min(b.y0, q.y), std::max(b.x1, q.x), std::max(b.y1, q.y)};
+      }
+      boxes_[f] = {b.x0 - reach_m, b.y0 - reach_m, b.x1 + reach_m, b.y1 + reach_m};
+    }
+  }
+  std::uint8_t bits(data::Point2 p) const {
+    std::uint8_t bits = 0;
+    for (int f = 0; f < 3; ++f) {
+      const Box& b = boxes_[f];
+      if (p.x < b.x0 || p.x > b.x1 || p.y < b.y0 || p.y > b.y1) continue;
+      if (distance_to_polygon(*features_[f], p) <= reach_m_) bits |= 1u << f;
+    }
+    return bits;
+  }
+
+ private:
+  struct Box {
+    double x0, y0, x1, y1;
+  };
+  const std::vector<data::Point2>* features_[3];
+  Box boxes_[3];
+  double reach_m_;
+};
+
+// Both bits f and g set.
+bool reaches_both(std::uint8_t bits, int f, int g) { return (bits >> f & 1u) && (bits >> g & 1u); }
+
+struct OpenEdge {
+  int v0, v1, region;  // mesh vertices; region of the midpoint
+  double length_m;
+  std::uint8_t reaches;  // FeatureReach bits of either end
+};
+
+OpenEdge open_edge(const CrackRegionGeometry& geometry, const Model& model,
+                   const FeatureReach& reach, int e) {
+  const detail::EdgeCopies c = detail::edge_copies(model, e);
+  const data::Point2 p0{model.x0[c.a0], model.y0[c.a0]}, p1{model.x0[c.a1], model.y0[c.a1]};
+  const data::Point2 mid{0.5 * (p0.x + p1.x), 0.5 * (p0.y + p1.y)};
+  return {model.vertex[c.a0], model.vertex[c.a1], crack_region(geometry, mid), model.edge_length[e],
+          static_cast<std::uint8_t>(reach.bits(p0) | reach.bits(p1))};
+}
+
+// Union-find over the mesh vertices: open edges joined at shared vertices are one crack.
+class VertexSets {
+ public:
+  explicit VertexSets(const Model& model) {
+    int n = 0;
+    for (const int v : model.vertex) n = std::max(n, v + 1);
+    parent_.resize(n);
+    std::iota(parent_.begin(), parent_.end(), 0);
+  }
+  int size() const { return static_cast<int>(parent_.size()); }
+  int find(int v) {
+    while (parent_[v] != v) v = parent_[v] = parent_[parent_[v]];
+    return v;
+  }
+  // The root of the joined set (the smaller root); `absorbed` the other one, -1 if none.
+  int join(int a, int b, int* absorbed) {
+    a = find(a);
+    b = find(b);
+    *absorbed = -1;
+    if (a == b) return a;
+    if (a > b) std::swap(a, b);
+    parent_[b] = a;
+    *absorbed = b;
+    return a;
+  }
+
+ private:
+  std::vector<int> parent_;
+};
+
+void check_lengths(const char* what, double min_length_m, double link_reach_m) {
+  if (!(min_length_m >= 0.0) || !std::isfinite(min_length_m)) {
+    throw std::invalid_argument(std::string(what) +
+                                ": the minimum length must be finite and not negative");
+  }
+  if (!(link_reach_m >= 0.0) || !std::isfinite(link_reach_m)) {
+    throw std::invalid_argument(std::string(what) +
+                                ": the link reach must be finite and not negative");
+  }
+}
+
+}  // namespace
+
 OpenCracks open_cracks(const CrackRegionGeometry& geometry, const Model& model,
                        const std::vector<float>& final_weight, double min_length_m,
                        double link_reach_m) {
@@ -152,68 +251,23 @@ OpenCracks open_cracks(const CrackRegionGeometry& geometry, const Model& model,
     throw std::invalid_argument("open_cracks: " + std::to_string(final_weight.size()) +
                                 " final weights for " + std::to_string(springs) + " semi-springs");
   }
-  if (!(min_length_m >= 0.0) || !std::isfinite(min_length_m)) {
-    throw std::invalid_argument("open_cracks: the minimum length must be finite and not negative");
-  }
-  if (!(link_reach_m >= 0.0) || !std::isfinite(link_reach_m)) {
-    throw std::invalid_argument("open_cracks: the link reach must be finite and not negative");
-  }
-  int num_vertices = 0;
-  for (const int v : model.vertex) num_vertices = std::max(num_vertices, v + 1);
-  std::vector<int> parent(num_vertices);
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int v) {
-    while (parent[v] != v) v = parent[v] = parent[parent[v]];
-    return v;
-  };
-  struct OpenEdge {
-    int v0, v1, region;
-    double length_m;
-    std::uint8_t reaches;  // bit f: an end within the reach of feature f (`features` order)
-  };
-  // The features a point lies within the reach of, as bits; the exact distance only inside
-  // the feature's bounding box widened by the reach.
-  const std::vector<data::Point2>* features[] = {
-      &geometry.perpendicular_boundary, &geometry.hole_boundary, &geometry.inclined_boundary};
-  struct Box {
-    double x0, y0, x1, y1;
-  };
-  Box boxes[3];
-  for (int f = 0; f < 3; ++f) {
-    Box b{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-          -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
-    for (const data::Point2& q : *features[f]) {
-      b = {std::min(b.x0, q.x), std::min(b.y0, q.y), std::max(b.x1, q.x), std::max(b.y1, q.y)};
-    }
-    boxes[f] = {b.x0 - link_reach_m, b.y0 - link_reach_m, b.x1 + link_reach_m, b.y1 + link_reach_m};
-  }
-  auto reaches = [&](data::Point2 p) {
-    std::uint8_t bits = 0;
-    for (int f = 0; f < 3; ++f) {
-      const Box& b = boxes[f];
-      if (p.x < b.x0 || p.x > b.x1 || p.y < b.y0 || p.y > b.y1) continue;
-      if (distance_to_polygon(*features[f], p) <= link_reach_m) bits |= 1u << f;
-    }
-    return bits;
-  };
+  check_lengths("open_cracks", min_length_m, link_reach_m);
+  const FeatureReach reach(geometry, link_reach_m);
+  VertexSets sets(model);
   std::vector<OpenEdge> open;
   for (int e = 0; e < model.num_edges; ++e) {
     if (final_weight[2 * e] > 0.0f || final_weight[2 * e + 1] > 0.0f) continue;
-    const detail::EdgeCopies c = detail::edge_copies(model, e);
-    const data::Point2 p0{model.x0[c.a0], model.y0[c.a0]}, p1{model.x0[c.a1], model.y0[c.a1]};
-    const data::Point2 mid{0.5 * (p0.x + p1.x), 0.5 * (p0.y + p1.y)};
-    const OpenEdge o{model.vertex[c.a0], model.vertex[c.a1], crack_region(geometry, mid),
-                     model.edge_length[e], static_cast<std::uint8_t>(reaches(p0) | reaches(p1))};
-    const int r0 = find(o.v0), r1 = find(o.v1);
-    if (r0 != r1) parent[std::max(r0, r1)] = std::min(r0, r1);
+    const OpenEdge o = open_edge(geometry, model, reach, e);
+    int absorbed;
+    sets.join(o.v0, o.v1, &absorbed);
     open.push_back(o);
   }
-  // Per crack (labelled by its root vertex): its length in each region.
-  std::vector<int> crack_of(num_vertices, -1);
+  // Per crack (labelled by its root vertex): its length in each region, the features reached.
+  std::vector<int> crack_of(sets.size(), -1);
   std::vector<std::array<double, kNumCrackRegions>> by_region;
-  std::vector<std::uint8_t> reached;  // per crack: the features it reaches, as bits
+  std::vector<std::uint8_t> reached;
   for (const OpenEdge& o : open) {
-    int& id = crack_of[find(o.v0)];
+    int& id = crack_of[sets.find(o.v0)];
     if (id < 0) {
       id = static_cast<int>(by_region.size());
       by_region.push_back({});
@@ -231,12 +285,54 @@ OpenCracks open_cracks(const CrackRegionGeometry& geometry, const Model& model,
         static_cast<int>(std::max_element(lengths.begin(), lengths.end()) - lengths.begin());
     ++out.count[region];
     out.longest_m[region] = std::max(out.longest_m[region], total);
-    const auto both = [&](int f, int g) {
-      return (reached[id] >> f & 1u) && (reached[id] >> g & 1u);
-    };
-    out.links.perpendicular_hole += both(0, 1) ? 1 : 0;
-    out.links.hole_inclined += both(1, 2) ? 1 : 0;
-    out.links.perpendicular_inclined += both(0, 2) ? 1 : 0;
+    out.links.perpendicular_hole += reaches_both(reached[id], 0, 1) ? 1 : 0;
+    out.links.hole_inclined += reaches_both(reached[id], 1, 2) ? 1 : 0;
+    out.links.perpendicular_inclined += reaches_both(reached[id], 0, 2) ? 1 : 0;
+  }
+  return out;
+}
+
+OpenCrackLinkTimes open_crack_link_times(const CrackRegionGeometry& geometry, const Model& model,
+                                         const std::vector<double>& open_time_s,
+                                         double min_length_m, double link_reach_m) {
+  const int springs = model.num_springs();
+  if (static_cast<int>(open_time_s.size()) != springs) {
+    throw std::invalid_argument("open_crack_link_times: " + std::to_string(open_time_s.size()) +
+                                " open times for " + std::to_string(springs) + " semi-springs");
+  }
+  check_lengths("open_crack_link_times", min_length_m, link_reach_m);
+  const FeatureReach reach(geometry, link_reach_m);
+  // The open edges in the order they opened (the later of their two semi-springs), then by edge.
+  std::vector<std::pair<double, int>> order;
+  for (int e = 0; e < model.num_edges; ++e) {
+    const double t = std::max(open_time_s[2 * e], open_time_s[2 * e + 1]);
+    if (std::isfinite(t)) order.emplace_back(t, e);
+  }
+  std::sort(order.begin(), order.end());
+  // Grown edge by edge: per root vertex the crack's length and the features it reaches.
+  VertexSets sets(model);
+  std::vector<double> length_m(sets.size(), 0.0);
+  std::vector<std::uint8_t> reached(sets.size(), 0);
+  OpenCrackLinkTimes out;
+  double* link_s[3] = {&out.perpendicular_hole_s, &out.hole_inclined_s,
+                       &out.perpendicular_inclined_s};
+  const int features[3][2] = {{0, 1}, {1, 2}, {0, 2}};
+  for (const auto& [t, e] : order) {
+    const OpenEdge o = open_edge(geometry, model, reach, e);
+    int absorbed;
+    const int root = sets.join(o.v0, o.v1, &absorbed);
+    if (absorbed >= 0) {
+      length_m[root] += length_m[absorbed];
+      reached[root] |= reached[absorbed];
+    }
+    length_m[root] += o.length_m;
+    reached[root] |= o.reaches;
+    if (length_m[root] < min_length_m) continue;
+    for (int k = 0; k < 3; ++k) {
+      if (std::isinf(*link_s[k]) && reaches_both(reached[root], features[k][0], features[k][1])) {
+        *link_s[k] = t;
+      }
+    }
   }
   return out;
 }

@@ -186,7 +186,11 @@ int update_fracture(const Model& model, const data::Material& material, double t
     std::size_t keep = 0;
     for (const int sp : state->softening) {
       state->dissipated_J += advance_damage(model, material, ux, uy, sp, state);
-      if (state->weight[sp] > 0.0f) state->softening[keep++] = sp;
+      if (state->weight[sp] > 0.0f) {
+        state->softening[keep++] = sp;
+      } else {
+        state->open_time_s[sp] = time_s;
+      }
     }
     state->softening.resize(keep);
   }
@@ -232,12 +236,17 @@ int update_fracture(const Model& model, const data::Material& material, double t
     if (softens) {
       state->onset_shear_strength_Pa[sp] = spring_shear_strength_Pa(material, p);
       ev.energy_J = advance_damage(model, material, ux, uy, sp, state);
-      if (state->weight[sp] > 0.0f) state->softening.push_back(sp);
+      if (state->weight[sp] > 0.0f) {
+        state->softening.push_back(sp);
+      } else {
+        state->open_time_s[sp] = time_s;
+      }
     } else {
       // F^2 / (2 K) per component, F = sigma A.
       ev.energy_J = 0.5 * (sn * area) * (sn * area) / model.spring_kn[e] +
                     0.5 * (tau * area) * (tau * area) / model.spring_ks[e];
       state->weight[sp] = 0.0f;
+      state->open_time_s[sp] = time_s;
     }
     state->dissipated_J += ev.energy_J;
     events->push_back(ev);

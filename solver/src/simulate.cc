@@ -435,8 +435,8 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
       // them: they do not depend on the grouping, and the breaking check below needs the
       // stresses. An interface split below starts with coincident copies: no force this step.
       if (interfaces) {
-        friction +=
-            interfaces->compute_forces(ux.data(), uy.data(), vx.data(), vy.data(), dt, &fracture);
+        friction += interfaces->compute_forces(t, ux.data(), uy.data(), vx.data(), vy.data(), dt,
+                                               &fracture);
       }
       shared_block_forces(kernel, ux.data(), uy.data(), nb, options.num_threads, node_fx.data(),
                           node_fy.data(), options.fracture ? block_stress.data() : nullptr,
@@ -819,6 +819,7 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
 
   r.spring_intact = fracture.intact;
   r.spring_weight = fracture.weight;
+  r.spring_open_time_s = fracture.open_time_s;
   if (contacts) r.contact_builds = contacts->builds();
 
   // Face waves: one sample per step from t = -pad dt, the incident wave from the pulse itself

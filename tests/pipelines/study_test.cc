@@ -180,11 +180,19 @@ TEST(Study, OneCoarseSceneGivesAStructuredAndSaneSummary) {
   for (const char* t : {"T1", "T2", "T3", "T4", "T5"}) {
     all_open_cracks += std::stoi(r.at(std::string(t) + "_open_cracks"));
   }
+  // A link counted at the end has the time it formed, after the first crack; one not counted has
+  // none.
   for (const char* link : {"perpendicular_to_hole", "hole_to_inclined", "flaw_to_flaw"}) {
     SCOPED_TRACE(link);
     const int n = std::stoi(r.at(std::string("open_cracks_") + link));
     EXPECT_GE(n, 0);
     EXPECT_LE(n, all_open_cracks);
+    const std::string formed = r.at(std::string(link) + "_link_us");
+    EXPECT_EQ(formed.empty(), n == 0) << formed;
+    if (!formed.empty()) {
+      EXPECT_GE(std::stod(formed), first);
+      EXPECT_LE(std::stod(formed), std::stod(r.at("end_time_us")));
+    }
   }
   const auto cracks = read_csv(dir / "specimen-III-150MPa" / "cracks.csv");
   EXPECT_NEAR(static_cast<double>(cracks.size()), in_regions, 0.5);
@@ -386,6 +394,8 @@ TEST(Study, WithoutHoleMeshesTheHoleAndLeavesItsLinksEmpty) {
     EXPECT_EQ(removed.at(link), "") << link;
     EXPECT_NE(kept.at(link), "") << link;
   }
+  EXPECT_EQ(removed.at("perpendicular_to_hole_link_us"), "");
+  EXPECT_EQ(removed.at("hole_to_inclined_link_us"), "");
   EXPECT_NE(removed.at("open_cracks_flaw_to_flaw"), "");
 }
 

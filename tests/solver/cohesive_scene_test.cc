@@ -12,6 +12,7 @@
 #include "kolsky/solver/case_output.h"
 #include "kolsky/solver/mesh.h"
 #include "kolsky/solver/simulate.h"
+#include "solver_test_util.h"
 
 namespace kolsky::solver {
 namespace {
@@ -42,6 +43,7 @@ TEST(CohesiveScene, SpecimenIIISharedNodesWithSofteningAndContactBalancesItsEner
   const SimulationResult r = simulate(model, sc.bars, sc.loading, opt);
   ASSERT_TRUE(r.ok()) << r.message;
   ASSERT_FALSE(r.cracks.empty());
+  testing::expect_open_times_match_the_weights(r);
   const Energy& last = r.frames.back().energy;
   EXPECT_GT(last.fracture_J, 0.0);
   double worst = 0.0;

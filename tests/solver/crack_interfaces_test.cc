@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -77,14 +78,14 @@ struct Traction {
   double normal_Pa, shear_Pa;
 };
 
-// One add_forces call at the given separation; the traction on block b's side (force / area,
-// tension positive).
+// One add_forces call at the given separation (at time_s); the traction on block b's side
+// (force / area, tension positive).
 Traction step(detail::CrackInterfaces& coh, const Model& m, int e, double normal, double slip,
-              FractureState* st) {
+              FractureState* st, double time_s = 0.0) {
   std::vector<double> ux, uy;
   separate(m, e, normal, slip, &ux, &uy);
   std::vector<double> fx(m.num_nodes(), 0.0), fy(m.num_nodes(), 0.0);
-  coh.add_forces(ux.data(), uy.data(), nullptr, nullptr, 0.0, st, fx.data(), fy.data());
+  coh.add_forces(time_s, ux.data(), uy.data(), nullptr, nullptr, 0.0, st, fx.data(), fy.data());
   double Fx = 0.0, Fy = 0.0;
   const int b = m.edge_block_b[e];
   for (int i = 0; i < 3; ++i) {
@@ -178,13 +179,19 @@ TEST(Cohesive, OpeningFollowsTheBilinearLawAndDissipatesGByHand) {
   EXPECT_NEAR(t.normal_Pa, -w_mid * k * 0.5 * mid, kTractionTolerance * f);
   EXPECT_EQ(st.dissipated_J, before);
 
-  // On to full separation: traction 0, weight 0, the spring leaves the list, G A dissipated.
+  // On to full separation: traction 0, weight 0, the spring leaves the list, G A dissipated;
+  // its open time is that of the first increment at or past df.
+  EXPECT_EQ(st.open_time_s[sp], std::numeric_limits<double>::infinity());
+  double first_open_s = std::numeric_limits<double>::infinity();
   for (int i = 1; i <= kIncrements; ++i) {
-    t = step(coh, m, e, mid + (1.1 * df - mid) * i / kIncrements, 0.0, &st);
+    const double delta = mid + (1.1 * df - mid) * i / kIncrements, time_s = 1e-6 * i;
+    if (delta >= df && !std::isfinite(first_open_s)) first_open_s = time_s;
+    t = step(coh, m, e, delta, 0.0, &st, time_s);
   }
   EXPECT_EQ(t.normal_Pa, 0.0);
   EXPECT_EQ(st.weight[sp], 0.0f);
   EXPECT_TRUE(st.softening.empty());
+  EXPECT_EQ(st.open_time_s[sp], first_open_s);
   EXPECT_NEAR(st.dissipated_J, G * area, kDissipationTolerance * G * area);
 }
 
@@ -234,9 +241,12 @@ TEST(Cohesive, AnOnsetModeWithoutEnoughEnergyBreaksAtOnce) {
   {
     detail::CrackInterfaces coh(m, mat, cohesive_only(m));
     FractureState st(m);
-    coh.start(onset(sp, FractureMode::shear), &st);
+    CrackEvent ev = onset(sp, FractureMode::shear);
+    ev.time_s = 3e-6;
+    coh.start(ev, &st);
     EXPECT_EQ(st.weight[sp], 0.0f);
     EXPECT_TRUE(st.softening.empty());
+    EXPECT_EQ(st.open_time_s[sp], 3e-6);  // open at its onset
   }
   // G_II below the law's elastic energy at the onset (2 G / f <= f / k): brittle too.
   const double Gs = mat.youngs_modulus_Pa / (2.0 * (1.0 + mat.poisson_ratio));
@@ -264,7 +274,7 @@ Force contact_step(detail::CrackInterfaces& ci, const Model& m, int e, double no
   separate(m, e, 0.0, slip_rate, &vx, &vy);
   std::vector<double> fx(m.num_nodes(), 0.0), fy(m.num_nodes(), 0.0);
   *friction +=
-      ci.add_forces(ux.data(), uy.data(), vx.data(), vy.data(), dt, st, fx.data(), fy.data());
+      ci.add_forces(0.0, ux.data(), uy.data(), vx.data(), vy.data(), dt, st, fx.data(), fy.data());
   double Fx = 0.0, Fy = 0.0;
   const int b = m.edge_block_b[e];
   for (int i = 0; i < 3; ++i) {
@@ -404,8 +414,8 @@ TEST(CrackInterfaces, ManyInterfacesGiveTheSameResultOnOneAndTwoThreadsAndOnlyIn
     std::vector<std::vector<double>> fx(2, std::vector<double>(nn, 0.0)), fy = fx;
     double friction[2];
     for (int t = 0; t < 2; ++t) {
-      friction[t] = ci[t].add_forces(ux.data(), uy.data(), vx.data(), vy.data(), 1e-8, &st[t],
-                                     fx[t].data(), fy[t].data());
+      friction[t] = ci[t].add_forces(1e-8 * step, ux.data(), uy.data(), vx.data(), vy.data(), 1e-8,
+                                     &st[t], fx[t].data(), fy[t].data());
     }
     ASSERT_EQ(fx[0], fx[1]) << "step " << step;
     ASSERT_EQ(fy[0], fy[1]) << "step " << step;
@@ -413,6 +423,7 @@ TEST(CrackInterfaces, ManyInterfacesGiveTheSameResultOnOneAndTwoThreadsAndOnlyIn
     ASSERT_EQ(st[0].dissipated_J, st[1].dissipated_J) << "step " << step;
     ASSERT_EQ(st[0].weight, st[1].weight) << "step " << step;
     ASSERT_EQ(st[0].softening, st[1].softening) << "step " << step;
+    ASSERT_EQ(st[0].open_time_s, st[1].open_time_s) << "step " << step;
     ASSERT_EQ(ci[0].contact_stored_J(), ci[1].contact_stored_J()) << "step " << step;
     ASSERT_EQ(ci[0].active_pairs(), ci[1].active_pairs()) << "step " << step;
     double sx = 0.0, sy = 0.0, moment = 0.0;

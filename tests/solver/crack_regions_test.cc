@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <stdexcept>
 #include <utility>
@@ -284,6 +285,81 @@ TEST(CrackRegions, OpenCracksLinkTheFeaturesTheyReach) {
   const OpenCracks long_only = open_cracks(g, model, weight, 40e-3, 1e-3);
   EXPECT_EQ(long_only.links.perpendicular_inclined, 0);
   EXPECT_EQ(long_only.links.perpendicular_hole, 0);
+}
+
+// Gives the grid edges on the horizontal line y = y_mm from x_from_mm to x_to_mm the open time
+// time_us(x of the edge's midpoint, mm) (us) on both semi-springs. Returns how many.
+template <typename F>
+int open_line_at(const Model& m, double y_mm, double from_mm, double to_mm, F time_us,
+                 std::vector<double>* open_time_s) {
+  int opened = 0;
+  for (int e = 0; e < m.num_edges; ++e) {
+    const int a = 3 * m.edge_block_a[e] + m.edge_local_a[e];
+    const int b = 3 * m.edge_block_a[e] + (m.edge_local_a[e] + 1) % 3;
+    if (std::abs(m.y0[a] * 1e3 - y_mm) > 1e-9 || std::abs(m.y0[b] * 1e3 - y_mm) > 1e-9) continue;
+    const double ax = m.x0[a] * 1e3, bx = m.x0[b] * 1e3;
+    if (std::min(ax, bx) < from_mm - 1e-9 || std::max(ax, bx) > to_mm + 1e-9) continue;
+    (*open_time_s)[2 * e] = (*open_time_s)[2 * e + 1] = 1e-6 * time_us(0.5 * (ax + bx));
+    ++opened;
+  }
+  return opened;
+}
+
+TEST(CrackRegions, LinksFormWhenTheirCrackFirstReachesBothFeatures) {
+  // The cracks of OpenCracksLinkTheFeaturesTheyReach, opening edge by edge.
+  const CrackRegionGeometry g = crack_region_geometry(study_specimen("specimen-III-100MPa.toml"));
+  data::Material mat;
+  mat.density_kg_m3 = 2650;
+  mat.youngs_modulus_Pa = 60e9;
+  mat.poisson_ratio = 0.25;
+  data::MeshSettings ms;
+  ms.max_element_size_m = 1e-3;
+  const Model model =
+      build_model(testing::square_grid(76, 44, 1e-3, -38e-3, -22e-3), mat, ms, 0.01);
+  std::vector<double> open_s(model.num_springs(), std::numeric_limits<double>::infinity());
+  // From the hole toward the perpendicular flaw, 1 us an edge: the last edge (midpoint -16.5 mm)
+  // reaches the flaw at 11.5 us.
+  ASSERT_EQ(open_line_at(
+                model, 0.0, -17.0, -5.0, [](double x) { return -5.0 - x; }, &open_s),
+            12);
+  // From both ends toward the middle (x = 10.5 mm): two cracks, one at each feature, that become
+  // one when the middle edge opens at 30 us.
+  ASSERT_EQ(
+      open_line_at(
+          model, -1.0, 5.0, 16.0, [](double x) { return 30.0 - std::abs(x - 10.5); }, &open_s),
+      11);
+  // Left to right from the perpendicular flaw: the inclined flaw is reached by the last edge
+  // (midpoint 19.5 mm) at 76.5 us.
+  ASSERT_EQ(open_line_at(
+                model, 6.0, -17.0, 20.0, [](double x) { return 40.0 + x + 17.0; }, &open_s),
+            37);
+  // A crack reaching one feature only, open early.
+  ASSERT_EQ(open_line_at(
+                model, -5.0, -17.0, -12.0, [](double) { return 1.0; }, &open_s),
+            5);
+
+  const OpenCrackLinkTimes t = open_crack_link_times(g, model, open_s, 2e-3, 1e-3);
+  EXPECT_NEAR(t.perpendicular_hole_s, 11.5e-6, 1e-12);
+  EXPECT_NEAR(t.hole_inclined_s, 30e-6, 1e-12);
+  EXPECT_NEAR(t.perpendicular_inclined_s, 76.5e-6, 1e-12);
+  // The same cracks at the end, as open_cracks() counts them from the final weights.
+  std::vector<float> weight(model.num_springs(), 1.0f);
+  for (int sp = 0; sp < model.num_springs(); ++sp) {
+    if (std::isfinite(open_s[sp])) weight[sp] = 0.0f;
+  }
+  const OpenCracks c = open_cracks(g, model, weight, 2e-3, 1e-3);
+  EXPECT_EQ(c.links.perpendicular_hole, 1);
+  EXPECT_EQ(c.links.hole_inclined, 1);
+  EXPECT_EQ(c.links.perpendicular_inclined, 1);
+  // Below the minimum length no link forms; bad input is refused.
+  const OpenCrackLinkTimes none = open_crack_link_times(g, model, open_s, 40e-3, 1e-3);
+  EXPECT_TRUE(std::isinf(none.perpendicular_hole_s));
+  EXPECT_TRUE(std::isinf(none.hole_inclined_s));
+  EXPECT_TRUE(std::isinf(none.perpendicular_inclined_s));
+  open_s.pop_back();
+  EXPECT_THROW(open_crack_link_times(g, model, open_s, 2e-3, 1e-3), std::invalid_argument);
+  open_s.push_back(std::numeric_limits<double>::infinity());
+  EXPECT_THROW(open_crack_link_times(g, model, open_s, 2e-3, -1.0), std::invalid_argument);
 }
 
 }  // namespace

@@ -1,6 +1,10 @@
 #pragma once
 // Inputs shared by the solver tests: built in code, SI units.
+#include <gtest/gtest.h>
+
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include "kolsky/data/bars.h"
 #include "kolsky/data/material.h"
@@ -8,6 +12,7 @@
 #include "kolsky/data/specimen.h"
 #include "kolsky/solver/mesh.h"
 #include "kolsky/solver/model.h"
+#include "kolsky/solver/simulate.h"
 
 namespace kolsky::solver::testing {
 
@@ -76,6 +81,24 @@ inline data::Bar steel_bar(double gauge_distance_m) {
 
 inline data::BarSetup steel_bars(double gauge_distance_m) {
   return {steel_bar(gauge_distance_m), steel_bar(gauge_distance_m)};
+}
+
+// SimulationResult::spring_open_time_s against the rest of the result: finite exactly where the
+// final weight is 0, never before the semi-spring's crack event nor after the end of the run.
+inline void expect_open_times_match_the_weights(const SimulationResult& r) {
+  ASSERT_EQ(r.spring_open_time_s.size(), r.spring_weight.size());
+  std::vector<double> onset(r.spring_weight.size(), std::numeric_limits<double>::infinity());
+  for (const CrackEvent& ev : r.cracks) onset[ev.spring] = std::min(onset[ev.spring], ev.time_s);
+  int open = 0;
+  for (std::size_t sp = 0; sp < r.spring_weight.size(); ++sp) {
+    const double t = r.spring_open_time_s[sp];
+    ASSERT_EQ(std::isfinite(t), r.spring_weight[sp] == 0.0f) << "semi-spring " << sp;
+    if (!std::isfinite(t)) continue;
+    ++open;
+    EXPECT_GE(t, onset[sp]) << "semi-spring " << sp;
+    EXPECT_LE(t, r.end_time_s) << "semi-spring " << sp;
+  }
+  EXPECT_GT(open, 0) << "no semi-spring opened fully: the check checks nothing";
 }
 
 }  // namespace kolsky::solver::testing

@@ -15,6 +15,7 @@
 // share the ligament between the two features; which one a spring belongs to is the feature it
 // is nearer to. The classification uses positions only, not the order in which springs broke.
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -108,5 +109,22 @@ struct OpenCracks {
 OpenCracks open_cracks(const CrackRegionGeometry& geometry, const Model& model,
                        const std::vector<float>& final_weight, double min_length_m,
                        double link_reach_m);
+
+// When the links first form, as the open cracks grow through the run: an edge is open from the
+// later of its two semi-springs' open times (SimulationResult::spring_open_time_s: when the
+// weight reached 0), and a link forms when a crack of the edges open by then first reaches both
+// features (as in open_cracks()) at a length of at least `min_length_m`. At the end of the run
+// these are open_cracks()'s cracks, so a link counted there has a finite time here, and one
+// that never formed +infinity.
+struct OpenCrackLinkTimes {
+  double perpendicular_hole_s = std::numeric_limits<double>::infinity();
+  double hole_inclined_s = std::numeric_limits<double>::infinity();
+  double perpendicular_inclined_s = std::numeric_limits<double>::infinity();
+};
+// Throws std::invalid_argument when `open_time_s` does not hold one time per semi-spring of
+// `model`, or `min_length_m` or `link_reach_m` is negative or not finite.
+OpenCrackLinkTimes open_crack_link_times(const CrackRegionGeometry& geometry, const Model& model,
+                                         const std::vector<double>& open_time_s,
+                                         double min_length_m, double link_reach_m);
 
 }  // namespace kolsky::solver

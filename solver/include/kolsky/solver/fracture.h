@@ -18,6 +18,7 @@
 // stiffness per area) and then falls linearly to zero at delta_f = 2 G / f; the area under the
 // whole law is G. When delta_f <= delta_0 (or no G is given) breaking is brittle.
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -104,6 +105,8 @@ struct FractureState {
   std::vector<FractureMode> mode;    // none while intact
   std::vector<int> softening;        // cracked springs with 0 < weight (in order of onset)
   std::vector<double> max_opening_m, max_slip_m, onset_shear_strength_Pa;  // per spring
+  // When the weight reached 0 (fully open: no cohesion left; s), +infinity while it is above.
+  std::vector<double> open_time_s;
   double dissipated_J = 0.0;  // by breaking and softening, since t = 0
 
   explicit FractureState(const Model& model)
@@ -112,7 +115,8 @@ struct FractureState {
         mode(model.num_springs(), FractureMode::none),
         max_opening_m(model.num_springs(), 0.0),
         max_slip_m(model.num_springs(), 0.0),
-        onset_shear_strength_Pa(model.num_springs(), 0.0) {}
+        onset_shear_strength_Pa(model.num_springs(), 0.0),
+        open_time_s(model.num_springs(), std::numeric_limits<double>::infinity()) {}
   int num_broken() const;
 };
 

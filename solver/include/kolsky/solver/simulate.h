@@ -204,7 +204,9 @@ struct SimulationResult {
   std::vector<std::uint8_t> spring_intact;  // per semi-spring at the end
   std::vector<CrackEvent> cracks;           // every broken spring, in time order
   std::vector<float> spring_weight;         // per semi-spring at the end: 1 - damage
-  int contact_builds = 0;                   // broad-phase grid builds of face contact
+  // Per semi-spring: when its weight reached 0 (s), +infinity for one that never did.
+  std::vector<double> spring_open_time_s;
+  int contact_builds = 0;  // broad-phase grid builds of face contact
 
   bool ok() const { return termination == Termination::finished; }
 };
