@@ -61,7 +61,8 @@ def read_summary(root):
 def shielding_table(summary, rows, bare_summary, bare_rows):
     """The scenes with the hole and without it (--without-hole), one line per scene."""
     bare = {r.get("scene"): (i, r) for i, r in enumerate(bare_rows, start=2)}
-    print("| scene | hole | open cracks: flaw to hole / hole to flaw / flaw to flaw | "
+    print("| scene | hole | open cracks (first formed, us): flaw to hole / hole to flaw / "
+          "flaw to flaw | "
           "inclined flaw: first crack (us), sigma_1 peak before it (MPa) | "
           "cracked T2 / T3 / T4 (mm) | cracked of all semi-springs |")
     print("|---|---|---|---|---|---|")
@@ -73,8 +74,11 @@ def shielding_table(summary, rows, bare_summary, bare_rows):
                                      (b, f"{bare_summary}, line {j}", "removed")):
             if row.get("hole") != expected:
                 fail(f"{where}: column 'hole' is '{row.get('hole')}', expected '{expected}'")
-            links = " / ".join(row[f"open_cracks_{k}"] or "-" for k in
-                               ("perpendicular_to_hole", "hole_to_inclined", "flaw_to_flaw"))
+            cells = []
+            for k in ("perpendicular_to_hole", "hole_to_inclined", "flaw_to_flaw"):
+                count, formed = row.get(f"open_cracks_{k}", ""), row.get(f"{k}_link_us", "")
+                cells.append(f"{count} ({float(formed):.0f})" if formed else count or "-")
+            links = " / ".join(cells)
             end = row.get("inclined_flaw_prefailure_end_us", "")
             first = f"{float(end):.1f}" if end else "none"
             peak = num(row, "inclined_flaw_prefailure_peak_principal_MPa", where)
