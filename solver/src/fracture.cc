@@ -152,13 +152,24 @@ double mode_damage(double strength_Pa, double stiffness_Pa_m, const std::optiona
   return law.damage(max_separation_m);
 }
 
-// Advances the damage of a cracked, softening spring; returns the energy released.
+// Advances the damage of a cracked, softening spring; returns the energy released: with d' the
+// separation at the spring's last update (the last step's, as every softening spring is updated
+// every step; at the onset the current one), the trapezoid form
+//   (w_old - w_new) (K_n <d'_n>_+ <d_n>_+ + K_s d'_s d_s) / 2,
+// the trapezoid work of the spring force over the step less the change of its stored energy,
+// which is what the loop's energy account counts (crack_interfaces.h derives it). The one-point
+// form (w_old - w_new) K d^2 / 2 over-counted G A by 13 % on the strip of
+// Softening.CrackAcrossAStrip* at 1 mm, where the stiff springs open by a jump.
 double advance_damage(const Model& model, const data::Material& material, const double* ux,
-                      const double* uy, int sp, FractureState* state) {
+                      const double* uy, int sp, bool onset, FractureState* state) {
   const int e = sp / 2;
   const double area = 0.5 * model.thickness_m * model.edge_length[e];
   double dn, ds;
   spring_separation(model, ux, uy, sp, &dn, &ds);
+  const double dn_last = onset ? dn : state->last_opening_m[sp];
+  const double ds_last = onset ? ds : state->last_slip_m[sp];
+  state->last_opening_m[sp] = dn;
+  state->last_slip_m[sp] = ds;
   state->max_opening_m[sp] = std::max(state->max_opening_m[sp], dn);
   state->max_slip_m[sp] = std::max(state->max_slip_m[sp], std::abs(ds));
   const double d1 = mode_damage(material.tensile_strength_Pa, model.spring_kn[e] / area,
@@ -169,9 +180,10 @@ double advance_damage(const Model& model, const data::Material& material, const 
   const double w_new = std::min(w_old, 1.0 - std::max(d1, d2));
   if (!(w_new < w_old)) return 0.0;
   state->weight[sp] = static_cast<float>(w_new);
-  // Released at fixed separation; in compression the normal part goes to the contact pair.
-  const double dn_t = std::max(dn, 0.0);
-  return (w_old - w_new) * 0.5 * (model.spring_kn[e] * dn_t * dn_t + model.spring_ks[e] * ds * ds);
+  // In compression the normal part goes to the contact pair.
+  return (w_old - w_new) * 0.5 *
+         (model.spring_kn[e] * std::max(dn_last, 0.0) * std::max(dn, 0.0) +
+          model.spring_ks[e] * ds_last * ds);
 }
 
 }  // namespace
@@ -185,7 +197,7 @@ int update_fracture(const Model& model, const data::Material& material, double t
   if (!state->softening.empty()) {
     std::size_t keep = 0;
     for (const int sp : state->softening) {
-      state->dissipated_J += advance_damage(model, material, ux, uy, sp, state);
+      state->dissipated_J += advance_damage(model, material, ux, uy, sp, false, state);
       if (state->weight[sp] > 0.0f) {
         state->softening[keep++] = sp;
       } else {
@@ -235,7 +247,7 @@ int update_fracture(const Model& model, const data::Material& material, double t
     state->mode[sp] = mode;
     if (softens) {
       state->onset_shear_strength_Pa[sp] = spring_shear_strength_Pa(material, p);
-      ev.energy_J = advance_damage(model, material, ux, uy, sp, state);
+      ev.energy_J = advance_damage(model, material, ux, uy, sp, true, state);
       if (state->weight[sp] > 0.0f) {
         state->softening.push_back(sp);
       } else {

@@ -122,8 +122,10 @@ void check_strip_crack(data::IntactInterfaces interfaces, double notch_m) {
   }
 }
 
-// DISABLED: fails at h = 1 mm (+13.8 % of G A; 0.5 mm: +9.3 %): springs next to the crack line
-// crack too and dissipate (108 cracked for 8 on the line). See docs/fracture.md.
+// DISABLED: fails at h = 1 mm (+11.2 % of G A; 0.5 mm: +7.7 %; +13.8 % and +9.3 % with the
+// one-point dissipation before 2026-12-20): springs next to the crack line crack too and
+// dissipate (108 cracked for 8 on the line); with the shared mode's 1 mm notches only the line
+// cracks but it still dissipates +10.3 % (0.5 mm: +5.3 %). See docs/fracture.md.
 TEST(Softening, DISABLED_CrackAcrossAStripDissipatesGTimesItsAreaAtTwoElementSizes) {
   check_strip_crack(data::IntactInterfaces::springs, 0.0);
 }

@@ -105,6 +105,9 @@ struct FractureState {
   std::vector<FractureMode> mode;    // none while intact
   std::vector<int> softening;        // cracked springs with 0 < weight (in order of onset)
   std::vector<double> max_opening_m, max_slip_m, onset_shear_strength_Pa;  // per spring
+  // Separations of a softening spring at its last update (the springs mode's trapezoid
+  // dissipation, update_fracture()).
+  std::vector<double> last_opening_m, last_slip_m;
   // When the weight reached 0 (fully open: no cohesion left; s), +infinity while it is above.
   std::vector<double> open_time_s;
   double dissipated_J = 0.0;  // by breaking and softening, since t = 0
@@ -116,6 +119,8 @@ struct FractureState {
         max_opening_m(model.num_springs(), 0.0),
         max_slip_m(model.num_springs(), 0.0),
         onset_shear_strength_Pa(model.num_springs(), 0.0),
+        last_opening_m(model.num_springs(), 0.0),
+        last_slip_m(model.num_springs(), 0.0),
         open_time_s(model.num_springs(), std::numeric_limits<double>::infinity()) {}
   int num_broken() const;
 };
