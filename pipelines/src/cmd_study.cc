@@ -4,6 +4,7 @@
 // Runs the nine scenes specimen-{I,II,III}-{050,100,150}MPa.toml with fracture on and writes
 //   DIR/summary.csv, DIR/summary.md, DIR/summary.html   one row per scene
 //   DIR/SCENE/cracks.csv                                every broken spring with its region
+//   DIR/SCENE/open_cracks.csv                           open cracks per region at every frame
 //   DIR/SCENE/stress_paths/PATH.csv                     the scene's stress paths per frame
 //   DIR/SCENE.h5                                        the case file (--case-files only)
 #include <algorithm>
@@ -153,6 +154,42 @@ std::string num(double v, int precision = 4) {
   return s.str();
 }
 
+// DIR/SCENE/open_cracks.csv: the open cracks (as the summary counts them) at every output frame
+// and at the end of the run (the summary's state, a step or so after the last frame), from the
+// semi-springs' open times (solver::open_crack_history).
+void write_open_crack_history(const fs::path& path, const solver::CrackRegionGeometry& regions,
+                              const solver::Model& model, const solver::SimulationResult& r,
+                              const data::Scenario& s, const SceneRow& row) {
+  std::vector<double> times_s;
+  for (const auto& f : r.frames) times_s.push_back(f.time_s);
+  if (times_s.empty() || times_s.back() < r.end_time_s) times_s.push_back(r.end_time_s);
+  const auto history =
+      solver::open_crack_history(regions, model, r.spring_open_time_s, times_s,
+                                 kOpenCrackMinElements * s.mesh.max_element_size_m,
+                                 kOpenCrackReachElements * s.mesh.max_element_size_m);
+  std::ofstream out(path);
+  out << "time_us";
+  for (const char* what : {"_open_cracks", "_open_mm"}) {
+    for (int k = 0; k < solver::kNumCrackRegions; ++k) {
+      out << ',' << solver::crack_region_name(k) << what;
+    }
+  }
+  out << ",open_cracks_perpendicular_to_hole,open_cracks_hole_to_inclined,"
+         "open_cracks_flaw_to_flaw\n"
+      << std::setprecision(8);
+  for (std::size_t f = 0; f < history.size(); ++f) {
+    const solver::OpenCracks& c = history[f];
+    out << times_s[f] * 1e6;
+    for (const int n : c.count) out << ',' << n;
+    for (const double l : c.open_length_m) out << ',' << l * 1e3;
+    // A removed hole links nothing: empty cells, as in the summary.
+    const auto hole_link = [&](int n) { return row.hole ? std::to_string(n) : std::string(); };
+    out << ',' << hole_link(c.links.perpendicular_hole) << ',' << hole_link(c.links.hole_inclined)
+        << ',' << c.links.perpendicular_inclined << '\n';
+  }
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
 SceneRow run_scene(const StudyArgs& a, const std::string& scene,
                    const std::atomic<bool>* interrupt) {
   const fs::path file = fs::path(a.scenarios) / (scene + ".toml");
@@ -241,6 +278,7 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene,
            << solver::crack_region_name(solver::crack_region(regions, {c.x_m, c.y_m})) << '\n';
   }
   if (!cracks) throw std::runtime_error("cannot write " + (dir / "cracks.csv").string());
+  if (row.open_cracks) write_open_crack_history(dir / "open_cracks.csv", regions, model, r, s, row);
   if (a.case_files) {
     const fs::path case_path = fs::path(a.out) / (scene + ".h5");
     data::write_setup(case_path, s);

@@ -243,30 +243,24 @@ void check_lengths(const char* what, double min_length_m, double link_reach_m) {
 
 }  // namespace
 
-OpenCracks open_cracks(const CrackRegionGeometry& geometry, const Model& model,
-                       const std::vector<float>& final_weight, double min_length_m,
-                       double link_reach_m) {
-  const int springs = model.num_springs();
-  if (static_cast<int>(final_weight.size()) != springs) {
-    throw std::invalid_argument("open_cracks: " + std::to_string(final_weight.size()) +
-                                " final weights for " + std::to_string(springs) + " semi-springs");
-  }
-  check_lengths("open_cracks", min_length_m, link_reach_m);
-  const FeatureReach reach(geometry, link_reach_m);
+namespace {
+
+// The cracks of the open edges `open` (OpenCracks of open_cracks()).
+OpenCracks gather_cracks(const Model& model, const OpenEdge* open, std::size_t count,
+                         double min_length_m) {
   VertexSets sets(model);
-  std::vector<OpenEdge> open;
-  for (int e = 0; e < model.num_edges; ++e) {
-    if (final_weight[2 * e] > 0.0f || final_weight[2 * e + 1] > 0.0f) continue;
-    const OpenEdge o = open_edge(geometry, model, reach, e);
+  OpenCracks out;
+  for (std::size_t i = 0; i < count; ++i) {
     int absorbed;
-    sets.join(o.v0, o.v1, &absorbed);
-    open.push_back(o);
+    sets.join(open[i].v0, open[i].v1, &absorbed);
+    out.open_length_m[open[i].region] += open[i].length_m;
   }
   // Per crack (labelled by its root vertex): its length in each region, the features reached.
   std::vector<int> crack_of(sets.size(), -1);
   std::vector<std::array<double, kNumCrackRegions>> by_region;
   std::vector<std::uint8_t> reached;
-  for (const OpenEdge& o : open) {
+  for (std::size_t i = 0; i < count; ++i) {
+    const OpenEdge& o = open[i];
     int& id = crack_of[sets.find(o.v0)];
     if (id < 0) {
       id = static_cast<int>(by_region.size());
@@ -276,7 +270,6 @@ OpenCracks open_cracks(const CrackRegionGeometry& geometry, const Model& model,
     by_region[id][o.region] += o.length_m;
     reached[id] |= o.reaches;
   }
-  OpenCracks out;
   for (std::size_t id = 0; id < by_region.size(); ++id) {
     const auto& lengths = by_region[id];
     const double total = std::accumulate(lengths.begin(), lengths.end(), 0.0);
@@ -292,23 +285,80 @@ OpenCracks open_cracks(const CrackRegionGeometry& geometry, const Model& model,
   return out;
 }
 
-OpenCrackLinkTimes open_crack_link_times(const CrackRegionGeometry& geometry, const Model& model,
-                                         const std::vector<double>& open_time_s,
-                                         double min_length_m, double link_reach_m) {
+void check_open_times(const char* what, const Model& model,
+                      const std::vector<double>& open_time_s) {
   const int springs = model.num_springs();
   if (static_cast<int>(open_time_s.size()) != springs) {
-    throw std::invalid_argument("open_crack_link_times: " + std::to_string(open_time_s.size()) +
+    throw std::invalid_argument(std::string(what) + ": " + std::to_string(open_time_s.size()) +
                                 " open times for " + std::to_string(springs) + " semi-springs");
   }
-  check_lengths("open_crack_link_times", min_length_m, link_reach_m);
-  const FeatureReach reach(geometry, link_reach_m);
-  // The open edges in the order they opened (the later of their two semi-springs), then by edge.
+}
+
+// The open edges in the order they opened (the later of their two semi-springs' open times),
+// then by edge, with those times.
+std::vector<std::pair<double, OpenEdge>> edges_by_open_time(
+    const CrackRegionGeometry& geometry, const Model& model, const FeatureReach& reach,
+    const std::vector<double>& open_time_s) {
   std::vector<std::pair<double, int>> order;
   for (int e = 0; e < model.num_edges; ++e) {
     const double t = std::max(open_time_s[2 * e], open_time_s[2 * e + 1]);
     if (std::isfinite(t)) order.emplace_back(t, e);
   }
   std::sort(order.begin(), order.end());
+  std::vector<std::pair<double, OpenEdge>> out;
+  out.reserve(order.size());
+  for (const auto& [t, e] : order) out.emplace_back(t, open_edge(geometry, model, reach, e));
+  return out;
+}
+
+}  // namespace
+
+OpenCracks open_cracks(const CrackRegionGeometry& geometry, const Model& model,
+                       const std::vector<float>& final_weight, double min_length_m,
+                       double link_reach_m) {
+  const int springs = model.num_springs();
+  if (static_cast<int>(final_weight.size()) != springs) {
+    throw std::invalid_argument("open_cracks: " + std::to_string(final_weight.size()) +
+                                " final weights for " + std::to_string(springs) + " semi-springs");
+  }
+  check_lengths("open_cracks", min_length_m, link_reach_m);
+  const FeatureReach reach(geometry, link_reach_m);
+  std::vector<OpenEdge> open;
+  for (int e = 0; e < model.num_edges; ++e) {
+    if (final_weight[2 * e] > 0.0f || final_weight[2 * e + 1] > 0.0f) continue;
+    open.push_back(open_edge(geometry, model, reach, e));
+  }
+  return gather_cracks(model, open.data(), open.size(), min_length_m);
+}
+
+std::vector<OpenCracks> open_crack_history(const CrackRegionGeometry& geometry, const Model& model,
+                                           const std::vector<double>& open_time_s,
+                                           const std::vector<double>& times_s, double min_length_m,
+                                           double link_reach_m) {
+  check_open_times("open_crack_history", model, open_time_s);
+  check_lengths("open_crack_history", min_length_m, link_reach_m);
+  if (!std::is_sorted(times_s.begin(), times_s.end())) {
+    throw std::invalid_argument("open_crack_history: the times must be in ascending order");
+  }
+  const FeatureReach reach(geometry, link_reach_m);
+  const auto timed = edges_by_open_time(geometry, model, reach, open_time_s);
+  std::vector<OpenEdge> open;
+  open.reserve(timed.size());
+  std::vector<OpenCracks> out;
+  std::size_t next = 0;
+  for (const double t : times_s) {
+    while (next < timed.size() && timed[next].first <= t) open.push_back(timed[next++].second);
+    out.push_back(gather_cracks(model, open.data(), open.size(), min_length_m));
+  }
+  return out;
+}
+
+OpenCrackLinkTimes open_crack_link_times(const CrackRegionGeometry& geometry, const Model& model,
+                                         const std::vector<double>& open_time_s,
+                                         double min_length_m, double link_reach_m) {
+  check_open_times("open_crack_link_times", model, open_time_s);
+  check_lengths("open_crack_link_times", min_length_m, link_reach_m);
+  const FeatureReach reach(geometry, link_reach_m);
   // Grown edge by edge: per root vertex the crack's length and the features it reaches.
   VertexSets sets(model);
   std::vector<double> length_m(sets.size(), 0.0);
@@ -317,8 +367,7 @@ OpenCrackLinkTimes open_crack_link_times(const CrackRegionGeometry& geometry, co
   double* link_s[3] = {&out.perpendicular_hole_s, &out.hole_inclined_s,
                        &out.perpendicular_inclined_s};
   const int features[3][2] = {{0, 1}, {1, 2}, {0, 2}};
-  for (const auto& [t, e] : order) {
-    const OpenEdge o = open_edge(geometry, model, reach, e);
+  for (const auto& [t, o] : edges_by_open_time(geometry, model, reach, open_time_s)) {
     int absorbed;
     const int root = sets.join(o.v0, o.v1, &absorbed);
     if (absorbed >= 0) {

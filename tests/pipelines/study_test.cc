@@ -194,6 +194,29 @@ TEST(Study, OneCoarseSceneGivesAStructuredAndSaneSummary) {
       EXPECT_LE(std::stod(formed), std::stod(r.at("end_time_us")));
     }
   }
+  // The open-crack history: one row per frame in time order and one at the end of the run, open
+  // lengths never falling, the last row the summary's.
+  const auto history = read_csv(dir / "specimen-III-150MPa" / "open_cracks.csv");
+  ASSERT_FALSE(history.empty());
+  for (std::size_t f = 1; f < history.size(); ++f) {
+    EXPECT_GT(std::stod(history[f].at("time_us")), std::stod(history[f - 1].at("time_us")));
+    for (const char* t : {"T1", "T2", "T3", "T4", "T5"}) {
+      EXPECT_GE(std::stod(history[f].at(std::string(t) + "_open_mm")),
+                std::stod(history[f - 1].at(std::string(t) + "_open_mm")))
+          << t << " at row " << f;
+    }
+  }
+  const auto& final_row = history.back();
+  EXPECT_NEAR(std::stod(final_row.at("time_us")), std::stod(r.at("end_time_us")),
+              1e-3 * std::stod(r.at("end_time_us")));  // the summary prints 4 digits
+  for (const char* t : {"T1", "T2", "T3", "T4", "T5"}) {
+    EXPECT_EQ(final_row.at(std::string(t) + "_open_cracks"), r.at(std::string(t) + "_open_cracks"))
+        << t;
+  }
+  for (const char* link : {"perpendicular_to_hole", "hole_to_inclined", "flaw_to_flaw"}) {
+    const std::string column = std::string("open_cracks_") + link;
+    EXPECT_EQ(final_row.at(column), r.at(column)) << link;
+  }
   const auto cracks = read_csv(dir / "specimen-III-150MPa" / "cracks.csv");
   EXPECT_NEAR(static_cast<double>(cracks.size()), in_regions, 0.5);
   // Both study paths: the peaks sit at one of the 11 points, and the path CSVs agree.

@@ -235,6 +235,10 @@ TEST(CrackRegions, OpenCracksAreChainsOfFullyOpenEdgesPlacedByTheirLongestPart) 
     EXPECT_EQ(c.count[k], count[k]) << crack_region_name(k);
     EXPECT_NEAR(c.longest_m[k], longest[k], 1e-12) << crack_region_name(k);
   }
+  // The open length counts every fully open edge, however short its chain; not a half-open one.
+  EXPECT_NEAR(c.open_length_m[2], 1e-3, 1e-12);
+  EXPECT_EQ(c.open_length_m[1], 0.0);
+  EXPECT_NEAR(c.open_length_m[0], 17e-3, 1e-12);
   // Without a minimum length the isolated edge is a crack of T3 too; the half-open one is not.
   const OpenCracks all = open_cracks(g, model, weight, 0.0, 0.0);
   EXPECT_EQ(all.count[1], 0);
@@ -305,7 +309,7 @@ int open_line_at(const Model& m, double y_mm, double from_mm, double to_mm, F ti
   return opened;
 }
 
-TEST(CrackRegions, LinksFormWhenTheirCrackFirstReachesBothFeatures) {
+TEST(CrackRegions, OpenTimesGiveWhenLinksFormAndTheCracksAtAnyTime) {
   // The cracks of OpenCracksLinkTheFeaturesTheyReach, opening edge by edge.
   const CrackRegionGeometry g = crack_region_geometry(study_specimen("specimen-III-100MPa.toml"));
   data::Material mat;
@@ -351,6 +355,31 @@ TEST(CrackRegions, LinksFormWhenTheirCrackFirstReachesBothFeatures) {
   EXPECT_EQ(c.links.perpendicular_hole, 1);
   EXPECT_EQ(c.links.hole_inclined, 1);
   EXPECT_EQ(c.links.perpendicular_inclined, 1);
+  // The history: nothing at 0; at 5 us the hole's end of the first crack (5 edges, T3: nearer
+  // the hole) and the early crack by the perpendicular flaw (5 edges, T2), neither a link; at
+  // 80 us the cracks of the final weights.
+  const auto history = open_crack_history(g, model, open_s, {0.0, 5e-6, 80e-6}, 2e-3, 1e-3);
+  ASSERT_EQ(history.size(), 3u);
+  for (int k = 0; k < kNumCrackRegions; ++k) {
+    EXPECT_EQ(history[0].count[k], 0) << crack_region_name(k);
+    EXPECT_EQ(history[0].open_length_m[k], 0.0) << crack_region_name(k);
+  }
+  const std::array<int, kNumCrackRegions> count_5us{0, 1, 1, 0, 0};
+  const std::array<double, kNumCrackRegions> length_5us{0.0, 5e-3, 5e-3, 0.0, 0.0};
+  for (int k = 0; k < kNumCrackRegions; ++k) {
+    EXPECT_EQ(history[1].count[k], count_5us[k]) << crack_region_name(k);
+    EXPECT_NEAR(history[1].open_length_m[k], length_5us[k], 1e-12) << crack_region_name(k);
+    EXPECT_EQ(history[2].count[k], c.count[k]) << crack_region_name(k);
+    EXPECT_EQ(history[2].longest_m[k], c.longest_m[k]) << crack_region_name(k);
+    EXPECT_EQ(history[2].open_length_m[k], c.open_length_m[k]) << crack_region_name(k);
+  }
+  EXPECT_EQ(history[1].links.perpendicular_hole, 0);
+  EXPECT_EQ(history[2].links.perpendicular_hole, 1);
+  EXPECT_EQ(history[2].links.hole_inclined, 1);
+  EXPECT_EQ(history[2].links.perpendicular_inclined, 1);
+  EXPECT_THROW(open_crack_history(g, model, open_s, {5e-6, 0.0}, 2e-3, 1e-3),
+               std::invalid_argument);
+
   // Below the minimum length no link forms; bad input is refused.
   const OpenCrackLinkTimes none = open_crack_link_times(g, model, open_s, 40e-3, 1e-3);
   EXPECT_TRUE(std::isinf(none.perpendicular_hole_s));

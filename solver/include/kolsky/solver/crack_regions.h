@@ -103,12 +103,25 @@ struct OpenCracks {
   std::array<int, kNumCrackRegions> count{};         // cracks per region
   std::array<double, kNumCrackRegions> longest_m{};  // the longest one's length, 0 when none
   OpenCrackLinks links;
+  // Length of all fully open edges per region (each by its midpoint), whatever their chain's
+  // length: unlike the counts it never falls as cracks join.
+  std::array<double, kNumCrackRegions> open_length_m{};
 };
 // Throws std::invalid_argument when `final_weight` does not hold one weight per semi-spring of
 // `model`, or `min_length_m` or `link_reach_m` is negative or not finite.
 OpenCracks open_cracks(const CrackRegionGeometry& geometry, const Model& model,
                        const std::vector<float>& final_weight, double min_length_m,
                        double link_reach_m);
+
+// open_cracks() at each of `times_s` (ascending; s), as the cracks grow through the run: at time
+// t the open edges are those whose two semi-springs' open times (SimulationResult::
+// spring_open_time_s: when the weight reached 0) are both at or before t. At the end of the run
+// these are open_cracks()'s from the final weights. Throws std::invalid_argument as
+// open_crack_link_times() does, and when `times_s` is not in ascending order.
+std::vector<OpenCracks> open_crack_history(const CrackRegionGeometry& geometry, const Model& model,
+                                           const std::vector<double>& open_time_s,
+                                           const std::vector<double>& times_s, double min_length_m,
+                                           double link_reach_m);
 
 // When the links first form, as the open cracks grow through the run: an edge is open from the
 // later of its two semi-springs' open times (SimulationResult::spring_open_time_s: when the
