@@ -76,7 +76,10 @@ def shielding_table(summary, rows, bare_summary, bare_rows):
                 fail(f"{where}: column 'hole' is '{row.get('hole')}', expected '{expected}'")
             cells = []
             for k in ("perpendicular_to_hole", "hole_to_inclined", "flaw_to_flaw"):
-                count, formed = row.get(f"open_cracks_{k}", ""), row.get(f"{k}_link_us", "")
+                for column in (f"open_cracks_{k}", f"{k}_link_us"):
+                    if column not in row:
+                        fail(f"{where}: no column '{column}' (a summary from before the links)")
+                count, formed = row[f"open_cracks_{k}"], row[f"{k}_link_us"]
                 cells.append(f"{count} ({float(formed):.0f})" if formed else count or "-")
             links = " / ".join(cells)
             end = row.get("inclined_flaw_prefailure_end_us", "")
@@ -87,6 +90,11 @@ def shielding_table(summary, rows, bare_summary, bare_rows):
                         num(row, "broken_shear_fraction", where))
             print(f"| {scene_label(row['scene'])} | {expected} | {links} | {first}, {peak:.2f} | "
                   f"{cracked} | {100.0 * fraction:.1f} % |")
+    extra = sorted(set(bare) - {r["scene"] for r in rows})
+    if extra:
+        print(f"study-tables: {bare_summary}: rows not in {summary} left out: {', '.join(extra)}",
+              file=sys.stderr)
+
 
 def main():
     if len(sys.argv) not in (2, 3):

@@ -133,6 +133,13 @@ struct SceneRow {
 // when it ends within one element size of it.
 constexpr double kOpenCrackMinElements = 2.0;
 constexpr double kOpenCrackReachElements = 1.0;
+struct OpenCrackScale {
+  double min_length_m, link_reach_m;
+};
+OpenCrackScale open_crack_scale(const data::Scenario& s) {
+  return {kOpenCrackMinElements * s.mesh.max_element_size_m,
+          kOpenCrackReachElements * s.mesh.max_element_size_m};
+}
 
 // The scenario without the feature named `hole` (--without-hole); a scene without one is bad
 // input.
@@ -163,10 +170,9 @@ void write_open_crack_history(const fs::path& path, const solver::CrackRegionGeo
   std::vector<double> times_s;
   for (const auto& f : r.frames) times_s.push_back(f.time_s);
   if (times_s.empty() || times_s.back() < r.end_time_s) times_s.push_back(r.end_time_s);
-  const auto history =
-      solver::open_crack_history(regions, model, r.spring_open_time_s, times_s,
-                                 kOpenCrackMinElements * s.mesh.max_element_size_m,
-                                 kOpenCrackReachElements * s.mesh.max_element_size_m);
+  const OpenCrackScale scale = open_crack_scale(s);
+  const auto history = solver::open_crack_history(regions, model, r.spring_open_time_s, times_s,
+                                                  scale.min_length_m, scale.link_reach_m);
   std::ofstream out(path);
   out << "time_us";
   for (const char* what : {"_open_cracks", "_open_mm"}) {
@@ -255,12 +261,11 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene,
   row.regions = solver::count_crack_regions(regions, r.cracks);
   if (static_cast<int>(r.spring_weight.size()) == model.num_springs()) {
     row.lengths = solver::crack_region_lengths(regions, model, r.cracks, r.spring_weight);
-    row.open_cracks = solver::open_cracks(regions, model, r.spring_weight,
-                                          kOpenCrackMinElements * s.mesh.max_element_size_m,
-                                          kOpenCrackReachElements * s.mesh.max_element_size_m);
-    row.link_times = solver::open_crack_link_times(
-        regions, model, r.spring_open_time_s, kOpenCrackMinElements * s.mesh.max_element_size_m,
-        kOpenCrackReachElements * s.mesh.max_element_size_m);
+    const OpenCrackScale scale = open_crack_scale(s);
+    row.open_cracks = solver::open_cracks(regions, model, r.spring_weight, scale.min_length_m,
+                                          scale.link_reach_m);
+    row.link_times = solver::open_crack_link_times(regions, model, r.spring_open_time_s,
+                                                   scale.min_length_m, scale.link_reach_m);
   }
   const auto series = solver::scenario_stress_paths(s.stress_paths, s.specimen, model, r.frames);
   for (std::size_t i = 0; i < series.size(); ++i) {  // series[i] samples s.stress_paths[i]

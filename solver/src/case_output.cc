@@ -162,7 +162,7 @@ void write_simulation_case(const std::filesystem::path& case_path, const Mesh& m
     std::vector<std::int64_t> intact(r.spring_intact.begin(), r.spring_intact.end());
     data::GroupWriter springs = sim.subgroup("springs");
     springs.write("intact", intact, "1");
-    if (!r.spring_weight.empty()) {
+    if (!r.spring_weight.empty() && r.spring_open_time_s.size() == r.spring_weight.size()) {
       springs.write("weight", std::vector<double>(r.spring_weight.begin(), r.spring_weight.end()),
                     "1");
       springs.write("open_time", r.spring_open_time_s, "s");

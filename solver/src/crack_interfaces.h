@@ -66,8 +66,7 @@ class CrackInterfaces {
   // Semi-spring `spring` just split (CrackEvent `onset`, state->intact already 0, its copies
   // coincident): becomes a cohesive spring (weight 1, appended to state->softening, onset shear
   // strength recorded) or, when its onset mode is brittle, breaks at once (weight 0, open at the
-  // onset's time); with
-  // contact on, it is a contact pair from now on.
+  // onset's time); with contact on, it is a contact pair from now on.
   void start(const CrackEvent& onset, FractureState* state);
 
   // The interface forces of block edge 3 b + j (local edge j of block b, from its node j to its
@@ -76,13 +75,13 @@ class CrackInterfaces {
     double start_x, start_y, end_x, end_y;
   };
 
-  // At u_n, time t_n = time_s (v holds v_{n-1/2}: slip increments dt times the relative
-  // velocity; vx = vy = nullptr: at rest): advances the damage of the cohesive springs
-  // (dissipation into state->dissipated_J; fully open springs, w = 0, leave state->softening
-  // with state->open_time_s = time_s), then the contact
-  // pairs at the new weights, and writes both forces to block_edge_forces(). Returns the
-  // frictional work of this increment (contact.h D_step). A record started since the last call
-  // may be left out: its copies still coincide, so its forces and state changes are zero.
+  // At u_n, time t_n = time_s (v holds v_{n-1/2}: slip increments dt times the relative velocity;
+  // vx = vy = nullptr: at rest): advances the damage of the cohesive springs (dissipation into
+  // state->dissipated_J; fully open springs, w = 0, leave state->softening with state->open_time_s
+  // = time_s), then the contact pairs at the new weights, and writes both forces to
+  // block_edge_forces(). Returns the frictional work of this increment (contact.h D_step). A record
+  // started since the last call may be left out: its copies still coincide, so its forces and state
+  // changes are zero.
   double compute_forces(double time_s, const double* ux, const double* uy, const double* vx,
                         const double* vy, double dt, FractureState* state);
   // Per block edge (3 num_blocks entries) after compute_forces(); nullptr before the first

@@ -164,13 +164,13 @@ class FeatureReach {
     }
   }
   std::uint8_t bits(data::Point2 p) const {
-    std::uint8_t bits = 0;
+    std::uint8_t out = 0;
     for (int f = 0; f < 3; ++f) {
       const Box& b = boxes_[f];
       if (p.x < b.x0 || p.x > b.x1 || p.y < b.y0 || p.y > b.y1) continue;
-      if (distance_to_polygon(*features_[f], p) <= reach_m_) bits |= 1u << f;
+      if (distance_to_polygon(*features_[f], p) <= reach_m_) out |= 1u << f;
     }
-    return bits;
+    return out;
   }
 
  private:
@@ -182,8 +182,12 @@ class FeatureReach {
   double reach_m_;
 };
 
-// Both bits f and g set.
-bool reaches_both(std::uint8_t bits, int f, int g) { return (bits >> f & 1u) && (bits >> g & 1u); }
+// The three links, as the FeatureReach bits they need: perpendicular flaw and hole, hole and
+// inclined flaw, the two flaws (the order of OpenCrackLinks and OpenCrackLinkTimes).
+constexpr std::uint8_t kLinkBits[3] = {0b011, 0b110, 0b101};
+bool links(std::uint8_t reached, int link) {
+  return (reached & kLinkBits[link]) == kLinkBits[link];
+}
 
 struct OpenEdge {
   int v0, v1, region;  // mesh vertices; region of the midpoint
@@ -278,9 +282,9 @@ OpenCracks gather_cracks(const Model& model, const OpenEdge* open, std::size_t c
         static_cast<int>(std::max_element(lengths.begin(), lengths.end()) - lengths.begin());
     ++out.count[region];
     out.longest_m[region] = std::max(out.longest_m[region], total);
-    out.links.perpendicular_hole += reaches_both(reached[id], 0, 1) ? 1 : 0;
-    out.links.hole_inclined += reaches_both(reached[id], 1, 2) ? 1 : 0;
-    out.links.perpendicular_inclined += reaches_both(reached[id], 0, 2) ? 1 : 0;
+    out.links.perpendicular_hole += links(reached[id], 0) ? 1 : 0;
+    out.links.hole_inclined += links(reached[id], 1) ? 1 : 0;
+    out.links.perpendicular_inclined += links(reached[id], 2) ? 1 : 0;
   }
   return out;
 }
@@ -366,7 +370,6 @@ OpenCrackLinkTimes open_crack_link_times(const CrackRegionGeometry& geometry, co
   OpenCrackLinkTimes out;
   double* link_s[3] = {&out.perpendicular_hole_s, &out.hole_inclined_s,
                        &out.perpendicular_inclined_s};
-  const int features[3][2] = {{0, 1}, {1, 2}, {0, 2}};
   for (const auto& [t, o] : edges_by_open_time(geometry, model, reach, open_time_s)) {
     int absorbed;
     const int root = sets.join(o.v0, o.v1, &absorbed);
@@ -378,7 +381,7 @@ OpenCrackLinkTimes open_crack_link_times(const CrackRegionGeometry& geometry, co
     reached[root] |= o.reaches;
     if (length_m[root] < min_length_m) continue;
     for (int k = 0; k < 3; ++k) {
-      if (std::isinf(*link_s[k]) && reaches_both(reached[root], features[k][0], features[k][1])) {
+      if (std::isinf(*link_s[k]) && links(reached[root], k)) {
         *link_s[k] = t;
       }
     }

@@ -73,26 +73,27 @@ class ShearStrengthBound {
   double bound_Pa_[kIntervals] = {};
 };
 
-// The brittle breaking check of intact interfaces in the shared-nodes mode (docs/solver.md):
-// the traction on edge e is T = sigma_avg n with sigma_avg the mean of the two blocks' CST
-// stresses and n the normal out of block a; sigma_n = T.n, tau = T.t (t = (-n_y, n_x)) and the
-// pressure the mean of the two block pressures (fracture.h block_pressure_Pa, Eq. 6), judged by
-// breaking_mode() (Eqs. 3-5, fracture.h). A failing edge breaks as a whole: both semi-springs'
-// flags and weights drop to 0 and one CrackEvent per semi-spring is appended (position of the
-// semi-spring, the edge's stresses; energy_J = 0: nothing is released at the split, the copies
-// keep their displacement and velocity). Returns the broken edges, in edge order. Edges below
-// ShearStrengthBound and the tensile strength skip breaking_mode() (same verdict, no exp()).
-// `block_stress` holds the block stresses at u_n (Pa; xx, yy, xy at 3 b + 0..2), `bound` is
-// ShearStrengthBound(material) (built once per run: 1024 evaluations of Eq. 5), `scratch` is
-// kept between the calls of one run (it lists the edges still intact: cracks never heal). Each
-// thread checks a contiguous range of that ascending list and lists its failing edges; the
-// lists are joined in thread order, so the result does not depend on the thread count.
-// Per block, a screen that clears an edge without its traction: for sigma_avg the mean of the
-// two blocks' stresses, sigma_n <= sigma_1(sigma_avg) <= (sigma_1a + sigma_1b) / 2 and |tau| <=
-// R(sigma_avg) <= (R_a + R_b) / 2 (R the radius of Mohr's circle; the principal stress is
-// convex, R a norm), and, tau_s being monotonic in P with the mean pressure between the two
-// blocks', tau_s(P_avg) >= min(bound(P_a), bound(P_b)). An edge whose two blocks pass both
-// inequalities (with a relative 1e-9 margin for rounding) cannot fail: same verdict, fewer loads.
+// The brittle breaking check of intact interfaces in the shared-nodes mode (docs/solver.md): the
+// traction on edge e is T = sigma_avg n with sigma_avg the mean of the two blocks' CST stresses and
+// n the normal out of block a; sigma_n = T.n, tau = T.t (t = (-n_y, n_x)) and the pressure the mean
+// of the two block pressures (fracture.h block_pressure_Pa, Eq. 6), judged by breaking_mode() (Eqs.
+// 3-5, fracture.h). A failing edge breaks as a whole: both semi-springs' flags and weights drop to
+// 0 (CrackInterfaces::start() must follow for each event: it sets the weight of a cohesive spring
+// back to 1, or the open time of a brittle one) and one CrackEvent per semi-spring is appended
+// (position of the semi-spring, the edge's stresses; energy_J = 0: nothing is released at the
+// split, the copies keep their displacement and velocity). Returns the broken edges, in edge order.
+// Edges below ShearStrengthBound and the tensile strength skip breaking_mode() (same verdict, no
+// exp()). `block_stress` holds the block stresses at u_n (Pa; xx, yy, xy at 3 b + 0..2), `bound` is
+// ShearStrengthBound(material) (built once per run: 1024 evaluations of Eq. 5), `scratch` is kept
+// between the calls of one run (it lists the edges still intact: cracks never heal). Each thread
+// checks a contiguous range of that ascending list and lists its failing edges; the lists are
+// joined in thread order, so the result does not depend on the thread count. Per block, a screen
+// that clears an edge without its traction: for sigma_avg the mean of the two blocks' stresses,
+// sigma_n <= sigma_1(sigma_avg) <= (sigma_1a + sigma_1b) / 2 and |tau| <= R(sigma_avg) <= (R_a +
+// R_b) / 2 (R the radius of Mohr's circle; the principal stress is convex, R a norm), and, tau_s
+// being monotonic in P with the mean pressure between the two blocks', tau_s(P_avg) >=
+// min(bound(P_a), bound(P_b)). An edge whose two blocks pass both inequalities (with a relative
+// 1e-9 margin for rounding) cannot fail: same verdict, fewer loads.
 struct BlockScreen {
   double top_Pa = 0.0;       // sigma_1 of the block, plus the margin
   double radius_Pa = 0.0;    // R of the block, plus the margin

@@ -389,22 +389,44 @@ int blocks_inside_the_hole(const std::filesystem::path& case_path) {
   return inside;
 }
 
+// The case file's final spring state: open times finite exactly where the weight is 0, and
+// within the run. Returns how many semi-springs opened fully.
+int check_open_times_in_case_file(const std::filesystem::path& case_path) {
+  const data::CaseReader reader(case_path);
+  const auto weight = reader.read_vector("/simulation/springs/weight");
+  const auto open_time = reader.read_vector("/simulation/springs/open_time");
+  const double end_s = reader.attribute_double("/simulation", "end_time_s");
+  EXPECT_EQ(weight.size(), open_time.size());
+  int open = 0;
+  for (std::size_t sp = 0; sp < weight.size() && sp < open_time.size(); ++sp) {
+    EXPECT_EQ(std::isfinite(open_time[sp]), weight[sp] == 0.0) << "semi-spring " << sp;
+    if (std::isfinite(open_time[sp])) {
+      ++open;
+      EXPECT_LE(open_time[sp], end_s) << "semi-spring " << sp;
+    }
+  }
+  return open;
+}
+
 // --without-hole meshes the hole's area, marks the row and leaves the links to the hole empty;
-// the regions keep the hole's outline.
+// the regions keep the hole's outline. The whole 400 us at 3 mm (0.4 s a run), so that links
+// form: a link counted at the end has the time it formed, one not counted has none.
 TEST(Study, WithoutHoleMeshesTheHoleAndLeavesItsLinksEmpty) {
   std::map<std::string, std::map<std::string, std::string>> rows;
   std::map<std::string, int> inside;
   for (const std::string flag : {"", " --without-hole"}) {
     const std::string key = flag.empty() ? "kept" : "removed";
+    SCOPED_TRACE(key);
     kolsky::testing::ScratchDir dir("study-hole-" + key);
     const auto result = kolsky::testing::run_kolsky(
-        "study --scene specimen-III-150MPa --element-size-mm 3 --end-time-us 5 --case-files" +
+        "study --scene specimen-III-150MPa --element-size-mm 3 --end-time-us 400 --case-files" +
         flag + " --out " + dir.path().string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
     const auto summary = read_csv(dir / "summary.csv");
     ASSERT_EQ(summary.size(), 1u);
     rows[key] = summary[0];
     inside[key] = blocks_inside_the_hole(dir / "specimen-III-150MPa.h5");
+    EXPECT_GT(check_open_times_in_case_file(dir / "specimen-III-150MPa.h5"), 0);
   }
   const auto& kept = rows.at("kept");
   const auto& removed = rows.at("removed");
@@ -413,13 +435,26 @@ TEST(Study, WithoutHoleMeshesTheHoleAndLeavesItsLinksEmpty) {
   EXPECT_EQ(inside.at("kept"), 0);
   // 47 mm^2 of 3 mm elements (at most 3.9 mm^2 each).
   EXPECT_GE(inside.at("removed"), 12);
-  for (const char* link : {"open_cracks_perpendicular_to_hole", "open_cracks_hole_to_inclined"}) {
-    EXPECT_EQ(removed.at(link), "") << link;
-    EXPECT_NE(kept.at(link), "") << link;
+  for (const char* link : {"perpendicular_to_hole", "hole_to_inclined"}) {
+    EXPECT_EQ(removed.at(std::string("open_cracks_") + link), "") << link;
+    EXPECT_EQ(removed.at(std::string(link) + "_link_us"), "") << link;
   }
-  EXPECT_EQ(removed.at("perpendicular_to_hole_link_us"), "");
-  EXPECT_EQ(removed.at("hole_to_inclined_link_us"), "");
-  EXPECT_NE(removed.at("open_cracks_flaw_to_flaw"), "");
+  int links = 0;
+  for (const auto* row : {&kept, &removed}) {
+    for (const char* link : {"perpendicular_to_hole", "hole_to_inclined", "flaw_to_flaw"}) {
+      const std::string count = row->at(std::string("open_cracks_") + link);
+      if (row == &removed && std::string(link) != "flaw_to_flaw") continue;
+      ASSERT_NE(count, "") << link;
+      const std::string formed = row->at(std::string(link) + "_link_us");
+      EXPECT_EQ(formed.empty(), std::stoi(count) == 0) << link << ": " << formed;
+      if (!formed.empty()) {
+        EXPECT_GE(std::stod(formed), std::stod(row->at("first_crack_us"))) << link;
+        EXPECT_LE(std::stod(formed), std::stod(row->at("end_time_us"))) << link;
+      }
+      links += std::stoi(count);
+    }
+  }
+  EXPECT_GT(links, 0) << "no link formed: the link checks above check nothing";
 }
 
 // --jobs runs scenes at once (worker threads, each simulation on its own): the summary is the

@@ -174,12 +174,23 @@ TEST(CrackRegions, LengthsAddUpToTheInteriorEdgeLengthOfTheMesh) {
 // Open cracks (open_cracks) on a structured 1 mm grid over the disc's extent, regions from
 // Specimen III (flaw centres at x = -18 and +18 mm, hole at 0): straight chains of grid edges
 // opened by hand, their lengths and regions known by construction.
-// Opens both semi-springs of the grid edges on the horizontal line y = y_mm from x_from_mm to
-// x_to_mm (or, with `vertical`, on the line x = y_mm from x_from_mm to x_to_mm in y). Returns
-// how many edges it opened.
-int open_line(const Model& m, double y_mm, double from_mm, double to_mm, bool vertical,
-              std::vector<float>* weight) {
-  int opened = 0;
+// The structured 1 mm grid over the disc's extent (76 x 44 mm, centred on the disc).
+Model disc_grid_model() {
+  data::Material mat;
+  mat.density_kg_m3 = 2650;
+  mat.youngs_modulus_Pa = 60e9;
+  mat.poisson_ratio = 0.25;
+  data::MeshSettings ms;
+  ms.max_element_size_m = 1e-3;
+  return build_model(testing::square_grid(76, 44, 1e-3, -38e-3, -22e-3), mat, ms, 0.01);
+}
+
+// Calls f(edge, position of its midpoint along the line, mm) for the grid edges on the
+// horizontal line y = y_mm from x_from_mm to x_to_mm (or, with `vertical`, on the line x = y_mm
+// from x_from_mm to x_to_mm in y). Returns how many.
+template <typename F>
+int for_line_edges(const Model& m, double y_mm, double from_mm, double to_mm, bool vertical, F f) {
+  int count = 0;
   for (int e = 0; e < m.num_edges; ++e) {
     const int a = 3 * m.edge_block_a[e] + m.edge_local_a[e];
     const int b = 3 * m.edge_block_a[e] + (m.edge_local_a[e] + 1) % 3;
@@ -189,22 +200,32 @@ int open_line(const Model& m, double y_mm, double from_mm, double to_mm, bool ve
                  by = (vertical ? m.x0[b] : m.y0[b]) * 1e3;
     if (std::abs(ay - y_mm) > 1e-9 || std::abs(by - y_mm) > 1e-9) continue;
     if (std::min(ax, bx) < from_mm - 1e-9 || std::max(ax, bx) > to_mm + 1e-9) continue;
-    (*weight)[2 * e] = (*weight)[2 * e + 1] = 0.0f;
-    ++opened;
+    f(e, 0.5 * (ax + bx));
+    ++count;
   }
-  return opened;
+  return count;
+}
+
+// Opens both semi-springs (weight 0) of the edges of for_line_edges().
+int open_line(const Model& m, double y_mm, double from_mm, double to_mm, bool vertical,
+              std::vector<float>* weight) {
+  return for_line_edges(m, y_mm, from_mm, to_mm, vertical,
+                        [&](int e, double) { (*weight)[2 * e] = (*weight)[2 * e + 1] = 0.0f; });
+}
+
+// Gives the edges of for_line_edges() on a horizontal line the open time time_us(x of the edge's
+// midpoint, mm) (us) on both semi-springs.
+template <typename F>
+int open_line_at(const Model& m, double y_mm, double from_mm, double to_mm, F time_us,
+                 std::vector<double>* open_time_s) {
+  return for_line_edges(m, y_mm, from_mm, to_mm, false, [&](int e, double x) {
+    (*open_time_s)[2 * e] = (*open_time_s)[2 * e + 1] = 1e-6 * time_us(x);
+  });
 }
 
 TEST(CrackRegions, OpenCracksAreChainsOfFullyOpenEdgesPlacedByTheirLongestPart) {
   const CrackRegionGeometry g = crack_region_geometry(study_specimen("specimen-III-100MPa.toml"));
-  data::Material mat;
-  mat.density_kg_m3 = 2650;
-  mat.youngs_modulus_Pa = 60e9;
-  mat.poisson_ratio = 0.25;
-  data::MeshSettings ms;
-  ms.max_element_size_m = 1e-3;
-  const Model model =
-      build_model(testing::square_grid(76, 44, 1e-3, -38e-3, -22e-3), mat, ms, 0.01);
+  const Model model = disc_grid_model();
   std::vector<float> weight(model.num_springs(), 1.0f);
   // T1: 10 mm along y = 15 mm, plus a 4 mm branch down from its middle (one crack of 14 mm).
   ASSERT_EQ(open_line(model, 15.0, -34.0, -24.0, false, &weight), 10);
@@ -257,17 +278,12 @@ TEST(CrackRegions, OpenCracksLinkTheFeaturesTheyReach) {
   // Specimen III: perpendicular flaw faces at x = -18.5 / -17.5 mm (|y| <= 7.5 mm), the hole
   // x^2 / 25 + y^2 / 9 = 1 (mm), the inclined flaw through (18, 0) at 60 deg, 1 mm wide.
   const CrackRegionGeometry g = crack_region_geometry(study_specimen("specimen-III-100MPa.toml"));
-  data::Material mat;
-  mat.density_kg_m3 = 2650;
-  mat.youngs_modulus_Pa = 60e9;
-  mat.poisson_ratio = 0.25;
-  data::MeshSettings ms;
-  ms.max_element_size_m = 1e-3;
-  const Model model =
-      build_model(testing::square_grid(76, 44, 1e-3, -38e-3, -22e-3), mat, ms, 0.01);
+  const Model model = disc_grid_model();
   std::vector<float> weight(model.num_springs(), 1.0f);
-  // Flaw to hole along y = 0: 0.5 mm from the flaw's face, ending on the hole's vertex.
+  // Flaw to hole along y = 0: 0.5 mm from the flaw's face, ending on the hole's vertex; and along
+  // y = 2 mm, ending 0.16 mm from the hole.
   ASSERT_EQ(open_line(model, 0.0, -17.0, -5.0, false, &weight), 12);
+  ASSERT_EQ(open_line(model, 2.0, -17.0, -4.0, false, &weight), 13);
   // Hole to inclined flaw along y = -1 mm: 0.28 mm from the hole, 0.73 mm from the flaw's face.
   ASSERT_EQ(open_line(model, -1.0, 5.0, 16.0, false, &weight), 11);
   // Flaw to flaw along y = 6 mm, 3 mm above the hole: 0.5 and 0.77 mm from the two faces.
@@ -277,10 +293,10 @@ TEST(CrackRegions, OpenCracksLinkTheFeaturesTheyReach) {
   ASSERT_EQ(open_line(model, -10.0, -15.0, -8.0, false, &weight), 7);
 
   const OpenCracks c = open_cracks(g, model, weight, 2e-3, 1e-3);
-  EXPECT_EQ(c.links.perpendicular_hole, 1);
+  EXPECT_EQ(c.links.perpendicular_hole, 2);
   EXPECT_EQ(c.links.hole_inclined, 1);
   EXPECT_EQ(c.links.perpendicular_inclined, 1);
-  // At 0.2 mm only the first crack's end on the hole is close enough: no link.
+  // At 0.2 mm only the two flaw-to-hole cracks' ends at the hole are close enough: no link.
   const OpenCracks near = open_cracks(g, model, weight, 2e-3, 0.2e-3);
   EXPECT_EQ(near.links.perpendicular_hole, 0);
   EXPECT_EQ(near.links.hole_inclined, 0);
@@ -291,35 +307,10 @@ TEST(CrackRegions, OpenCracksLinkTheFeaturesTheyReach) {
   EXPECT_EQ(long_only.links.perpendicular_hole, 0);
 }
 
-// Gives the grid edges on the horizontal line y = y_mm from x_from_mm to x_to_mm the open time
-// time_us(x of the edge's midpoint, mm) (us) on both semi-springs. Returns how many.
-template <typename F>
-int open_line_at(const Model& m, double y_mm, double from_mm, double to_mm, F time_us,
-                 std::vector<double>* open_time_s) {
-  int opened = 0;
-  for (int e = 0; e < m.num_edges; ++e) {
-    const int a = 3 * m.edge_block_a[e] + m.edge_local_a[e];
-    const int b = 3 * m.edge_block_a[e] + (m.edge_local_a[e] + 1) % 3;
-    if (std::abs(m.y0[a] * 1e3 - y_mm) > 1e-9 || std::abs(m.y0[b] * 1e3 - y_mm) > 1e-9) continue;
-    const double ax = m.x0[a] * 1e3, bx = m.x0[b] * 1e3;
-    if (std::min(ax, bx) < from_mm - 1e-9 || std::max(ax, bx) > to_mm + 1e-9) continue;
-    (*open_time_s)[2 * e] = (*open_time_s)[2 * e + 1] = 1e-6 * time_us(0.5 * (ax + bx));
-    ++opened;
-  }
-  return opened;
-}
-
 TEST(CrackRegions, OpenTimesGiveWhenLinksFormAndTheCracksAtAnyTime) {
   // The cracks of OpenCracksLinkTheFeaturesTheyReach, opening edge by edge.
   const CrackRegionGeometry g = crack_region_geometry(study_specimen("specimen-III-100MPa.toml"));
-  data::Material mat;
-  mat.density_kg_m3 = 2650;
-  mat.youngs_modulus_Pa = 60e9;
-  mat.poisson_ratio = 0.25;
-  data::MeshSettings ms;
-  ms.max_element_size_m = 1e-3;
-  const Model model =
-      build_model(testing::square_grid(76, 44, 1e-3, -38e-3, -22e-3), mat, ms, 0.01);
+  const Model model = disc_grid_model();
   std::vector<double> open_s(model.num_springs(), std::numeric_limits<double>::infinity());
   // From the hole toward the perpendicular flaw, 1 us an edge: the last edge (midpoint -16.5 mm)
   // reaches the flaw at 11.5 us.
@@ -380,6 +371,12 @@ TEST(CrackRegions, OpenTimesGiveWhenLinksFormAndTheCracksAtAnyTime) {
   EXPECT_THROW(open_crack_history(g, model, open_s, {5e-6, 0.0}, 2e-3, 1e-3),
                std::invalid_argument);
 
+  // At a minimum of 8 mm the same times: each half of the hole-to-flaw crack (5 mm) is too short
+  // alone, the two joined by the middle edge (11 mm) are not.
+  const OpenCrackLinkTimes long8 = open_crack_link_times(g, model, open_s, 8e-3, 1e-3);
+  EXPECT_NEAR(long8.perpendicular_hole_s, 11.5e-6, 1e-12);
+  EXPECT_NEAR(long8.hole_inclined_s, 30e-6, 1e-12);
+  EXPECT_NEAR(long8.perpendicular_inclined_s, 76.5e-6, 1e-12);
   // Below the minimum length no link forms; bad input is refused.
   const OpenCrackLinkTimes none = open_crack_link_times(g, model, open_s, 40e-3, 1e-3);
   EXPECT_TRUE(std::isinf(none.perpendicular_hole_s));

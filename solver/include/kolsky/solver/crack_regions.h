@@ -93,7 +93,9 @@ CrackRegionLengths crack_region_lengths(const CrackRegionGeometry& geometry, con
 // feature when one of its vertices lies within `link_reach_m` of the feature's boundary
 // (CrackRegionGeometry's polygons, so a feature removed from the mesh keeps its outline); a crack
 // that reaches two features links them. A chain cannot cross the hole (no edges there): cracks
-// on its two sides that meet only at the hole are two cracks, each linking the hole to a flaw.
+// on its two sides that end at the hole are two cracks, each linking the hole to a flaw, unless
+// they share a vertex on its boundary. So with the hole, flaw to flaw counts only a crack that
+// passes beside the hole (or one joined at its boundary), not coalescence through it.
 struct OpenCrackLinks {
   int perpendicular_hole = 0;      // cracks that reach the perpendicular flaw and the hole
   int hole_inclined = 0;           // the hole and the inclined flaw

@@ -96,9 +96,10 @@ struct CrackEvent {
 // meets the criterion; brittle, its weight drops to 0 at once; with the material's fracture
 // energies it softens: weight = 1 - d, d = max(d_I(max opening), d_II(max |slip|)) of the two
 // bilinear laws (SofteningLaw; a mode without G is brittle: d = 1 past its onset), the shear
-// strength taken at the pressure of the onset. The energy a damage increment releases,
-// (w_old - w_new) (K_n d_n^2 + K_s d_s^2) / 2, is dissipated; over a full monotonic opening it
-// sums to G A.
+// strength taken at the pressure of the onset. The energy a damage increment releases is
+// dissipated: (w_old - w_new) (K_n <d'_n>_+ <d_n>_+ + K_s d'_s d_s) / 2 with d' the separation
+// at the spring's previous update (the trapezoid form of the loop's energy account; at the onset
+// d' = d); over a full monotonic opening it sums to G A as the steps across the law shrink.
 struct FractureState {
   std::vector<std::uint8_t> intact;  // 1 until the spring cracks, then 0
   std::vector<float> weight;         // 1 - damage: the factor the force kernel applies
@@ -125,9 +126,10 @@ struct FractureState {
   int num_broken() const;
 };
 
-// Checks every intact spring against the criterion for displacement u at time t, cracks
-// those that fail (brittle, or softening when the material gives fracture energies) and
-// appends one CrackEvent each to `events`; then advances the damage of softening springs.
+// Advances the damage of the springs already softening at displacement u, time t; then checks
+// every intact spring against the criterion, cracks those that fail (brittle, or softening when
+// the material gives fracture energies) and appends one CrackEvent each to `events`. A spring
+// whose weight reaches 0 gets open_time_s = t.
 // Returns the number cracked in this call. `scratch` is work space reused between calls (its
 // per-spring stress arrays are not filled).
 int update_fracture(const Model& model, const data::Material& material, double time_s,
