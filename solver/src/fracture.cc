@@ -152,22 +152,35 @@ double mode_damage(double strength_Pa, double stiffness_Pa_m, const std::optiona
   return law.damage(max_separation_m);
 }
 
+// The separation of the step before: d - dt (relative velocity v_{n-1/2}), or d at rest.
+struct Separation {
+  double opening_m, slip_m;
+};
+Separation separation_before(const Model& model, const double* vx, const double* vy, double dt,
+                             int sp, double dn, double ds) {
+  if (vx == nullptr || vy == nullptr) return {dn, ds};
+  double vn, vs;
+  spring_separation(model, vx, vy, sp, &vn, &vs);  // linear in its input: the rates
+  return {dn - dt * vn, ds - dt * vs};
+}
+
 // Advances the damage of a cracked, softening spring; returns the energy released: with d' the
-// separation at the spring's last update (the last step's, as every softening spring is updated
-// every step; at the onset the current one), the trapezoid form
+// separation at the step before (kept from the spring's last update, as every softening spring
+// is updated every step; at the onset `before`), the trapezoid form
 //   (w_old - w_new) (K_n <d'_n>_+ <d_n>_+ + K_s d'_s d_s) / 2,
 // the trapezoid work of the spring force over the step less the change of its stored energy,
 // which is what the loop's energy account counts (crack_interfaces.h derives it). The one-point
-// form (w_old - w_new) K d^2 / 2 over-counted G A by 13 % on the strip of
-// Softening.CrackAcrossAStrip* at 1 mm, where the stiff springs open by a jump.
+// form (w_old - w_new) K d^2 / 2 over-counted G A by 13.8 % on the strip of
+// Softening.CrackAcrossAStrip* at 1 mm, where the stiff springs open by a jump at the onset;
+// the trapezoid with d' = d at the onset still by 11.2 %.
 double advance_damage(const Model& model, const data::Material& material, const double* ux,
-                      const double* uy, int sp, bool onset, FractureState* state) {
+                      const double* uy, int sp, const Separation* before, FractureState* state) {
   const int e = sp / 2;
   const double area = 0.5 * model.thickness_m * model.edge_length[e];
   double dn, ds;
   spring_separation(model, ux, uy, sp, &dn, &ds);
-  const double dn_last = onset ? dn : state->last_opening_m[sp];
-  const double ds_last = onset ? ds : state->last_slip_m[sp];
+  const double dn_last = before != nullptr ? before->opening_m : state->last_opening_m[sp];
+  const double ds_last = before != nullptr ? before->slip_m : state->last_slip_m[sp];
   state->last_opening_m[sp] = dn;
   state->last_slip_m[sp] = ds;
   state->max_opening_m[sp] = std::max(state->max_opening_m[sp], dn);
@@ -189,15 +202,16 @@ double advance_damage(const Model& model, const data::Material& material, const 
 }  // namespace
 
 int update_fracture(const Model& model, const data::Material& material, double time_s,
-                    const double* ux, const double* uy, FractureState* state,
-                    SpringStresses* scratch, std::vector<CrackEvent>* events, int num_threads) {
+                    const double* ux, const double* uy, const double* vx, const double* vy,
+                    double dt, FractureState* state, SpringStresses* scratch,
+                    std::vector<CrackEvent>* events, int num_threads) {
   const bool softens =
       material.fracture_energy_I_J_m2.has_value() || material.fracture_energy_II_J_m2.has_value();
   // Damage of springs already softening (before new ones join the list).
   if (!state->softening.empty()) {
     std::size_t keep = 0;
     for (const int sp : state->softening) {
-      state->dissipated_J += advance_damage(model, material, ux, uy, sp, false, state);
+      state->dissipated_J += advance_damage(model, material, ux, uy, sp, nullptr, state);
       if (state->weight[sp] > 0.0f) {
         state->softening[keep++] = sp;
       } else {
@@ -247,7 +261,10 @@ int update_fracture(const Model& model, const data::Material& material, double t
     state->mode[sp] = mode;
     if (softens) {
       state->onset_shear_strength_Pa[sp] = spring_shear_strength_Pa(material, p);
-      ev.energy_J = advance_damage(model, material, ux, uy, sp, true, state);
+      double dn, ds;
+      spring_separation(model, ux, uy, sp, &dn, &ds);
+      const Separation before = separation_before(model, vx, vy, dt, sp, dn, ds);
+      ev.energy_J = advance_damage(model, material, ux, uy, sp, &before, state);
       if (state->weight[sp] > 0.0f) {
         state->softening.push_back(sp);
       } else {

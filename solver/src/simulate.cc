@@ -460,8 +460,8 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
       }
     } else if (options.fracture) {
       const std::size_t before = r.cracks.size();
-      update_fracture(model, *options.fracture, t, ux.data(), uy.data(), &fracture,
-                      &fracture_scratch, &r.cracks, options.num_threads);
+      update_fracture(model, *options.fracture, t, ux.data(), uy.data(), vx.data(), vy.data(), dt,
+                      &fracture, &fracture_scratch, &r.cracks, options.num_threads);
       if (contacts) {
         for (std::size_t k = before; k < r.cracks.size(); ++k) {
           CrackEvent& ev = r.cracks[k];

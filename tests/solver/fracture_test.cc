@@ -112,8 +112,8 @@ double tension_break_stress(const Pair& pair, double* stress_before) {
   for (int i = 1; i < 20000; ++i) {
     const double open = i * kRampStep * expected_open;
     pair.displacement(0.0, open * nx, 0.0, &ux, &uy);
-    if (update_fracture(pair.model, pair.material, i, ux.data(), uy.data(), &state, &scratch,
-                        &events) > 0) {
+    if (update_fracture(pair.model, pair.material, i, ux.data(), uy.data(), nullptr, nullptr, 0.0,
+                        &state, &scratch, &events) > 0) {
       EXPECT_EQ(events.front().mode, FractureMode::tension);
       return events.front().normal_stress_Pa;
     }
@@ -148,8 +148,8 @@ double shear_break_stress(const Pair& pair, double p, double expected_tau) {
   for (int i = 1; i < 20000; ++i) {
     const double slip = i * kRampStep * expected_slip;
     pair.displacement(eps, 0.0, slip * nx, &ux, &uy);
-    if (update_fracture(pair.model, pair.material, i, ux.data(), uy.data(), &state, &scratch,
-                        &events) > 0) {
+    if (update_fracture(pair.model, pair.material, i, ux.data(), uy.data(), nullptr, nullptr, 0.0,
+                        &state, &scratch, &events) > 0) {
       EXPECT_EQ(events.front().mode, FractureMode::shear);
       EXPECT_NEAR(events.front().pressure_Pa, p, 1e-6 * std::max(p, 1e6));
       return events.front().shear_stress_Pa;
@@ -200,8 +200,8 @@ TEST(Fracture, BrittleEnergyIsTheSpringEnergyAtTheBreak) {
   std::vector<double> ux, uy;
   const double open = 1.5 * pair.material.tensile_strength_Pa / pair.normal_stiffness_Pa_m();
   pair.displacement(0.0, open * pair.model.edge_nx[0], 0.0, &ux, &uy);
-  ASSERT_EQ(update_fracture(pair.model, pair.material, 0.0, ux.data(), uy.data(), &state, &scratch,
-                            &events),
+  ASSERT_EQ(update_fracture(pair.model, pair.material, 0.0, ux.data(), uy.data(), nullptr, nullptr,
+                            0.0, &state, &scratch, &events),
             2);
   // Each semi-spring: area t L / 2 = t h, energy k A open^2 / 2.
   const double area = pair.thickness * pair.h;

@@ -122,11 +122,11 @@ void check_strip_crack(data::IntactInterfaces interfaces, double notch_m) {
   }
 }
 
-// DISABLED: fails at h = 1 mm (+11.2 % of G A; 0.5 mm: +7.7 %; +13.8 % and +9.3 % with the
-// one-point dissipation before 2026-12-20): springs next to the crack line crack too and
-// dissipate (108 cracked for 8 on the line); with the shared mode's 1 mm notches only the line
-// cracks but it still dissipates +10.3 % (0.5 mm: +5.3 %). See docs/fracture.md.
-TEST(Softening, DISABLED_CrackAcrossAStripDissipatesGTimesItsAreaAtTwoElementSizes) {
+// Springs mode. Failed (DISABLED_ until 2026-12-20) at +13.8 % of G A at 1 mm (+9.3 % at
+// 0.5 mm): the one-point dissipation at the stiff springs' onset jump, not, as once thought, the
+// 108 springs that crack beside the line (100 of them never open fully). With the trapezoid form
+// and the onset's separation from the velocities (fracture.h): +0.30 % and +2.29 %.
+TEST(Softening, CrackAcrossAStripDissipatesGTimesItsAreaAtTwoElementSizes) {
   check_strip_crack(data::IntactInterfaces::springs, 0.0);
 }
 

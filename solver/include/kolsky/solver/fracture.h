@@ -98,8 +98,9 @@ struct CrackEvent {
 // bilinear laws (SofteningLaw; a mode without G is brittle: d = 1 past its onset), the shear
 // strength taken at the pressure of the onset. The energy a damage increment releases is
 // dissipated: (w_old - w_new) (K_n <d'_n>_+ <d_n>_+ + K_s d'_s d_s) / 2 with d' the separation
-// at the spring's previous update (the trapezoid form of the loop's energy account; at the onset
-// d' = d); over a full monotonic opening it sums to G A as the steps across the law shrink.
+// at the previous step (the trapezoid form of the loop's energy account; at the onset from the
+// velocities, update_fracture()); over a full monotonic opening it sums to G A as the steps
+// across the law shrink.
 struct FractureState {
   std::vector<std::uint8_t> intact;  // 1 until the spring cracks, then 0
   std::vector<float> weight;         // 1 - damage: the factor the force kernel applies
@@ -129,11 +130,14 @@ struct FractureState {
 // Advances the damage of the springs already softening at displacement u, time t; then checks
 // every intact spring against the criterion, cracks those that fail (brittle, or softening when
 // the material gives fracture energies) and appends one CrackEvent each to `events`. A spring
-// whose weight reaches 0 gets open_time_s = t.
+// whose weight reaches 0 gets open_time_s = t. `v` holds v_{n-1/2} (u_n - u_{n-1} = dt v: the
+// separation d' of a spring softening from this step's onset is d - dt (relative velocity);
+// vx = vy = nullptr: at rest, d' = d).
 // Returns the number cracked in this call. `scratch` is work space reused between calls (its
 // per-spring stress arrays are not filled).
 int update_fracture(const Model& model, const data::Material& material, double time_s,
-                    const double* ux, const double* uy, FractureState* state,
-                    SpringStresses* scratch, std::vector<CrackEvent>* events, int num_threads = 1);
+                    const double* ux, const double* uy, const double* vx, const double* vy,
+                    double dt, FractureState* state, SpringStresses* scratch,
+                    std::vector<CrackEvent>* events, int num_threads = 1);
 
 }  // namespace kolsky::solver
