@@ -246,5 +246,69 @@ TEST(Fracture, SofteningWithTooLittleEnergyIsBrittle) {
   EXPECT_EQ(law.damage(law.onset_separation_m() * 1.0001), 1.0);
 }
 
+// Block b moved along the edge normal by `open` from the last step's `open_before` over dt:
+// its displacement and the velocity v_{n-1/2} that took it there.
+struct Opening {
+  std::vector<double> ux, uy, vx, vy;
+};
+Opening opening_step(const Pair& pair, double open_before, double open, double dt) {
+  Opening o;
+  const double nx = pair.model.edge_nx[0];
+  pair.displacement(0.0, open * nx, 0.0, &o.ux, &o.uy);
+  pair.displacement(0.0, (open - open_before) / dt * nx, 0.0, &o.vx, &o.vy);
+  return o;
+}
+
+// The springs mode's softening dissipation (fracture.h): a jump from below the onset to the
+// middle of the softening branch in one step releases (1 - w) K A d' d / 2 per semi-spring with
+// d' the opening before the step (from the velocities), not the one-point (1 - w) K A d^2 / 2;
+// a monotonic opening in fine steps sums to G A.
+TEST(Fracture, SofteningDissipatesByTheTrapezoidFormAndGTimesTheAreaOverAFullOpening) {
+  Pair pair;
+  pair.material.strength = data::LinearPressureStrength{1e9, 0.0};  // tension only
+  pair.material.fracture_energy_I_J_m2 = 50.0;
+  const double K = pair.normal_stiffness_Pa_m(), f = pair.material.tensile_strength_Pa;
+  const double G = *pair.material.fracture_energy_I_J_m2, d0 = f / K, df = 2.0 * G / f;
+  const double area = pair.thickness * pair.h;  // per semi-spring: t L / 2, L = 2 h
+  const double dt = 1e-8;
+  {
+    FractureState state(pair.model);
+    SpringStresses scratch;
+    std::vector<CrackEvent> events;
+    const double before = 0.5 * d0, after = 0.5 * (d0 + df);
+    Opening o = opening_step(pair, 0.0, before, dt);
+    ASSERT_EQ(update_fracture(pair.model, pair.material, 0.0, o.ux.data(), o.uy.data(), o.vx.data(),
+                              o.vy.data(), dt, &state, &scratch, &events),
+              0);
+    o = opening_step(pair, before, after, dt);
+    ASSERT_EQ(update_fracture(pair.model, pair.material, dt, o.ux.data(), o.uy.data(), o.vx.data(),
+                              o.vy.data(), dt, &state, &scratch, &events),
+              2);
+    const double traction = f * (df - after) / (df - d0);  // the law at `after`
+    const double w = traction / (K * after);
+    const double expected = 0.5 * (1.0 - w) * K * area * before * after;
+    for (const CrackEvent& ev : events) {
+      EXPECT_NEAR(state.weight[ev.spring], w, 1e-6);
+      EXPECT_NEAR(ev.energy_J, expected, 1e-6 * expected);
+    }
+  }
+  FractureState state(pair.model);
+  SpringStresses scratch;
+  std::vector<CrackEvent> events;
+  const int steps = 20000;
+  double open_before = 0.0;
+  for (int i = 1; i <= steps; ++i) {
+    const double open = 1.1 * df * i / steps;
+    const Opening o = opening_step(pair, open_before, open, dt);
+    update_fracture(pair.model, pair.material, i * dt, o.ux.data(), o.uy.data(), o.vx.data(),
+                    o.vy.data(), dt, &state, &scratch, &events);
+    open_before = open;
+  }
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(state.weight[0], 0.0f);
+  EXPECT_EQ(state.weight[1], 0.0f);
+  EXPECT_NEAR(state.dissipated_J, 2.0 * G * area, 1e-3 * 2.0 * G * area);
+}
+
 }  // namespace
 }  // namespace kolsky::solver
