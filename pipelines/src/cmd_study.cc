@@ -211,8 +211,14 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene,
   s = data::override_scenario(s, overrides);
   // The regions from the scene as shipped: without the hole its outline still divides them.
   const solver::CrackRegionOptions region_options;
-  const solver::CrackRegionGeometry regions =
-      solver::crack_region_geometry(s.specimen, region_options);
+  const solver::CrackRegionGeometry regions = [&] {
+    try {
+      return solver::crack_region_geometry(s.specimen, region_options);
+    } catch (const data::InputError& e) {
+      if (!e.file().empty()) throw;
+      throw data::InputError(file.string(), 0, "", e.what());  // the scene file it came from
+    }
+  }();
   if (a.without_hole) remove_hole(file, region_options.hole, &s.specimen);
   const solver::Mesh mesh = solver::mesh_specimen(s.specimen, s.mesh);
   const solver::Model model = solver::build_model(mesh, s.material, s.mesh, s.specimen.thickness_m);

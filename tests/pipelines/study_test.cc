@@ -495,5 +495,29 @@ TEST(Study, UnknownSceneExitsWithStatus2) {
   EXPECT_NE(result.output.find("--scene"), std::string::npos) << result.output;
 }
 
+// A scene without one of the study's three features is bad input: the message names the scene
+// file and the missing feature, and nothing runs.
+TEST(Study, ASceneWithoutTheHoleIsRefusedNamingItsFile) {
+  kolsky::testing::ScratchDir dir("study-no-hole-scene");
+  const auto scenarios = dir / "scenarios";
+  std::filesystem::create_directories(scenarios);
+  const auto scene = scenarios / "specimen-III-100MPa.toml";
+  std::ofstream(scene) << "base = \""
+                       << (kolsky::testing::scenario_dir() / "study" / "granite-disc.toml").string()
+                       << "\"\n"
+                          "[[specimen.slot]]\nname = \"perpendicular_flaw\"\ncentre_mm = [-18, 0]\n"
+                          "length_mm = 15\nwidth_mm = 1.0\nangle_deg = 90\n"
+                          "[[specimen.slot]]\nname = \"inclined_flaw\"\ncentre_mm = [18, 0]\n"
+                          "length_mm = 15\nwidth_mm = 1.0\nangle_deg = 60\n";
+  const auto result = kolsky::testing::run_kolsky(
+      "study --scenarios " + scenarios.string() +
+      " --scene specimen-III-100MPa --element-size-mm 3 --end-time-us 5 --out " +
+      (dir / "out").string());
+  EXPECT_EQ(result.exit_code, 2) << result.output;
+  EXPECT_NE(result.output.find(scene.string()), std::string::npos) << result.output;
+  EXPECT_NE(result.output.find("'hole'"), std::string::npos) << result.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out" / "specimen-III-100MPa")) << "a scene ran";
+}
+
 }  // namespace
 }  // namespace kolsky
