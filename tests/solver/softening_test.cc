@@ -248,11 +248,18 @@ void check_crack_tip(data::IntactInterfaces interfaces, std::optional<double> g_
   }
 }
 
+// Springs mode with the study's mode-I fracture energy (G_I = 50 J/m^2, the scenarios'):
+// measured 2026-12-20, 1413 / 1138 m/s over 3 mm (6 / 10 mm slots), the tips 7.16 / 9.42 mm out.
+TEST(Softening, SpringsWithAFractureEnergyNoCrackTipRunsFasterThanTheRayleighWave) {
+  check_crack_tip(data::IntactInterfaces::springs, 50.0);
+}
+
 // DISABLED: fails: the brittle springs lattice's crack front runs far faster than
 // c_R = 2.14 km/s (measured 02:10 UTC on 2026-12-14 with this set-up: 3.8 / 3.6 km/s over 3 mm
 // for the 6 / 10 mm slots, cracks across the whole plate; 4288 m/s with the earlier 1 us-window
-// measure). See docs/fracture.md.
-TEST(Softening, DISABLED_NoCrackTipRunsFasterThanTheRayleighWave) {
+// measure; 3778 / 3586 m/s on 2026-12-20). Why the brittle lattice runs supersonic was not
+// looked into. See docs/fracture.md.
+TEST(Softening, DISABLED_BrittleSpringsNoCrackTipRunsFasterThanTheRayleighWave) {
   check_crack_tip(data::IntactInterfaces::springs, std::nullopt);
 }
 
