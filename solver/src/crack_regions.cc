@@ -245,10 +245,6 @@ void check_lengths(const char* what, double min_length_m, double link_reach_m) {
   }
 }
 
-}  // namespace
-
-namespace {
-
 // The cracks of the open edges `open` (OpenCracks of open_cracks()).
 OpenCracks gather_cracks(const Model& model, const OpenEdge* open, std::size_t count,
                          double min_length_m) {
