@@ -85,15 +85,14 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
   const int sp = onset.spring, e = sp / 2, k = sp % 2;
   const double tau_s = spring_shear_strength_Pa(material_, onset.pressure_Pa);
   state->onset_shear_strength_Pa[sp] = tau_s;
-  if (records_.empty()) {
+  if (slot_of_edge_.empty()) {
     // At the first split (a run that never cracks allocates nothing).
-    records_.resize(num_edges_);
-    laws_.resize(2 * static_cast<std::size_t>(num_edges_));
+    slot_of_edge_.assign(num_edges_, -1);
     edge_forces_.assign(3 * static_cast<std::size_t>(m.num_blocks), BlockEdgeForce{});
   }
-  const auto at = std::lower_bound(edges_.begin(), edges_.end(), e);
-  if (at == edges_.end() || *at != e) {
-    edges_.insert(at, e);
+  int slot = slot_of_edge_[e];
+  if (slot < 0) {
+    slot = slot_of_edge_[e] = static_cast<int>(records_.size());
     const EdgeCopies copies = edge_copies(m, e);
     Record r;
     r.edge = e;
@@ -107,9 +106,10 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
     r.ny = m.edge_ny[e];
     r.kn = settings_.stiffness_scale * m.spring_kn[e];
     r.ks = settings_.stiffness_scale * m.spring_ks[e];
-    records_[e] = r;
+    records_.push_back(r);
+    laws_.resize(2 * records_.size());
   }
-  Side& side = records_[e].side[k];
+  Side& side = records_[slot].side[k];
   side = Side{};
   side.split = 1;
   const bool tension = onset.mode == FractureMode::tension;
@@ -124,7 +124,7 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
   }
   state->weight[sp] = 1.0f;
   state->softening.push_back(sp);
-  SpringLaws& laws = laws_[sp];
+  SpringLaws& laws = laws_[2 * static_cast<std::size_t>(slot) + k];
   laws.opening =
       mode_law(law(sp, FractureMode::tension, 0.0), material_.fracture_energy_I_J_m2.has_value());
   laws.slip =
@@ -262,8 +262,7 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
 double CrackInterfaces::compute_forces(double time_s, const double* ux, const double* uy,
                                        const double* vx, const double* vy, double dt,
                                        FractureState* state) {
-  const int count = static_cast<int>(edges_.size());
-  const int* __restrict edges = edges_.data();
+  const int count = static_cast<int>(records_.size());
   Record* __restrict records = records_.data();
   const SpringLaws* __restrict laws = laws_.data();
   BlockEdgeForce* __restrict edge_forces = edge_forces_.data();
@@ -277,8 +276,7 @@ double CrackInterfaces::compute_forces(double time_s, const double* ux, const do
     const int end = std::min(count, (c + 1) * kChunkRecords);
     Result sum;
     for (int i = c * kChunkRecords; i < end; ++i) {
-      const int e = edges[i];
-      evaluate(records[e], laws + 2 * e, ux, uy, vx, vy, dt, state, edge_forces, &sum);
+      evaluate(records[i], laws + 2 * i, ux, uy, vx, vy, dt, state, edge_forces, &sum);
     }
     sums[c] = sum;
   }
@@ -321,8 +319,7 @@ double CrackInterfaces::add_forces(double time_s, const double* ux, const double
 double CrackInterfaces::stored_J(const double* ux, const double* uy,
                                  const FractureState& state) const {
   double sum = 0.0;
-  for (const int e : edges_) {
-    const Record& r = records_[e];
+  for (const Record& r : records_) {
     const VertexGaps gaps = vertex_gaps(r.a0, r.a1, r.b0, r.b1, ux, uy);
     for (int k = 0; k < 2; ++k) {
       if (!r.side[k].split) continue;

@@ -36,9 +36,10 @@
 // parallel. No record adds to a node: each writes its forces to its own two block edges' entries
 // of block_edge_forces(), which the block-force pass (or add_forces()) gathers per node, and its
 // energies to a fixed chunk of records, summed in chunk order; so the result does not depend on
-// the thread count. Records are stored and visited in edge order (the mesh is numbered along a
-// space-filling curve, model.h), so that a thread's share of them touches the nodes its share of
-// the block loop owns.
+// the thread count. Records are stored densely and visited in the order the edges split (fixed by
+// the breaking check's edge order, so independent of the thread count): one linear stream, where
+// an edge-indexed array was mostly gaps (a crack grows from its tip, so neighbouring records
+// still touch neighbouring nodes).
 #include <cstdint>
 #include <vector>
 
@@ -164,11 +165,11 @@ class CrackInterfaces {
   CrackInterfaceSettings settings_;
   double point_w0_[2];  // weight of copies 0 at semi-spring 0 and 1
   int num_edges_;
-  std::vector<int> edges_;       // the edges with a record, ascending
-  std::vector<Record> records_;  // per edge from the first split (used where in edges_)
+  std::vector<int> slot_of_edge_;  // per edge from the first split: its record, or -1
+  std::vector<Record> records_;    // in the order the edges split
   std::vector<Result> chunk_sums_;
   std::vector<BlockEdgeForce> edge_forces_;  // per block edge, from the first split
-  std::vector<SpringLaws> laws_;             // per semi-spring, likewise
+  std::vector<SpringLaws> laws_;             // 2 per record: its semi-springs' laws
   double contact_stored_J_ = 0.0;
   int active_pairs_ = 0;
 };
