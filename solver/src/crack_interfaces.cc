@@ -89,6 +89,7 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
     // At the first split (a run that never cracks allocates nothing).
     slot_of_edge_.assign(num_edges_, -1);
     edge_forces_.assign(3 * static_cast<std::size_t>(m.num_blocks), BlockEdgeForce{});
+    block_has_record_.assign(m.num_blocks, 0);
   }
   int slot = slot_of_edge_[e];
   if (slot < 0) {
@@ -107,6 +108,8 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
     r.kn = settings_.stiffness_scale * m.spring_kn[e];
     r.ks = settings_.stiffness_scale * m.spring_ks[e];
     records_.push_back(r);
+    block_has_record_[m.edge_block_a[e]] = 1;
+    block_has_record_[m.edge_block_b[e]] = 1;
     laws_.resize(2 * records_.size());
   }
   Side& side = records_[slot].side[k];
@@ -311,7 +314,8 @@ double CrackInterfaces::add_forces(double time_s, const double* ux, const double
   const double friction = compute_forces(time_s, ux, uy, vx, vy, dt, state);
   const int num_blocks = static_cast<int>(edge_forces_.size()) / 3;
   for (int b = 0; b < num_blocks; ++b) {
-    add_block_edge_forces(edge_forces_.data() + 3 * b, fx + 3 * b, fy + 3 * b);
+    if (block_has_record_[b])
+      add_block_edge_forces(edge_forces_.data() + 3 * b, fx + 3 * b, fy + 3 * b);
   }
   return friction;
 }

@@ -90,6 +90,11 @@ class CrackInterfaces {
   const BlockEdgeForce* block_edge_forces() const {
     return edge_forces_.empty() ? nullptr : edge_forces_.data();
   }
+  // Per block (num_blocks entries), 1 where one of its edges has a record (its entries of
+  // block_edge_forces() may be non-zero), else 0; nullptr before the first split.
+  const std::uint8_t* block_has_record() const {
+    return block_has_record_.empty() ? nullptr : block_has_record_.data();
+  }
   // compute_forces(), then the forces added to (fx, fy).
   double add_forces(double time_s, const double* ux, const double* uy, const double* vx,
                     const double* vy, double dt, FractureState* state, double* fx, double* fy);
@@ -168,8 +173,9 @@ class CrackInterfaces {
   std::vector<int> slot_of_edge_;  // per edge from the first split: its record, or -1
   std::vector<Record> records_;    // in the order the edges split
   std::vector<Result> chunk_sums_;
-  std::vector<BlockEdgeForce> edge_forces_;  // per block edge, from the first split
-  std::vector<SpringLaws> laws_;             // 2 per record: its semi-springs' laws
+  std::vector<BlockEdgeForce> edge_forces_;     // per block edge, from the first split
+  std::vector<std::uint8_t> block_has_record_;  // per block, likewise
+  std::vector<SpringLaws> laws_;                // 2 per record: its semi-springs' laws
   double contact_stored_J_ = 0.0;
   int active_pairs_ = 0;
 };

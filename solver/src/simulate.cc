@@ -104,11 +104,12 @@ void step_blocks(const detail::KernelView& kernel, const float* intact, const St
 
 // Shared-nodes mode, part 1: the blocks' own CST forces at u_n on their node copies (and the
 // block stresses when `stress` is given), plus the crack interfaces' forces per block edge when
-// `edge_forces` is given (CrackInterfaces::block_edge_forces()). Block-local: no neighbour is
-// read.
+// `edge_forces` is given (CrackInterfaces::block_edge_forces(), read where `has_edge_forces`,
+// CrackInterfaces::block_has_record(), is 1). Block-local: no neighbour is read.
 void shared_block_forces(const detail::KernelView& kernel, const double* ux, const double* uy,
                          int nb, int threads, double* fx, double* fy, double* stress,
-                         const detail::CrackInterfaces::BlockEdgeForce* edge_forces) {
+                         const detail::CrackInterfaces::BlockEdgeForce* edge_forces,
+                         const std::uint8_t* has_edge_forces) {
   if (edge_forces == nullptr) {
 #pragma omp parallel for num_threads(threads) schedule(static)
     for (int b = 0; b < nb; ++b) {
@@ -123,7 +124,7 @@ void shared_block_forces(const detail::KernelView& kernel, const double* ux, con
     double* bfy = fy + 3 * b;
     detail::block_forces_cst(kernel, ux, uy, b, bfx, bfy,
                              stress != nullptr ? stress + 3 * b : nullptr);
-    detail::add_block_edge_forces(edge_forces + 3 * b, bfx, bfy);
+    if (has_edge_forces[b]) detail::add_block_edge_forces(edge_forces + 3 * b, bfx, bfy);
   }
 }
 
@@ -440,7 +441,8 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
       }
       shared_block_forces(kernel, ux.data(), uy.data(), nb, options.num_threads, node_fx.data(),
                           node_fy.data(), options.fracture ? block_stress.data() : nullptr,
-                          interfaces ? interfaces->block_edge_forces() : nullptr);
+                          interfaces ? interfaces->block_edge_forces() : nullptr,
+                          interfaces ? interfaces->block_has_record() : nullptr);
     }
     if (options.fracture && shared) {
       const std::size_t before = r.cracks.size();
