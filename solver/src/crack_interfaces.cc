@@ -96,24 +96,23 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
     slot = slot_of_edge_[e] = static_cast<int>(records_.size());
     const EdgeCopies copies = edge_copies(m, e);
     Record r;
-    r.edge = e;
     r.a0 = copies.a0;
     r.a1 = copies.a1;
     r.b0 = copies.b0;
     r.b1 = copies.b1;
-    r.edge_a = 3 * m.edge_block_a[e] + m.edge_local_a[e];
-    r.edge_b = 3 * m.edge_block_b[e] + m.edge_local_b[e];
     r.nx = m.edge_nx[e];
     r.ny = m.edge_ny[e];
     r.kn = settings_.stiffness_scale * m.spring_kn[e];
     r.ks = settings_.stiffness_scale * m.spring_ks[e];
     records_.push_back(r);
+    record_pairs_.push_back({e, {}});
     block_has_record_[m.edge_block_a[e]] = 1;
     block_has_record_[m.edge_block_b[e]] = 1;
     laws_.resize(2 * records_.size());
   }
   Side& side = records_[slot].side[k];
   side = Side{};
+  record_pairs_[slot].pair[k] = ContactPairState{};
   side.split = 1;
   const bool tension = onset.mode == FractureMode::tension;
   const bool has_energy = tension ? material_.fracture_energy_I_J_m2.has_value()
@@ -139,13 +138,13 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
 }
 
 // Out of line: a cohesive side whose largest opening or slip grew (about 1 % of the calls).
-__attribute__((noinline)) void CrackInterfaces::advance_damage(Record& r, int k,
+__attribute__((noinline)) void CrackInterfaces::advance_damage(Record& r, int edge, int k,
                                                                const SpringLaws& laws,
                                                                double opening, double slip,
                                                                FractureState* state,
                                                                Result* res) const {
   Side& s = r.side[k];
-  const int sp = 2 * r.edge + k;
+  const int sp = 2 * edge + k;
   const double open_max = std::max(s.max_opening_m, opening);
   const double slip_max = std::max(s.max_slip_m, std::abs(slip));
   const float w_old = s.weight;
@@ -174,11 +173,9 @@ __attribute__((noinline)) void CrackInterfaces::advance_damage(Record& r, int k,
 
 // Out of line: the contact pair of a side in compression with pair stiffness, or with its
 // friction account open (about 20 % of the calls). Adds its force to (fn, ft).
-__attribute__((noinline)) void CrackInterfaces::contact_side(Record& r, int k, double opening,
-                                                             const double* vx, const double* vy,
-                                                             double dt, RelativeVelocities* rv,
-                                                             Result* res, double* fn,
-                                                             double* ft) const {
+__attribute__((noinline)) void CrackInterfaces::contact_side(
+    Record& r, ContactPairState& pair, int k, double opening, const double* vx, const double* vy,
+    double dt, RelativeVelocities* rv, Result* res, double* fn, double* ft) const {
   Side& s = r.side[k];
   const double nx = r.nx, ny = r.ny;
   const double w0 = point_w0_[k], w1 = 1.0 - w0;
@@ -191,7 +188,7 @@ __attribute__((noinline)) void CrackInterfaces::contact_side(Record& r, int k, d
   rv->read = true;
   const double rvx = w0 * rv->v0x + w1 * rv->v1x, rvy = w0 * rv->v0y + w1 * rv->v1y;
   const double ds = dt * (-rvx * ny + rvy * nx);
-  ContactPairState& st = s.pair;
+  ContactPairState& st = pair;
   if (opening >= 0.0) {
     // Open: contact_force closes the friction account of a pair that touched (contact.h).
     res->friction_J += contact_force_inline(ContactLaw{}, opening, ds, &st).step_dissipated_J;
@@ -215,9 +212,9 @@ __attribute__((noinline)) void CrackInterfaces::contact_side(Record& r, int k, d
 // Inlined: once per record every step. The common path of a side (cohesive or fully open, no
 // growth, no contact) stays here; advance_damage() and contact_side() hold the rest.
 __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
-    Record& r, const SpringLaws* laws, const double* ux, const double* uy, const double* vx,
-    const double* vy, double dt, FractureState* state, BlockEdgeForce* edge_forces,
-    Result* sums) const {
+    Record& r, RecordPairs& x, const SpringLaws* laws, const double* ux, const double* uy,
+    const double* vx, const double* vy, double dt, FractureState* state,
+    BlockEdgeForce* edge_forces, Result* sums) const {
   const double nx = r.nx, ny = r.ny;
   const VertexGaps gaps = vertex_gaps(r.a0, r.a1, r.b0, r.b1, ux, uy);
   RelativeVelocities rv;
@@ -232,7 +229,7 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
     if (s.cohesive) {
       // Damage depends only on the largest separations: unchanged when neither grew.
       if (opening > s.max_opening_m || std::abs(slip) > s.max_slip_m) [[unlikely]] {
-        advance_damage(r, k, laws[k], opening, slip, state, &res);
+        advance_damage(r, x.edge, k, laws[k], opening, slip, state, &res);
       }
       s.last_opening_m = opening;
       s.last_slip_m = slip;
@@ -247,7 +244,7 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
         static_cast<int>(s.account_open != 0) |
         (static_cast<int>(!(opening >= 0.0)) & static_cast<int>(s.weight < 1.0f)));
     if (settings_.contact && pair_acts) [[unlikely]] {
-      contact_side(r, k, opening, vx, vy, dt, &rv, &res, &fn, &ft);
+      contact_side(r, x.pair[k], k, opening, vx, vy, dt, &rv, &res, &fn, &ft);
     }
     force[k][0] = fn * nx - ft * ny;
     force[k][1] = fn * ny + ft * nx;
@@ -258,8 +255,8 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
   const double f0y = point_w0_[0] * force[0][1] + point_w0_[1] * force[1][1];
   const double f1x = (1.0 - point_w0_[0]) * force[0][0] + (1.0 - point_w0_[1]) * force[1][0];
   const double f1y = (1.0 - point_w0_[0]) * force[0][1] + (1.0 - point_w0_[1]) * force[1][1];
-  edge_forces[r.edge_a] = {-f0x, -f0y, -f1x, -f1y};  // a0 starts block edge a, a1 ends it
-  edge_forces[r.edge_b] = {f1x, f1y, f0x, f0y};      // b1 starts block edge b, b0 ends it
+  edge_forces[r.a0] = {-f0x, -f0y, -f1x, -f1y};  // a0 starts block edge a0, a1 ends it
+  edge_forces[r.b1] = {f1x, f1y, f0x, f0y};      // b1 starts block edge b1, b0 ends it
 }
 
 double CrackInterfaces::compute_forces(double time_s, const double* ux, const double* uy,
@@ -267,6 +264,7 @@ double CrackInterfaces::compute_forces(double time_s, const double* ux, const do
                                        FractureState* state) {
   const int count = static_cast<int>(records_.size());
   Record* __restrict records = records_.data();
+  RecordPairs* __restrict pairs = record_pairs_.data();
   const SpringLaws* __restrict laws = laws_.data();
   BlockEdgeForce* __restrict edge_forces = edge_forces_.data();
   const int chunks = (count + kChunkRecords - 1) / kChunkRecords;
@@ -279,7 +277,7 @@ double CrackInterfaces::compute_forces(double time_s, const double* ux, const do
     const int end = std::min(count, (c + 1) * kChunkRecords);
     Result sum;
     for (int i = c * kChunkRecords; i < end; ++i) {
-      evaluate(records[i], laws + 2 * i, ux, uy, vx, vy, dt, state, edge_forces, &sum);
+      evaluate(records[i], pairs[i], laws + 2 * i, ux, uy, vx, vy, dt, state, edge_forces, &sum);
     }
     sums[c] = sum;
   }
@@ -323,11 +321,12 @@ double CrackInterfaces::add_forces(double time_s, const double* ux, const double
 double CrackInterfaces::stored_J(const double* ux, const double* uy,
                                  const FractureState& state) const {
   double sum = 0.0;
-  for (const Record& r : records_) {
+  for (std::size_t i = 0; i < records_.size(); ++i) {
+    const Record& r = records_[i];
     const VertexGaps gaps = vertex_gaps(r.a0, r.a1, r.b0, r.b1, ux, uy);
     for (int k = 0; k < 2; ++k) {
       if (!r.side[k].split) continue;
-      const double w = state.weight[2 * r.edge + k];
+      const double w = state.weight[2 * record_pairs_[i].edge + k];
       if (!(w > 0.0)) continue;
       double opening, slip;
       point_separation(gaps, point_w0_[k], r.nx, r.ny, &opening, &slip);

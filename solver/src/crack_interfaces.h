@@ -122,23 +122,28 @@ class CrackInterfaces {
     ModeLaw opening, slip;
   };
   // One semi-spring of a record: its point takes the weight point_w0_[k] from copies 0 and the
-  // rest from copies 1.
+  // rest from copies 1. What every step reads and writes; the contact pair's state is in
+  // RecordPairs.
   struct Side {
     double last_opening_m = 0.0, last_slip_m = 0.0;  // separations at the previous step
     double max_opening_m = 0.0, max_slip_m = 0.0;    // largest so far (mirrors FractureState)
-    ContactPairState pair;
     float weight = 1.0f;        // FractureState::weight (only this object changes it once split)
     std::uint8_t split = 0;     // started (a record may hold one split and one intact side)
     std::uint8_t cohesive = 0;  // in the softening list (0 < weight)
     std::uint8_t account_open = 0;  // pair holds a friction account (a state value not 0)
   };
-  struct Record {
-    int edge;
+  // Two cache lines: the per-step stream. Block edge 3 a + ja runs from a0 to a1 (so it is a0),
+  // block edge 3 b + jb from b1 to b0 (so it is b1).
+  struct alignas(64) Record {
     int a0, a1, b0, b1;  // copies: a0 / b0 at the edge's first vertex, a1 / b1 at the second
-    int edge_a, edge_b;  // block edges 3 a + ja (a0 to a1) and 3 b + jb (b1 to b0)
     double nx, ny;       // unit normal out of block a
     double kn, ks;       // k_c A: stiffness_scale * K_n, K_s (N/m)
     Side side[2];        // semi-springs 2 edge + 0 and + 1
+  };
+  // What a record's slow paths (damage growth, contact) also need.
+  struct RecordPairs {
+    int edge;
+    ContactPairState pair[2];
   };
   // Energies and counts of a chunk of records (or of one record while it is evaluated).
   struct Result {
@@ -152,13 +157,14 @@ class CrackInterfaces {
     double v0x = 0.0, v0y = 0.0, v1x = 0.0, v1y = 0.0;
   };
   // Adds the record's energies to *sums and writes its forces to edge_forces.
-  void evaluate(Record& r, const SpringLaws* laws, const double* ux, const double* uy,
-                const double* vx, const double* vy, double dt, FractureState* state,
-                BlockEdgeForce* edge_forces, Result* sums) const;
-  void advance_damage(Record& r, int k, const SpringLaws& laws, double opening, double slip,
-                      FractureState* state, Result* res) const;
-  void contact_side(Record& r, int k, double opening, const double* vx, const double* vy, double dt,
-                    RelativeVelocities* rv, Result* res, double* fn, double* ft) const;
+  void evaluate(Record& r, RecordPairs& x, const SpringLaws* laws, const double* ux,
+                const double* uy, const double* vx, const double* vy, double dt,
+                FractureState* state, BlockEdgeForce* edge_forces, Result* sums) const;
+  void advance_damage(Record& r, int edge, int k, const SpringLaws& laws, double opening,
+                      double slip, FractureState* state, Result* res) const;
+  void contact_side(Record& r, ContactPairState& pair, int k, double opening, const double* vx,
+                    const double* vy, double dt, RelativeVelocities* rv, Result* res, double* fn,
+                    double* ft) const;
   ModeLaw mode_law(const SofteningLaw& law, bool has_energy) const;
   // Below this many records the pass runs on one thread (a parallel region costs more).
   static constexpr int kParallelRecords = 2048;
@@ -170,8 +176,9 @@ class CrackInterfaces {
   CrackInterfaceSettings settings_;
   double point_w0_[2];  // weight of copies 0 at semi-spring 0 and 1
   int num_edges_;
-  std::vector<int> slot_of_edge_;  // per edge from the first split: its record, or -1
-  std::vector<Record> records_;    // in the order the edges split
+  std::vector<int> slot_of_edge_;          // per edge from the first split: its record, or -1
+  std::vector<Record> records_;            // in the order the edges split
+  std::vector<RecordPairs> record_pairs_;  // likewise
   std::vector<Result> chunk_sums_;
   std::vector<BlockEdgeForce> edge_forces_;     // per block edge, from the first split
   std::vector<std::uint8_t> block_has_record_;  // per block, likewise
