@@ -146,6 +146,13 @@ bool ContactSystem::pair_within(int i, int be, double radius, const double* ux,
   const Model& m = model_;
   const int b = be / 3, j = be % 3;
   const int n0 = 3 * b + j, n1 = 3 * b + (j + 1) % 3;
+  // The distance first: most pairs a query visits are out of reach.
+  const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];
+  const double ex = m.x0[n1] + ux[n1] - x0, ey = m.y0[n1] + uy[n1] - y0;
+  const double px = m.x0[i] + ux[i] - x0, py = m.y0[i] + uy[i] - y0;
+  const double xi = std::clamp((px * ex + py * ey) / (ex * ex + ey * ey), 0.0, 1.0);
+  const double dx = px - xi * ex, dy = py - xi * ey;
+  if (!(dx * dx + dy * dy < radius * radius)) return false;
   // The block's three mesh vertices: a copy of any of them (another block's node at that
   // vertex) is never a face contact of this block. Copies of the edge's own vertices belong
   // to the springs or the broken pairs; a copy of the opposite vertex v2 sits on the block's
@@ -153,16 +160,8 @@ bool ContactSystem::pair_within(int i, int be, double radius, const double* ux,
   // found it "inside" and pushed it out through this edge from the depth of the block's whole
   // altitude: the blow-up of the Specimen III scene (docs/fracture.md, issue 5).
   const int vi = m.vertex[i];
-  if (i / 3 == b || vi == m.vertex[n0] || vi == m.vertex[n1] ||
-      vi == m.vertex[3 * b + (j + 2) % 3]) {
-    return false;
-  }
-  const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];
-  const double ex = m.x0[n1] + ux[n1] - x0, ey = m.y0[n1] + uy[n1] - y0;
-  const double px = m.x0[i] + ux[i] - x0, py = m.y0[i] + uy[i] - y0;
-  const double xi = std::clamp((px * ex + py * ey) / (ex * ex + ey * ey), 0.0, 1.0);
-  const double dx = px - xi * ex, dy = py - xi * ey;
-  return dx * dx + dy * dy < radius * radius;
+  return !(i / 3 == b || vi == m.vertex[n0] || vi == m.vertex[n1] ||
+           vi == m.vertex[3 * b + (j + 2) % 3]);
 }
 
 void ContactSystem::build(const double* ux, const double* uy, int step) {
@@ -304,6 +303,9 @@ void ContactSystem::admit_new_surface(const double* ux, const double* uy) {
       const double x = m.x0[i] + ux[i], y = m.y0[i] + uy[i];
       for_nodes_in_box(x - reach, y - reach, x + reach, y + reach, [&](int p) {
         const int end = surface_nodes_[p], b = end / 3, j = end % 3;
+        // The box's corners are out of reach (the end must lie within `reach` of i).
+        const double dx = m.x0[end] + ux[end] - x, dy = m.y0[end] + uy[end] - y;
+        if (!(dx * dx + dy * dy <= reach * reach)) return;
         consider(i, 3 * b + j, node_radius);            // the block edge that starts at `end`
         consider(i, 3 * b + (j + 2) % 3, node_radius);  // the one that ends there
       });
