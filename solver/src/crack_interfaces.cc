@@ -88,7 +88,8 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
   if (slot_of_edge_.empty()) {
     // At the first split (a run that never cracks allocates nothing).
     slot_of_edge_.assign(num_edges_, -1);
-    edge_forces_.assign(3 * static_cast<std::size_t>(m.num_blocks), BlockEdgeForce{});
+    record_forces_.assign(1, BlockEdgeForce{});
+    block_edge_entry_.assign(3 * static_cast<std::size_t>(m.num_blocks), 0);
     block_has_record_.assign(m.num_blocks, 0);
   }
   int slot = slot_of_edge_[e];
@@ -106,6 +107,9 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
     r.ks = settings_.stiffness_scale * m.spring_ks[e];
     records_.push_back(r);
     record_pairs_.push_back({e, {}});
+    record_forces_.resize(1 + 2 * records_.size(), BlockEdgeForce{});
+    block_edge_entry_[r.a0] = 2 * slot + 1;
+    block_edge_entry_[r.b1] = 2 * slot + 2;
     block_has_record_[m.edge_block_a[e]] = 1;
     block_has_record_[m.edge_block_b[e]] = 1;
     laws_.resize(2 * records_.size());
@@ -213,8 +217,8 @@ __attribute__((noinline)) void CrackInterfaces::contact_side(
 // growth, no contact) stays here; advance_damage() and contact_side() hold the rest.
 __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
     Record& r, RecordPairs& x, const SpringLaws* laws, const double* ux, const double* uy,
-    const double* vx, const double* vy, double dt, FractureState* state,
-    BlockEdgeForce* edge_forces, Result* sums) const {
+    const double* vx, const double* vy, double dt, FractureState* state, BlockEdgeForce* forces,
+    Result* sums) const {
   const double nx = r.nx, ny = r.ny;
   const VertexGaps gaps = vertex_gaps(r.a0, r.a1, r.b0, r.b1, ux, uy);
   RelativeVelocities rv;
@@ -255,8 +259,8 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
   const double f0y = point_w0_[0] * force[0][1] + point_w0_[1] * force[1][1];
   const double f1x = (1.0 - point_w0_[0]) * force[0][0] + (1.0 - point_w0_[1]) * force[1][0];
   const double f1y = (1.0 - point_w0_[0]) * force[0][1] + (1.0 - point_w0_[1]) * force[1][1];
-  edge_forces[r.a0] = {-f0x, -f0y, -f1x, -f1y};  // a0 starts block edge a0, a1 ends it
-  edge_forces[r.b1] = {f1x, f1y, f0x, f0y};      // b1 starts block edge b1, b0 ends it
+  forces[0] = {-f0x, -f0y, -f1x, -f1y};  // a0 starts block edge a0, a1 ends it
+  forces[1] = {f1x, f1y, f0x, f0y};      // b1 starts block edge b1, b0 ends it
 }
 
 double CrackInterfaces::compute_forces(double time_s, const double* ux, const double* uy,
@@ -266,7 +270,7 @@ double CrackInterfaces::compute_forces(double time_s, const double* ux, const do
   Record* __restrict records = records_.data();
   RecordPairs* __restrict pairs = record_pairs_.data();
   const SpringLaws* __restrict laws = laws_.data();
-  BlockEdgeForce* __restrict edge_forces = edge_forces_.data();
+  BlockEdgeForce* __restrict forces = record_forces_.data() + 1;
   const int chunks = (count + kChunkRecords - 1) / kChunkRecords;
   chunk_sums_.assign(chunks, Result{});
   Result* __restrict sums = chunk_sums_.data();
@@ -277,7 +281,7 @@ double CrackInterfaces::compute_forces(double time_s, const double* ux, const do
     const int end = std::min(count, (c + 1) * kChunkRecords);
     Result sum;
     for (int i = c * kChunkRecords; i < end; ++i) {
-      evaluate(records[i], pairs[i], laws + 2 * i, ux, uy, vx, vy, dt, state, edge_forces, &sum);
+      evaluate(records[i], pairs[i], laws + 2 * i, ux, uy, vx, vy, dt, state, forces + 2 * i, &sum);
     }
     sums[c] = sum;
   }
@@ -310,10 +314,10 @@ double CrackInterfaces::add_forces(double time_s, const double* ux, const double
                                    const double* vx, const double* vy, double dt,
                                    FractureState* state, double* fx, double* fy) {
   const double friction = compute_forces(time_s, ux, uy, vx, vy, dt, state);
-  const int num_blocks = static_cast<int>(edge_forces_.size()) / 3;
+  const EdgeForces f = edge_forces();
+  const int num_blocks = static_cast<int>(block_has_record_.size());
   for (int b = 0; b < num_blocks; ++b) {
-    if (block_has_record_[b])
-      add_block_edge_forces(edge_forces_.data() + 3 * b, fx + 3 * b, fy + 3 * b);
+    if (f.block_has_record[b]) add_block_edge_forces(f, b, fx + 3 * b, fy + 3 * b);
   }
   return friction;
 }

@@ -33,8 +33,8 @@
 //
 // One record per broken edge holds both semi-springs (they share the four copies): per step the
 // copies are read once and the cohesive and contact forces of both semi-springs computed, in
-// parallel. No record adds to a node: each writes its forces to its own two block edges' entries
-// of block_edge_forces(), which the block-force pass (or add_forces()) gathers per node, and its
+// parallel. No record adds to a node: each writes its forces on its two block edges to its own
+// entries of edge_forces(), which the block-force pass (or add_forces()) gathers per node, and its
 // energies to a fixed chunk of records, summed in chunk order; so the result does not depend on
 // the thread count. Records are stored densely and visited in the order the edges split (fixed by
 // the breaking check's edge order, so independent of the thread count): one linear stream, where
@@ -85,15 +85,19 @@ class CrackInterfaces {
   // changes are zero.
   double compute_forces(double time_s, const double* ux, const double* uy, const double* vx,
                         const double* vy, double dt, FractureState* state);
-  // Per block edge (3 num_blocks entries) after compute_forces(); nullptr before the first
-  // split. The force on node 3 b + j is [3 b + j].start + [3 b + (j + 2) % 3].end.
-  const BlockEdgeForce* block_edge_forces() const {
-    return edge_forces_.empty() ? nullptr : edge_forces_.data();
-  }
-  // Per block (num_blocks entries), 1 where one of its edges has a record (its entries of
-  // block_edge_forces() may be non-zero), else 0; nullptr before the first split.
-  const std::uint8_t* block_has_record() const {
-    return block_has_record_.empty() ? nullptr : block_has_record_.data();
+  // Where the forces of compute_forces() are, per block edge: entry[3 b + j] indexes `forces`,
+  // whose entry 0 is zero (an edge without a record); block_has_record[b] is 1 where one of
+  // block b's edges has a record. The force on node 3 b + j is
+  // forces[entry[3 b + j]].start + forces[entry[3 b + (j + 2) % 3]].end.
+  struct EdgeForces {
+    const int* entry;
+    const BlockEdgeForce* forces;
+    const std::uint8_t* block_has_record;
+  };
+  // Valid after compute_forces() until the next start(); all nullptr before the first split.
+  EdgeForces edge_forces() const {
+    if (records_.empty()) return {nullptr, nullptr, nullptr};
+    return {block_edge_entry_.data(), record_forces_.data(), block_has_record_.data()};
   }
   // compute_forces(), then the forces added to (fx, fy).
   double add_forces(double time_s, const double* ux, const double* uy, const double* vx,
@@ -156,10 +160,11 @@ class CrackInterfaces {
     bool read = false;
     double v0x = 0.0, v0y = 0.0, v1x = 0.0, v1y = 0.0;
   };
-  // Adds the record's energies to *sums and writes its forces to edge_forces.
+  // Adds the record's energies to *sums and writes its forces to forces[0] (on block edge a0)
+  // and forces[1] (on block edge b1).
   void evaluate(Record& r, RecordPairs& x, const SpringLaws* laws, const double* ux,
                 const double* uy, const double* vx, const double* vy, double dt,
-                FractureState* state, BlockEdgeForce* edge_forces, Result* sums) const;
+                FractureState* state, BlockEdgeForce* forces, Result* sums) const;
   void advance_damage(Record& r, int edge, int k, const SpringLaws& laws, double opening,
                       double slip, FractureState* state, Result* res) const;
   void contact_side(Record& r, ContactPairState& pair, int k, double opening, const double* vx,
@@ -180,25 +185,31 @@ class CrackInterfaces {
   std::vector<Record> records_;            // in the order the edges split
   std::vector<RecordPairs> record_pairs_;  // likewise
   std::vector<Result> chunk_sums_;
-  std::vector<BlockEdgeForce> edge_forces_;     // per block edge, from the first split
+  // Record r's forces on its block edges a0 and b1 at 1 + 2 r and 2 + 2 r; 0 stays zero. In the
+  // records' order: one sequential stream, small enough to stay in cache for the block pass.
+  std::vector<BlockEdgeForce> record_forces_;
+  std::vector<int> block_edge_entry_;           // per block edge, from the first split
   std::vector<std::uint8_t> block_has_record_;  // per block, likewise
   std::vector<SpringLaws> laws_;                // 2 per record: its semi-springs' laws
   double contact_stored_J_ = 0.0;
   int active_pairs_ = 0;
 };
 
-// Adds the interface forces of block b's three edges (e = block_edge_forces() + 3 b) to its three
-// nodes (fx, fy: the block's, fx[j] for node 3 b + j): node j starts block edge j and ends block
-// edge (j + 2) % 3. The one place that maps block edges to nodes (simulate's block-force pass
-// and add_forces() both use it).
-inline void add_block_edge_forces(const CrackInterfaces::BlockEdgeForce* e, double* fx,
+// Adds the interface forces of block b's three edges to its three nodes (fx, fy: the block's,
+// fx[j] for node 3 b + j): node j starts block edge j and ends block edge (j + 2) % 3. The one
+// place that maps block edges to nodes (simulate's block-force pass and add_forces() both use
+// it).
+inline void add_block_edge_forces(const CrackInterfaces::EdgeForces& f, int b, double* fx,
                                   double* fy) {
-  fx[0] += e[0].start_x + e[2].end_x;
-  fy[0] += e[0].start_y + e[2].end_y;
-  fx[1] += e[1].start_x + e[0].end_x;
-  fy[1] += e[1].start_y + e[0].end_y;
-  fx[2] += e[2].start_x + e[1].end_x;
-  fy[2] += e[2].start_y + e[1].end_y;
+  const CrackInterfaces::BlockEdgeForce& e0 = f.forces[f.entry[3 * b]];
+  const CrackInterfaces::BlockEdgeForce& e1 = f.forces[f.entry[3 * b + 1]];
+  const CrackInterfaces::BlockEdgeForce& e2 = f.forces[f.entry[3 * b + 2]];
+  fx[0] += e0.start_x + e2.end_x;
+  fy[0] += e0.start_y + e2.end_y;
+  fx[1] += e1.start_x + e0.end_x;
+  fy[1] += e1.start_y + e0.end_y;
+  fx[2] += e2.start_x + e1.end_x;
+  fy[2] += e2.start_y + e1.end_y;
 }
 
 }  // namespace kolsky::solver::detail

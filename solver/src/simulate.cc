@@ -104,13 +104,12 @@ void step_blocks(const detail::KernelView& kernel, const float* intact, const St
 
 // Shared-nodes mode, part 1: the blocks' own CST forces at u_n on their node copies (and the
 // block stresses when `stress` is given), plus the crack interfaces' forces per block edge when
-// `edge_forces` is given (CrackInterfaces::block_edge_forces(), read where `has_edge_forces`,
-// CrackInterfaces::block_has_record(), is 1). Block-local: no neighbour is read.
+// `edge_forces` holds any (CrackInterfaces::edge_forces(); all nullptr: none). Block-local: no
+// neighbour is read.
 void shared_block_forces(const detail::KernelView& kernel, const double* ux, const double* uy,
                          int nb, int threads, double* fx, double* fy, double* stress,
-                         const detail::CrackInterfaces::BlockEdgeForce* edge_forces,
-                         const std::uint8_t* has_edge_forces) {
-  if (edge_forces == nullptr) {
+                         const detail::CrackInterfaces::EdgeForces& edge_forces) {
+  if (edge_forces.entry == nullptr) {
 #pragma omp parallel for num_threads(threads) schedule(static)
     for (int b = 0; b < nb; ++b) {
       detail::block_forces_cst(kernel, ux, uy, b, fx + 3 * b, fy + 3 * b,
@@ -124,7 +123,7 @@ void shared_block_forces(const detail::KernelView& kernel, const double* ux, con
     double* bfy = fy + 3 * b;
     detail::block_forces_cst(kernel, ux, uy, b, bfx, bfy,
                              stress != nullptr ? stress + 3 * b : nullptr);
-    if (has_edge_forces[b]) detail::add_block_edge_forces(edge_forces + 3 * b, bfx, bfy);
+    if (edge_forces.block_has_record[b]) detail::add_block_edge_forces(edge_forces, b, bfx, bfy);
   }
 }
 
@@ -441,8 +440,9 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
       }
       shared_block_forces(kernel, ux.data(), uy.data(), nb, options.num_threads, node_fx.data(),
                           node_fy.data(), options.fracture ? block_stress.data() : nullptr,
-                          interfaces ? interfaces->block_edge_forces() : nullptr,
-                          interfaces ? interfaces->block_has_record() : nullptr);
+                          interfaces
+                              ? interfaces->edge_forces()
+                              : detail::CrackInterfaces::EdgeForces{nullptr, nullptr, nullptr});
     }
     if (options.fracture && shared) {
       const std::size_t before = r.cracks.size();
