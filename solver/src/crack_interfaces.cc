@@ -106,7 +106,7 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
     r.kn = settings_.stiffness_scale * m.spring_kn[e];
     r.ks = settings_.stiffness_scale * m.spring_ks[e];
     records_.push_back(r);
-    record_pairs_.push_back({e, {}});
+    record_pairs_.push_back(RecordPairs{e, {}});
     record_forces_.resize(1 + 2 * records_.size(), BlockEdgeForce{});
     block_edge_entry_[r.a0] = 2 * slot + 1;
     block_edge_entry_[r.b1] = 2 * slot + 2;
@@ -117,6 +117,7 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
   Side& side = records_[slot].side[k];
   side = Side{};
   record_pairs_[slot].pair[k] = ContactPairState{};
+  record_pairs_[slot].last_opening_m[k] = record_pairs_[slot].last_slip_m[k] = 0.0;
   side.split = 1;
   const bool tension = onset.mode == FractureMode::tension;
   const bool has_energy = tension ? material_.fracture_energy_I_J_m2.has_value()
@@ -141,12 +142,21 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
   side.cohesive = 1;
 }
 
+inline void CrackInterfaces::read_relative_velocities(const Record& r, const double* vx,
+                                                      const double* vy, RelativeVelocities* rv) {
+  if (!rv->read && vx != nullptr) {
+    rv->v0x = vx[r.b0] - vx[r.a0];
+    rv->v0y = vy[r.b0] - vy[r.a0];
+    rv->v1x = vx[r.b1] - vx[r.a1];
+    rv->v1y = vy[r.b1] - vy[r.a1];
+  }
+  rv->read = true;
+}
+
 // Out of line: a cohesive side whose largest opening or slip grew (about 1 % of the calls).
-__attribute__((noinline)) void CrackInterfaces::advance_damage(Record& r, int edge, int k,
-                                                               const SpringLaws& laws,
-                                                               double opening, double slip,
-                                                               FractureState* state,
-                                                               Result* res) const {
+__attribute__((noinline)) void CrackInterfaces::advance_damage(
+    Record& r, int edge, int k, const SpringLaws& laws, double opening, double slip,
+    double last_opening, double last_slip, FractureState* state, Result* res) const {
   Side& s = r.side[k];
   const int sp = 2 * edge + k;
   const double open_max = std::max(s.max_opening_m, opening);
@@ -163,9 +173,9 @@ __attribute__((noinline)) void CrackInterfaces::advance_damage(Record& r, int ed
     // Trapezoid work over the step less the stored change (header); in compression the normal
     // part goes to the contact pair.
     const double open = std::max(opening, 0.0);
-    const double open_last = std::max(s.last_opening_m, 0.0);
+    const double open_last = std::max(last_opening, 0.0);
     res->dissipated_J += (static_cast<double>(w_old) - static_cast<double>(w_new)) * 0.5 *
-                         (r.kn * open_last * open + r.ks * s.last_slip_m * slip);
+                         (r.kn * open_last * open + r.ks * last_slip * slip);
     state->weight[sp] = w_new;
     s.weight = w_new;
   }
@@ -183,13 +193,7 @@ __attribute__((noinline)) void CrackInterfaces::contact_side(
   Side& s = r.side[k];
   const double nx = r.nx, ny = r.ny;
   const double w0 = point_w0_[k], w1 = 1.0 - w0;
-  if (!rv->read && vx != nullptr) {
-    rv->v0x = vx[r.b0] - vx[r.a0];
-    rv->v0y = vy[r.b0] - vy[r.a0];
-    rv->v1x = vx[r.b1] - vx[r.a1];
-    rv->v1y = vy[r.b1] - vy[r.a1];
-  }
-  rv->read = true;
+  read_relative_velocities(r, vx, vy, rv);
   const double rvx = w0 * rv->v0x + w1 * rv->v1x, rvy = w0 * rv->v0y + w1 * rv->v1y;
   const double ds = dt * (-rvx * ny + rvy * nx);
   ContactPairState& st = pair;
@@ -216,9 +220,9 @@ __attribute__((noinline)) void CrackInterfaces::contact_side(
 // Inlined: once per record every step. The common path of a side (cohesive or fully open, no
 // growth, no contact) stays here; advance_damage() and contact_side() hold the rest.
 __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
-    Record& r, RecordPairs& x, const SpringLaws* laws, const double* ux, const double* uy,
-    const double* vx, const double* vy, double dt, FractureState* state, BlockEdgeForce* forces,
-    Result* sums) const {
+    const PassConstants pc, Record& r, RecordPairs& x, const SpringLaws* laws, const double* ux,
+    const double* uy, const double* vx, const double* vy, double dt, FractureState* state,
+    BlockEdgeForce* forces, Result* sums) const {
   const double nx = r.nx, ny = r.ny;
   const VertexGaps gaps = vertex_gaps(r.a0, r.a1, r.b0, r.b1, ux, uy);
   RelativeVelocities rv;
@@ -228,15 +232,27 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
     Side& s = r.side[k];
     if (!s.split) continue;
     double opening, slip;
-    point_separation(gaps, point_w0_[k], nx, ny, &opening, &slip);
+    point_separation(gaps, pc.w0[k], nx, ny, &opening, &slip);
     double fn = 0.0, ft = 0.0;  // along n and t = (-n_y, n_x)
     if (s.cohesive) {
       // Damage depends only on the largest separations: unchanged when neither grew.
       if (opening > s.max_opening_m || std::abs(slip) > s.max_slip_m) [[unlikely]] {
-        advance_damage(r, x.edge, k, laws[k], opening, slip, state, &res);
+        // The separations of the last step: u_n - u_{n-1} = dt v_{n-1/2} for every copy, or
+        // at rest (no velocities) the ones stored at the last call.
+        double last_opening = x.last_opening_m[k], last_slip = x.last_slip_m[k];
+        if (vx != nullptr) {
+          read_relative_velocities(r, vx, vy, &rv);
+          const double w0 = pc.w0[k], w1 = pc.w1[k];
+          const double rvx = w0 * rv.v0x + w1 * rv.v1x, rvy = w0 * rv.v0y + w1 * rv.v1y;
+          last_opening = opening - dt * (rvx * nx + rvy * ny);
+          last_slip = slip - dt * (-rvx * ny + rvy * nx);
+        }
+        advance_damage(r, x.edge, k, laws[k], opening, slip, last_opening, last_slip, state, &res);
       }
-      s.last_opening_m = opening;
-      s.last_slip_m = slip;
+      if (vx == nullptr) {  // with velocities the record stays clean on the common path
+        x.last_opening_m[k] = opening;
+        x.last_slip_m[k] = slip;
+      }
       const double w = s.weight;
       fn = -w * r.kn * opening;
       ft = -w * r.ks * slip;
@@ -247,7 +263,7 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
     const bool pair_acts = static_cast<bool>(
         static_cast<int>(s.account_open != 0) |
         (static_cast<int>(!(opening >= 0.0)) & static_cast<int>(s.weight < 1.0f)));
-    if (settings_.contact && pair_acts) [[unlikely]] {
+    if (pc.contact && pair_acts) [[unlikely]] {
       contact_side(r, x.pair[k], k, opening, vx, vy, dt, &rv, &res, &fn, &ft);
     }
     force[k][0] = fn * nx - ft * ny;
@@ -255,10 +271,10 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
   }
   // Each semi-spring's force spreads over the copies by its point's weights: (f0, f1) on b0 and
   // b1, the opposite on a0 and a1.
-  const double f0x = point_w0_[0] * force[0][0] + point_w0_[1] * force[1][0];
-  const double f0y = point_w0_[0] * force[0][1] + point_w0_[1] * force[1][1];
-  const double f1x = (1.0 - point_w0_[0]) * force[0][0] + (1.0 - point_w0_[1]) * force[1][0];
-  const double f1y = (1.0 - point_w0_[0]) * force[0][1] + (1.0 - point_w0_[1]) * force[1][1];
+  const double f0x = pc.w0[0] * force[0][0] + pc.w0[1] * force[1][0];
+  const double f0y = pc.w0[0] * force[0][1] + pc.w0[1] * force[1][1];
+  const double f1x = pc.w1[0] * force[0][0] + pc.w1[1] * force[1][0];
+  const double f1y = pc.w1[0] * force[0][1] + pc.w1[1] * force[1][1];
   forces[0] = {-f0x, -f0y, -f1x, -f1y};  // a0 starts block edge a0, a1 ends it
   forces[1] = {f1x, f1y, f0x, f0y};      // b1 starts block edge b1, b0 ends it
 }
@@ -276,12 +292,15 @@ double CrackInterfaces::compute_forces(double time_s, const double* ux, const do
   Result* __restrict sums = chunk_sums_.data();
   // Each record writes only its own record, springs, block edges and chunk's sums.
   const int threads = count > kParallelRecords ? settings_.num_threads : 1;
+  const PassConstants pc{
+      {point_w0_[0], point_w0_[1]}, {1.0 - point_w0_[0], 1.0 - point_w0_[1]}, settings_.contact};
 #pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
   for (int c = 0; c < chunks; ++c) {
     const int end = std::min(count, (c + 1) * kChunkRecords);
     Result sum;
     for (int i = c * kChunkRecords; i < end; ++i) {
-      evaluate(records[i], pairs[i], laws + 2 * i, ux, uy, vx, vy, dt, state, forces + 2 * i, &sum);
+      evaluate(pc, records[i], pairs[i], laws + 2 * i, ux, uy, vx, vy, dt, state, forces + 2 * i,
+               &sum);
     }
     sums[c] = sum;
   }

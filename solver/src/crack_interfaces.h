@@ -126,19 +126,18 @@ class CrackInterfaces {
     ModeLaw opening, slip;
   };
   // One semi-spring of a record: its point takes the weight point_w0_[k] from copies 0 and the
-  // rest from copies 1. What every step reads and writes; the contact pair's state is in
-  // RecordPairs.
+  // rest from copies 1. What every step reads (and, on the common path with velocities, does
+  // not write); the rest is in RecordPairs.
   struct Side {
-    double last_opening_m = 0.0, last_slip_m = 0.0;  // separations at the previous step
-    double max_opening_m = 0.0, max_slip_m = 0.0;    // largest so far (mirrors FractureState)
+    double max_opening_m = 0.0, max_slip_m = 0.0;  // largest so far (mirrors FractureState)
     float weight = 1.0f;        // FractureState::weight (only this object changes it once split)
     std::uint8_t split = 0;     // started (a record may hold one split and one intact side)
     std::uint8_t cohesive = 0;  // in the softening list (0 < weight)
     std::uint8_t account_open = 0;  // pair holds a friction account (a state value not 0)
   };
-  // Two cache lines: the per-step stream. Block edge 3 a + ja runs from a0 to a1 (so it is a0),
-  // block edge 3 b + jb from b1 to b0 (so it is b1).
-  struct alignas(64) Record {
+  // 96 bytes: the per-step stream. Block edge 3 a + ja runs from a0 to a1 (so it is a0), block
+  // edge 3 b + jb from b1 to b0 (so it is b1).
+  struct alignas(32) Record {
     int a0, a1, b0, b1;  // copies: a0 / b0 at the edge's first vertex, a1 / b1 at the second
     double nx, ny;       // unit normal out of block a
     double kn, ks;       // k_c A: stiffness_scale * K_n, K_s (N/m)
@@ -148,6 +147,8 @@ class CrackInterfaces {
   struct RecordPairs {
     int edge;
     ContactPairState pair[2];
+    // Per side, the separations of the last call, kept only at rest (no velocities given).
+    double last_opening_m[2] = {0.0, 0.0}, last_slip_m[2] = {0.0, 0.0};
   };
   // Energies and counts of a chunk of records (or of one record while it is evaluated).
   struct Result {
@@ -160,13 +161,22 @@ class CrackInterfaces {
     bool read = false;
     double v0x = 0.0, v0y = 0.0, v1x = 0.0, v1y = 0.0;
   };
+  // What every record of a pass reads, by value (in registers, not reloaded after each store).
+  struct PassConstants {
+    double w0[2], w1[2];  // point_w0_ and 1 - point_w0_
+    bool contact;
+  };
   // Adds the record's energies to *sums and writes its forces to forces[0] (on block edge a0)
   // and forces[1] (on block edge b1).
-  void evaluate(Record& r, RecordPairs& x, const SpringLaws* laws, const double* ux,
-                const double* uy, const double* vx, const double* vy, double dt,
+  void evaluate(PassConstants pc, Record& r, RecordPairs& x, const SpringLaws* laws,
+                const double* ux, const double* uy, const double* vx, const double* vy, double dt,
                 FractureState* state, BlockEdgeForce* forces, Result* sums) const;
   void advance_damage(Record& r, int edge, int k, const SpringLaws& laws, double opening,
-                      double slip, FractureState* state, Result* res) const;
+                      double slip, double last_opening, double last_slip, FractureState* state,
+                      Result* res) const;
+  // The copies' relative velocities into *rv, unless read already (zero without velocities).
+  static void read_relative_velocities(const Record& r, const double* vx, const double* vy,
+                                       RelativeVelocities* rv);
   void contact_side(Record& r, ContactPairState& pair, int k, double opening, const double* vx,
                     const double* vy, double dt, RelativeVelocities* rv, Result* res, double* fn,
                     double* ft) const;

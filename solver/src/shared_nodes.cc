@@ -188,7 +188,8 @@ std::vector<int> break_shared_edges(const Model& model, const data::Material& ma
   const int nb = model.num_blocks;
   // Eq. 6 pressure per unit centre (s_xx = s_yy = 1), so that a block's is one product.
   const double pressure_per_centre = block_pressure_Pa(1.0, 1.0, model.plane, model.poisson_ratio);
-#pragma omp parallel num_threads(threads)
+  const ShearStrengthBound::Lookup table = bound.lookup();
+#pragma omp parallel num_threads(threads) firstprivate(table)
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     auto& list = scratch->failing[t];
@@ -201,7 +202,7 @@ std::vector<int> break_shared_edges(const Model& model, const data::Material& ma
       screen[b].top_Pa = centre + radius + margin;
       screen[b].radius_Pa = radius + margin;
       // block_pressure_Pa() without its division: within ulps, as at() allows.
-      screen[b].strength_Pa = bound.at(pressure_per_centre * centre);
+      screen[b].strength_Pa = table.at(pressure_per_centre * centre);
     }  // implicit barrier: every block's screen is ready
     // Thread t takes the listed edges of the t-th of nt equal edge ranges: the block ranges
     // the other passes give it (the mesh is numbered along a space-filling curve).
@@ -221,7 +222,7 @@ std::vector<int> break_shared_edges(const Model& model, const data::Material& ma
       const int e = edges[i];
       const EdgeTraction tr = edge_traction(model, block_stress, e);
       // breaking_mode() judges tension first; below the bound it cannot find shear failure.
-      if (!(tr.normal_Pa > tensile_Pa) && std::abs(tr.shear_Pa) <= bound.at(tr.pressure_Pa)) {
+      if (!(tr.normal_Pa > tensile_Pa) && std::abs(tr.shear_Pa) <= table.at(tr.pressure_Pa)) {
         continue;
       }
       const FractureMode mode = breaking_mode(material, tr.normal_Pa, tr.shear_Pa, tr.pressure_Pa);

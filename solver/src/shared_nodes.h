@@ -56,15 +56,23 @@ void unify_group_velocities(const NodeGroups& groups, const Model& model, double
 class ShearStrengthBound {
  public:
   explicit ShearStrengthBound(const data::Material& material);
-  // A value no larger than spring_shear_strength_Pa(material, P) (0: no bound known).
-  double at(double pressure_Pa) const {
-    if (!enabled_) return 0.0;
-    // By the reciprocal: a P within ulps of an interval's end may take the next interval, whose
-    // bound holds there too by far more than the rounding (the 1e-9 margin).
-    const double x = (pressure_Pa - first_Pa_) * per_step_1_Pa_;
-    if (!(x >= 0.0 && x < kIntervals)) return 0.0;
-    return bound_Pa_[static_cast<int>(x)];
-  }
+  // The table's scalars by value, for a loop that stores doubles (which could alias a member and
+  // make the compiler reload it at every call of at()).
+  struct Lookup {
+    double first_Pa, per_step_1_Pa;
+    const double* bound_Pa;  // nullptr: no bound known
+    // A value no larger than spring_shear_strength_Pa(material, P) (0: no bound known).
+    double at(double pressure_Pa) const {
+      if (bound_Pa == nullptr) return 0.0;
+      // By the reciprocal: a P within ulps of an interval's end may take the next interval,
+      // whose bound holds there too by far more than the rounding (the 1e-9 margin).
+      const double x = (pressure_Pa - first_Pa) * per_step_1_Pa;
+      if (!(x >= 0.0 && x < kIntervals)) return 0.0;
+      return bound_Pa[static_cast<int>(x)];
+    }
+  };
+  Lookup lookup() const { return {first_Pa_, per_step_1_Pa_, enabled_ ? bound_Pa_ : nullptr}; }
+  double at(double pressure_Pa) const { return lookup().at(pressure_Pa); }
 
  private:
   static constexpr int kIntervals = 1024;

@@ -117,12 +117,13 @@ void shared_block_forces(const detail::KernelView& kernel, const double* ux, con
     }
     return;
   }
-#pragma omp parallel for num_threads(threads) schedule(static)
+  // Per thread by value: the stores to the forces cannot alias its scalars.
+  const detail::KernelView k = kernel;
+#pragma omp parallel for num_threads(threads) schedule(static) firstprivate(k)
   for (int b = 0; b < nb; ++b) {
     double* bfx = fx + 3 * b;
     double* bfy = fy + 3 * b;
-    detail::block_forces_cst(kernel, ux, uy, b, bfx, bfy,
-                             stress != nullptr ? stress + 3 * b : nullptr);
+    detail::block_forces_cst(k, ux, uy, b, bfx, bfy, stress != nullptr ? stress + 3 * b : nullptr);
     if (edge_forces.block_has_record[b]) detail::add_block_edge_forces(edge_forces, b, bfx, bfy);
   }
 }
@@ -138,6 +139,11 @@ void step_groups(const detail::NodeGroups& groups, const double* __restrict fx,
   assert(a.ux_next == a.ux && a.uy_next == a.uy);
   double* __restrict ux = a.ux_next;
   double* __restrict uy = a.uy_next;
+  double* __restrict vx = a.vx;
+  double* __restrict vy = a.vy;
+  // Locals: the stores to u and v cannot alias them, so they stay in registers.
+  const double c_old = c.c_old, c_force = c.c_force, dt = c.dt, alpha = c.alpha;
+  const double force_ax = c.c_force * c.ax, force_ay = c.c_force * c.ay;
   double vmax = 0.0, dissipation = 0.0;
   int nonfinite = 0;
   const int nv = groups.num_vertices();
@@ -162,23 +168,23 @@ void step_groups(const detail::NodeGroups& groups, const double* __restrict fx,
       }
       const int n0 = order[p];
       const double im = inv_mass[p];
-      const double ovx = a.vx[n0], ovy = a.vy[n0];
-      const double nvx = c.c_old * ovx + c.c_force * im * sx + c.c_force * c.ax;
-      const double nvy = c.c_old * ovy + c.c_force * im * sy + c.c_force * c.ay;
-      if (c.alpha > 0.0) {
+      const double ovx = vx[n0], ovy = vy[n0];
+      const double nvx = c_old * ovx + c_force * im * sx + force_ax;
+      const double nvy = c_old * ovy + c_force * im * sy + force_ay;
+      if (alpha > 0.0) {
         const double mx = 0.5 * (nvx + ovx), my = 0.5 * (nvy + ovy);
-        dissipation += c.alpha * (mx * mx + my * my) * mass[p] * c.dt;
+        dissipation += alpha * (mx * mx + my * my) * mass[p] * dt;
       }
-      a.vx[n0] = nvx;
-      a.vy[n0] = nvy;
-      ux[n0] += c.dt * nvx;
-      uy[n0] += c.dt * nvy;
+      vx[n0] = nvx;
+      vy[n0] = nvy;
+      ux[n0] += dt * nvx;
+      uy[n0] += dt * nvy;
       for (int k = p + 1; k < q; ++k) {
         const int n = order[k];
-        a.vx[n] = nvx;
-        a.vy[n] = nvy;
-        ux[n] += c.dt * nvx;
-        uy[n] += c.dt * nvy;
+        vx[n] = nvx;
+        vy[n] = nvy;
+        ux[n] += dt * nvx;
+        uy[n] += dt * nvy;
       }
       const double speed = std::max(std::abs(nvx), std::abs(nvy));
       vmax = std::max(vmax, speed);
