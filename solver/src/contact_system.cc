@@ -121,6 +121,8 @@ void ContactSystem::insert_in_grid(int k, double x, double y) {
   const int c = iy * grid_nx_ + ix;
   node_next_[k] = cell_head_[c];
   cell_head_[c] = k;
+  admitted_x_[k] = x;
+  admitted_y_[k] = y;
 }
 
 template <typename F>
@@ -135,11 +137,37 @@ void ContactSystem::for_nodes_in_box(double x0, double y0, double x1, double y1,
   const int iy1 =
       std::clamp(static_cast<int>(std::floor((y1 - grid_y0_) / cell_)), 0, grid_ny_ - 1);
   for (int iy = iy0; iy <= iy1; ++iy) {
+    // A row's cells are one run of cell_nodes_.
+    const int row = iy * grid_nx_;
+    const int end = cell_start_[row + ix1 + 1];
+    for (int q = cell_start_[row + ix0]; q < end; ++q) {
+      const GridNode& g = cell_nodes_[q];
+      f(g.k, g.x, g.y);
+    }
     for (int ix = ix0; ix <= ix1; ++ix) {
-      for (int k = cell_head_[iy * grid_nx_ + ix]; k >= 0; k = node_next_[k]) f(k);
+      for (int k = cell_head_[row + ix]; k >= 0; k = node_next_[k]) {
+        f(k, admitted_x_[k], admitted_y_[k]);
+      }
     }
   }
 }
+
+namespace {
+
+// Squared distance from (px, py) to the segment from (x0, y0) to (x1, y1).
+inline double segment_distance2(double px, double py, double x0, double y0, double x1, double y1) {
+  const double ex = x1 - x0, ey = y1 - y0, qx = px - x0, qy = py - y0;
+  const double len2 = ex * ex + ey * ey;
+  const double t = len2 > 0.0 ? std::clamp((qx * ex + qy * ey) / len2, 0.0, 1.0) : 0.0;
+  const double dx = qx - t * ex, dy = qy - t * ey;
+  return dx * dx + dy * dy;
+}
+
+// Relative widening of the pre-tests on grid positions: they decide with other roundings than
+// pair_within(), so they must never reject what it would accept.
+constexpr double kPretestSlack = 1e-6;
+
+}  // namespace
 
 bool ContactSystem::pair_within(int i, int be, double radius, const double* ux,
                                 const double* uy) const {
@@ -198,11 +226,32 @@ void ContactSystem::build(const double* ux, const double* uy, int step) {
   grid_y0_ = ymin - 0.5 * cell_;
   grid_nx_ = static_cast<int>(span_x / cell_) + 1;
   grid_ny_ = static_cast<int>(span_y / cell_) + 1;
-  cell_head_.assign(static_cast<std::size_t>(grid_nx_) * grid_ny_, -1);
+  const std::size_t cells = static_cast<std::size_t>(grid_nx_) * grid_ny_;
+  cell_head_.assign(cells, -1);  // no admitted node yet
   node_next_.assign(ns, -1);
-  for (int k = ns - 1; k >= 0; --k) {
+  admitted_x_.assign(ns, 0.0);
+  admitted_y_.assign(ns, 0.0);
+  // The build's nodes by cell (a counting sort), ascending k within a cell.
+  std::vector<int> cell_of(ns);
+  cell_start_.assign(cells + 1, 0);
+  for (int k = 0; k < ns; ++k) {
     const int i = surface_nodes_[k];
-    insert_in_grid(k, m.x0[i] + ux[i], m.y0[i] + uy[i]);
+    const double x = m.x0[i] + ux[i], y = m.y0[i] + uy[i];
+    const int ix =
+        std::clamp(static_cast<int>(std::floor((x - grid_x0_) / cell_)), 0, grid_nx_ - 1);
+    const int iy =
+        std::clamp(static_cast<int>(std::floor((y - grid_y0_) / cell_)), 0, grid_ny_ - 1);
+    cell_of[k] = iy * grid_nx_ + ix;
+    ++cell_start_[cell_of[k] + 1];
+  }
+  for (std::size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_nodes_.resize(ns);
+  {
+    std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (int k = 0; k < ns; ++k) {
+      const int i = surface_nodes_[k];
+      cell_nodes_[fill[cell_of[k]]++] = {m.x0[i] + ux[i], m.y0[i] + uy[i], k};
+    }
   }
   const std::int64_t nn = m.num_nodes();
   // The pair search per surface edge in parallel (each thread lists its edges' pairs); the
@@ -220,8 +269,12 @@ void ContactSystem::build(const double* ux, const double* uy, int step) {
       const int n0 = 3 * b + j, n1 = 3 * b + (j + 1) % 3;
       const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];
       const double x1 = m.x0[n1] + ux[n1], y1 = m.y0[n1] + uy[n1];
+      // The grid positions are the current ones at a build.
+      const double pretest2 = margin_ * margin_ * (1.0 + kPretestSlack);
       for_nodes_in_box(std::min(x0, x1) - margin_, std::min(y0, y1) - margin_,
-                       std::max(x0, x1) + margin_, std::max(y0, y1) + margin_, [&](int k) {
+                       std::max(x0, x1) + margin_, std::max(y0, y1) + margin_,
+                       [&](int k, double x, double y) {
+                         if (!(segment_distance2(x, y, x0, y0, x1, y1) < pretest2)) return;
                          const int i = surface_nodes_[k];
                          if (pair_within(i, be, margin_, ux, uy)) mine.push_back({i, be, {}});
                        });
@@ -254,6 +307,8 @@ void ContactSystem::admit_new_surface(const double* ux, const double* uy) {
   build_x_.resize(ns);
   build_y_.resize(ns);
   node_next_.resize(ns, -1);
+  admitted_x_.resize(ns);
+  admitted_y_.resize(ns);
   const std::size_t first_new = admitted_nodes_;
   for (std::size_t k = first_new; k < ns; ++k) {
     const int i = surface_nodes_[k];
@@ -294,21 +349,28 @@ void ContactSystem::admit_new_surface(const double* ux, const double* uy) {
         const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];
         const double x1 = m.x0[n1] + ux[n1], y1 = m.y0[n1] + uy[n1];
         const double r = edge_radius + slack;
+        // A node within edge_radius of the edge now lies within r of it at its grid position.
+        const double pretest2 = r * r * (1.0 + kPretestSlack);
         for_nodes_in_box(std::min(x0, x1) - r, std::min(y0, y1) - r, std::max(x0, x1) + r,
-                         std::max(y0, y1) + r,
-                         [&](int k) { consider(surface_nodes_[k], be, edge_radius); });
+                         std::max(y0, y1) + r, [&](int k, double gx, double gy) {
+                           if (!(segment_distance2(gx, gy, x0, y0, x1, y1) < pretest2)) return;
+                           consider(surface_nodes_[k], be, edge_radius);
+                         });
         continue;
       }
       const int i = surface_nodes_[first_new + (q - num_new_edges)];
       const double x = m.x0[i] + ux[i], y = m.y0[i] + uy[i];
-      for_nodes_in_box(x - reach, y - reach, x + reach, y + reach, [&](int p) {
-        const int end = surface_nodes_[p], b = end / 3, j = end % 3;
-        // The box's corners are out of reach (the end must lie within `reach` of i).
-        const double dx = m.x0[end] + ux[end] - x, dy = m.y0[end] + uy[end] - y;
-        if (!(dx * dx + dy * dy <= reach * reach)) return;
-        consider(i, 3 * b + j, node_radius);            // the block edge that starts at `end`
-        consider(i, 3 * b + (j + 2) % 3, node_radius);  // the one that ends there
-      });
+      const double pretest2 = reach * reach * (1.0 + kPretestSlack);
+      for_nodes_in_box(
+          x - reach, y - reach, x + reach, y + reach, [&](int p, double gx, double gy) {
+            // The box's corners are out of reach: the end lies within reach - m / 2 of i now, so
+            // within reach at its grid position.
+            const double dx = gx - x, dy = gy - y;
+            if (!(dx * dx + dy * dy <= pretest2)) return;
+            const int end = surface_nodes_[p], b = end / 3, j = end % 3;
+            consider(i, 3 * b + j, node_radius);            // the block edge that starts at `end`
+            consider(i, 3 * b + (j + 2) % 3, node_radius);  // the one that ends there
+          });
     }
   }
   std::vector<Candidate> added;

@@ -96,8 +96,10 @@ class ContactSystem {
   // 2 m (new edge) or 3 m / 2 (new node) join the list (sorted among themselves, after the
   // others).
   void admit_new_surface(const double* ux, const double* uy);
+  // Adds surface node k, admitted at (x, y), to its cell's list of admitted nodes.
   void insert_in_grid(int k, double x, double y);
-  // Calls f(k) for every surface node k whose grid cell meets [x0, x1] x [y0, y1].
+  // Calls f(k, x, y) for every surface node k whose grid cell meets [x0, x1] x [y0, y1], with
+  // (x, y) its position when it joined the grid (within the drift bound, m / 2, of where it is).
   template <typename F>
   void for_nodes_in_box(double x0, double y0, double x1, double y1, F f) const;
   // Node i and block edge be qualify as a pair (not the edge's own block, not a copy of one of
@@ -145,10 +147,20 @@ class ContactSystem {
   std::unordered_set<std::int64_t> candidate_keys_;
   std::vector<double> edge_k_n_, edge_k_t_;  // per block edge: face penalty stiffness
   std::vector<std::uint8_t> touched_flag_;   // per node
-  // Grid over the reference positions: cell_head_ per cell, node_next_ per k (-1 ends).
+  // Grid over the reference positions. The nodes of the last build by cell (cell_start_ per
+  // cell into cell_nodes_, each with its position: a query rejects most of them without
+  // loading a node), and the nodes admitted since in a list per cell (cell_head_ per cell,
+  // node_next_ per k, -1 ends; their positions in admitted_x_ / admitted_y_).
+  struct GridNode {
+    double x, y;
+    int k;
+  };
   double grid_x0_ = 0.0, grid_y0_ = 0.0, cell_ = 1.0;
   int grid_nx_ = 0, grid_ny_ = 0;
+  std::vector<int> cell_start_;
+  std::vector<GridNode> cell_nodes_;
   std::vector<int> cell_head_, node_next_;
+  std::vector<double> admitted_x_, admitted_y_;
   std::vector<int> new_edges_;      // surface edges not yet admitted
   std::size_t admitted_nodes_ = 0;  // surface_nodes_[k] for k >= this: not in the grid yet
   double margin_ = 0.0;
