@@ -228,6 +228,7 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
   RelativeVelocities rv;
   Result& res = *sums;
   double force[2][2] = {{0.0, 0.0}, {0.0, 0.0}};  // on b's point of each semi-spring
+#pragma GCC unroll 2
   for (int k = 0; k < 2; ++k) {
     Side& s = r.side[k];
     if (!s.split) continue;
@@ -294,7 +295,7 @@ double CrackInterfaces::compute_forces(double time_s, const double* ux, const do
   const int threads = count > kParallelRecords ? settings_.num_threads : 1;
   const PassConstants pc{
       {point_w0_[0], point_w0_[1]}, {1.0 - point_w0_[0], 1.0 - point_w0_[1]}, settings_.contact};
-#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1) firstprivate(pc)
   for (int c = 0; c < chunks; ++c) {
     const int end = std::min(count, (c + 1) * kChunkRecords);
     Result sum;
