@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <numeric>
 
 #include "contact_law.h"
 #include "edge_copies.h"
@@ -106,7 +107,7 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
     r.kn = settings_.stiffness_scale * m.spring_kn[e];
     r.ks = settings_.stiffness_scale * m.spring_ks[e];
     records_.push_back(r);
-    record_pairs_.push_back(RecordPairs{e, {}});
+    record_pairs_.push_back(RecordPairs{e, slot, {}});
     record_forces_.resize(1 + 2 * records_.size(), BlockEdgeForce{});
     block_edge_entry_[r.a0] = 2 * slot + 1;
     block_edge_entry_[r.b1] = 2 * slot + 2;
@@ -131,7 +132,7 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
   }
   state->weight[sp] = 1.0f;
   state->softening.push_back(sp);
-  SpringLaws& laws = laws_[2 * static_cast<std::size_t>(slot) + k];
+  SpringLaws& laws = laws_[2 * static_cast<std::size_t>(record_pairs_[slot].law) + k];
   laws.opening =
       mode_law(law(sp, FractureMode::tension, 0.0), material_.fracture_energy_I_J_m2.has_value());
   laws.slip =
@@ -220,7 +221,7 @@ __attribute__((noinline)) void CrackInterfaces::contact_side(
 // Inlined: once per record every step. The common path of a side (cohesive or fully open, no
 // growth, no contact) stays here; advance_damage() and contact_side() hold the rest.
 __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
-    const PassConstants pc, Record& r, RecordPairs& x, const SpringLaws* laws, const double* ux,
+    const PassConstants pc, Record& r, RecordPairs& x, const SpringLaws* all_laws, const double* ux,
     const double* uy, const double* vx, const double* vy, double dt, FractureState* state,
     BlockEdgeForce* forces, Result* sums) const {
   const double nx = r.nx, ny = r.ny;
@@ -248,7 +249,8 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
           last_opening = opening - dt * (rvx * nx + rvy * ny);
           last_slip = slip - dt * (-rvx * ny + rvy * nx);
         }
-        advance_damage(r, x.edge, k, laws[k], opening, slip, last_opening, last_slip, state, &res);
+        advance_damage(r, x.edge, k, all_laws[2 * x.law + k], opening, slip, last_opening,
+                       last_slip, state, &res);
       }
       if (vx == nullptr) {  // with velocities the record stays clean on the common path
         x.last_opening_m[k] = opening;
@@ -280,9 +282,35 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
   forces[1] = {f1x, f1y, f0x, f0y};      // b1 starts block edge b1, b0 ends it
 }
 
+void CrackInterfaces::sort_records() {
+  const std::size_t count = records_.size();
+  auto before = [this](int l, int r) { return records_[l].a0 < records_[r].a0; };
+  // The sorted head and the sorted tail, merged.
+  std::vector<int> head(sorted_records_), tail(count - sorted_records_), order(count);
+  std::iota(head.begin(), head.end(), 0);
+  std::iota(tail.begin(), tail.end(), static_cast<int>(sorted_records_));
+  std::sort(tail.begin(), tail.end(), before);
+  std::merge(head.begin(), head.end(), tail.begin(), tail.end(), order.begin(), before);
+  std::vector<Record> records(count);
+  std::vector<RecordPairs> pairs(count);
+  for (std::size_t slot = 0; slot < count; ++slot) {
+    const int from = order[slot];
+    records[slot] = records_[from];
+    pairs[slot] = record_pairs_[from];
+    const int s = static_cast<int>(slot);
+    slot_of_edge_[pairs[slot].edge] = s;
+    block_edge_entry_[records[slot].a0] = 2 * s + 1;
+    block_edge_entry_[records[slot].b1] = 2 * s + 2;
+  }
+  records_.swap(records);
+  record_pairs_.swap(pairs);
+  sorted_records_ = count;
+}
+
 double CrackInterfaces::compute_forces(double time_s, const double* ux, const double* uy,
                                        const double* vx, const double* vy, double dt,
                                        FractureState* state) {
+  if (records_.size() - sorted_records_ >= kUnsortedRecords) sort_records();
   const int count = static_cast<int>(records_.size());
   Record* __restrict records = records_.data();
   RecordPairs* __restrict pairs = record_pairs_.data();
@@ -300,8 +328,7 @@ double CrackInterfaces::compute_forces(double time_s, const double* ux, const do
     const int end = std::min(count, (c + 1) * kChunkRecords);
     Result sum;
     for (int i = c * kChunkRecords; i < end; ++i) {
-      evaluate(pc, records[i], pairs[i], laws + 2 * i, ux, uy, vx, vy, dt, state, forces + 2 * i,
-               &sum);
+      evaluate(pc, records[i], pairs[i], laws, ux, uy, vx, vy, dt, state, forces + 2 * i, &sum);
     }
     sums[c] = sum;
   }

@@ -146,6 +146,7 @@ class CrackInterfaces {
   // What a record's slow paths (damage growth, contact) also need.
   struct RecordPairs {
     int edge;
+    int law;  // its semi-springs' laws are laws_[2 law] and [2 law + 1] (they stay put)
     ContactPairState pair[2];
     // Per side, the separations of the last call, kept only at rest (no velocities given).
     double last_opening_m[2] = {0.0, 0.0}, last_slip_m[2] = {0.0, 0.0};
@@ -168,7 +169,7 @@ class CrackInterfaces {
   };
   // Adds the record's energies to *sums and writes its forces to forces[0] (on block edge a0)
   // and forces[1] (on block edge b1).
-  void evaluate(PassConstants pc, Record& r, RecordPairs& x, const SpringLaws* laws,
+  void evaluate(PassConstants pc, Record& r, RecordPairs& x, const SpringLaws* all_laws,
                 const double* ux, const double* uy, const double* vx, const double* vy, double dt,
                 FractureState* state, BlockEdgeForce* forces, Result* sums) const;
   void advance_damage(Record& r, int edge, int k, const SpringLaws& laws, double opening,
@@ -183,6 +184,11 @@ class CrackInterfaces {
   ModeLaw mode_law(const SofteningLaw& law, bool has_energy) const;
   // Below this many records the pass runs on one thread (a parallel region costs more).
   static constexpr int kParallelRecords = 2048;
+  // Puts the records in the order of their block a's nodes (the mesh's space-filling-curve
+  // order), so that neighbouring records gather neighbouring copies.
+  void sort_records();
+  // compute_forces() sorts the records when this many have split since the last sort.
+  static constexpr std::size_t kUnsortedRecords = 128;
   // Records per chunk of the energy sums (fixed: the sums do not depend on the thread count).
   static constexpr int kChunkRecords = 256;
 
@@ -192,6 +198,7 @@ class CrackInterfaces {
   double point_w0_[2];  // weight of copies 0 at semi-spring 0 and 1
   int num_edges_;
   std::vector<int> slot_of_edge_;          // per edge from the first split: its record, or -1
+  std::size_t sorted_records_ = 0;         // records_[0 .. this) are in mesh order
   std::vector<Record> records_;            // in the order the edges split
   std::vector<RecordPairs> record_pairs_;  // likewise
   std::vector<Result> chunk_sums_;
