@@ -154,17 +154,27 @@ void ContactSystem::for_nodes_in_box(double x0, double y0, double x1, double y1,
 
 namespace {
 
-// Squared distance from (px, py) to the segment from (x0, y0) to (x1, y1).
-inline double segment_distance2(double px, double py, double x0, double y0, double x1, double y1) {
-  const double ex = x1 - x0, ey = y1 - y0, qx = px - x0, qy = py - y0;
-  const double len2 = ex * ex + ey * ey;
-  const double t = len2 > 0.0 ? std::clamp((qx * ex + qy * ey) / len2, 0.0, 1.0) : 0.0;
-  const double dx = qx - t * ex, dy = qy - t * ey;
-  return dx * dx + dy * dy;
-}
+// Squared distance from a point to the segment from (x0, y0) to (x0 + ex, y0 + ey), for many
+// points: no division and no branch per point (min / max clamp).
+struct SegmentDistance {
+  double x0, y0, ex, ey, inv_len2;
+  SegmentDistance(double ax, double ay, double bx, double by)
+      : x0(ax), y0(ay), ex(bx - ax), ey(by - ay) {
+    const double len2 = ex * ex + ey * ey;
+    inv_len2 = len2 > 0.0 ? 1.0 / len2 : 0.0;
+  }
+  double squared(double px, double py) const {
+    const double qx = px - x0, qy = py - y0;
+    const double t = std::min(std::max((qx * ex + qy * ey) * inv_len2, 0.0), 1.0);
+    const double dx = qx - t * ex, dy = qy - t * ey;
+    return dx * dx + dy * dy;
+  }
+};
 
 // Relative widening of the pre-tests on grid positions: they decide with other roundings than
-// pair_within(), so they must never reject what it would accept.
+// pair_within() (and the clamped parameter of SegmentDistance may miss the nearest point by
+// rounding, which only lengthens the distance to second order), so they must never reject what
+// it would accept.
 constexpr double kPretestSlack = 1e-6;
 
 }  // namespace
@@ -271,10 +281,11 @@ void ContactSystem::build(const double* ux, const double* uy, int step) {
       const double x1 = m.x0[n1] + ux[n1], y1 = m.y0[n1] + uy[n1];
       // The grid positions are the current ones at a build.
       const double pretest2 = margin_ * margin_ * (1.0 + kPretestSlack);
+      const SegmentDistance segment(x0, y0, x1, y1);
       for_nodes_in_box(std::min(x0, x1) - margin_, std::min(y0, y1) - margin_,
                        std::max(x0, x1) + margin_, std::max(y0, y1) + margin_,
                        [&](int k, double x, double y) {
-                         if (!(segment_distance2(x, y, x0, y0, x1, y1) < pretest2)) return;
+                         if (!(segment.squared(x, y) < pretest2)) return;
                          const int i = surface_nodes_[k];
                          if (pair_within(i, be, margin_, ux, uy)) mine.push_back({i, be, {}});
                        });
@@ -351,9 +362,10 @@ void ContactSystem::admit_new_surface(const double* ux, const double* uy) {
         const double r = edge_radius + slack;
         // A node within edge_radius of the edge now lies within r of it at its grid position.
         const double pretest2 = r * r * (1.0 + kPretestSlack);
+        const SegmentDistance segment(x0, y0, x1, y1);
         for_nodes_in_box(std::min(x0, x1) - r, std::min(y0, y1) - r, std::max(x0, x1) + r,
                          std::max(y0, y1) + r, [&](int k, double gx, double gy) {
-                           if (!(segment_distance2(gx, gy, x0, y0, x1, y1) < pretest2)) return;
+                           if (!(segment.squared(gx, gy) < pretest2)) return;
                            consider(surface_nodes_[k], be, edge_radius);
                          });
         continue;
