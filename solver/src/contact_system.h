@@ -36,7 +36,7 @@ struct ContactSettings {
   // Node-to-edge stiffness: fraction * P * M * t * L^2 / (4 A) for an edge of length L of a
   // block of area A (half a semi-spring of that edge when fraction = 1 / 2).
   double face_penalty_fraction = 0.5;
-  double margin_fraction = 0.5;  // search margin, fraction of the mean surface edge length
+  double margin_fraction = 0.35;  // search margin, fraction of the mean surface edge length
   // Threads of the broken-pair pass (forces per pair in parallel, gathered serially in the
   // pairs' order: the result does not depend on it).
   int num_threads = 1;

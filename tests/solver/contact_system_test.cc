@@ -250,6 +250,7 @@ TEST(ContactBroadPhase, ANewEdgeWithOldEndsAndAReversingNodeIsFoundInTime) {
   local.faces = true;
   local.broken_pairs = false;
   local.friction_coefficient = 0.5;
+  local.margin_fraction = 0.5;  // the layout below is in units of m = 0.5 h (not the default)
   detail::ContactSettings all_pairs = local;
   all_pairs.margin_fraction = 1e3;
   detail::ContactSystem incremental(model, local), reference(model, all_pairs);

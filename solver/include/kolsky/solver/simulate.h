@@ -69,7 +69,7 @@ struct ContactOptions {
   double face_penalty_fraction = 0.5;
   // Search margin as a fraction of the mean surface edge length: the grid is rebuilt when a
   // surface node has moved half of it; new surface (broken edges) is admitted at once.
-  double margin_fraction = 0.5;
+  double margin_fraction = 0.35;
 
   bool validate(std::string* error) const;
 };
