@@ -291,8 +291,12 @@ void CrackInterfaces::sort_records() {
   std::iota(tail.begin(), tail.end(), static_cast<int>(sorted_records_));
   std::sort(tail.begin(), tail.end(), before);
   std::merge(head.begin(), head.end(), tail.begin(), tail.end(), order.begin(), before);
-  std::vector<Record> records(count);
-  std::vector<RecordPairs> pairs(count);
+  // Into the spare buffers of the last sort (swapped below): memory already touched, where
+  // fresh allocations of this size cost a page fault per 4 KB on this VM.
+  std::vector<Record>& records = spare_records_;
+  std::vector<RecordPairs>& pairs = spare_record_pairs_;
+  records.resize(count);
+  pairs.resize(count);
   for (std::size_t slot = 0; slot < count; ++slot) {
     const int from = order[slot];
     records[slot] = records_[from];

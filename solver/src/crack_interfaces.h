@@ -36,10 +36,11 @@
 // parallel. No record adds to a node: each writes its forces on its two block edges to its own
 // entries of edge_forces(), which the block-force pass (or add_forces()) gathers per node, and its
 // energies to a fixed chunk of records, summed in chunk order; so the result does not depend on
-// the thread count. Records are stored densely and visited in the order the edges split (fixed by
-// the breaking check's edge order, so independent of the thread count): one linear stream, where
-// an edge-indexed array was mostly gaps (a crack grows from its tip, so neighbouring records
-// still touch neighbouring nodes).
+// the thread count. Records are stored densely (one linear stream; an edge-indexed array was
+// mostly gaps) in mesh order: a new record is appended, and once 128 have split since the last
+// sort they are merged in by their block a's first node (the mesh is numbered along a
+// space-filling curve), so that neighbouring records gather neighbouring copies. The order
+// depends only on the splits, which do not depend on the thread count.
 #include <cstdint>
 #include <vector>
 
@@ -197,9 +198,11 @@ class CrackInterfaces {
   CrackInterfaceSettings settings_;
   double point_w0_[2];  // weight of copies 0 at semi-spring 0 and 1
   int num_edges_;
-  std::vector<int> slot_of_edge_;          // per edge from the first split: its record, or -1
-  std::size_t sorted_records_ = 0;         // records_[0 .. this) are in mesh order
-  std::vector<Record> records_;            // in the order the edges split
+  std::vector<int> slot_of_edge_;      // per edge from the first split: its record, or -1
+  std::size_t sorted_records_ = 0;     // records_[0 .. this) are in mesh order
+  std::vector<Record> spare_records_;  // sort_records()'s buffers
+  std::vector<RecordPairs> spare_record_pairs_;
+  std::vector<Record> records_;  // in mesh order up to sorted_records_, then in split order
   std::vector<RecordPairs> record_pairs_;  // likewise
   std::vector<Result> chunk_sums_;
   // Record r's forces on its block edges a0 and b1 at 1 + 2 r and 2 + 2 r; 0 stays zero. In the
