@@ -4,6 +4,8 @@
 # one after the other on one thread, ROUNDS times, and prints each pair's cost per block-step and
 # their ratio (the bar: at most 1.5).
 # Usage: scripts/fracture-cost-ratio.sh [BENCHMARK_BINARY] [ROUNDS]
+# On this VM pin it to one vCPU (taskset -c 1 scripts/fracture-cost-ratio.sh ...): vCPU 0 runs
+# the same binary up to 20 % slower and unpinned rounds drift (docs/performance.md, session 10).
 set -euo pipefail
 bin=${1:-build/benchmarks/kolsky_solver_benchmark}
 rounds=${2:-3}
