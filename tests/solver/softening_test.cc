@@ -257,8 +257,11 @@ TEST(Softening, SpringsWithAFractureEnergyNoCrackTipRunsFasterThanTheRayleighWav
 // DISABLED: fails: the brittle springs lattice's crack front runs far faster than
 // c_R = 2.14 km/s (measured 02:10 UTC on 2026-12-14 with this set-up: 3.8 / 3.6 km/s over 3 mm
 // for the 6 / 10 mm slots, cracks across the whole plate; 4288 m/s with the earlier 1 us-window
-// measure; 3778 / 3586 m/s on 2026-12-20). Why the brittle lattice runs supersonic was not
-// looked into. See docs/fracture.md.
+// measure; 3778 / 3586 m/s on 2026-12-20). The speed grows with the springs' penalty P
+// (ModelOptions::penalty; 2026-12-21, the same set-up with P changed by hand): 2183 / 2130 m/s
+// at P = 10 (still 2 % over c_R for the 6 mm slot), 3778 / 3586 at 100 (the default), 9656 /
+// 9730 at 1000, past the P-wave speed (3.8-3.9 km/s). So the springs' stiffness sets it, not the
+// breaking rule alone; how the load travels ahead of the tip was not traced. See docs/fracture.md.
 TEST(Softening, DISABLED_BrittleSpringsNoCrackTipRunsFasterThanTheRayleighWave) {
   check_crack_tip(data::IntactInterfaces::springs, std::nullopt);
 }
