@@ -210,7 +210,7 @@ class CrackInterfaces {
   std::vector<BlockEdgeForce> record_forces_;
   std::vector<int> block_edge_entry_;           // per block edge, from the first split
   std::vector<std::uint8_t> block_has_record_;  // per block, likewise
-  std::vector<SpringLaws> laws_;                // 2 per record: its semi-springs' laws
+  std::vector<SpringLaws> laws_;                // 2 per record, in split order (RecordPairs::law)
   double contact_stored_J_ = 0.0;
   int active_pairs_ = 0;
 };
