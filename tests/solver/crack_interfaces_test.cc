@@ -3,6 +3,7 @@
 // bilinear law written out by hand.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -443,6 +444,71 @@ TEST(CrackInterfaces, ManyInterfacesGiveTheSameResultOnOneAndTwoThreadsAndOnlyIn
   // Round-off of sums over ~10^4 forces of up to force_scale.
   EXPECT_LT(worst_sum, 1e-10 * force_scale);
   EXPECT_LT(worst_moment, 1e-10 * force_scale * 40 * kH);
+}
+
+// The records are kept in mesh order whatever order the edges split in (crack_interfaces.h): the
+// same edges split in ascending order and shuffled, in four batches with steps between (so that
+// the records are re-sorted at different times), give the same forces and weights bit for bit;
+// the energy sums, summed in record order, agree to round-off.
+TEST(CrackInterfaces, TheOrderInWhichEdgesSplitChangesNoForce) {
+  data::Material mat = opening_softens();
+  const Model m =
+      build_model(testing::square_grid(30, 20, kH), mat, testing::mesh_settings(kH), kThickness);
+  const detail::CrackInterfaceSettings settings = with_contact(m, 0.6);
+  std::vector<detail::CrackInterfaces> ci;
+  std::vector<FractureState> st;
+  for (int t = 0; t < 2; ++t) {
+    ci.emplace_back(m, mat, settings);
+    st.emplace_back(m);
+  }
+  std::mt19937 rng(20261221);
+  std::uniform_real_distribution<double> gap(-2e-6, 2e-6), speed(-1.0, 1.0);
+  const int nn = m.num_nodes();
+  std::vector<double> ux(nn), uy(nn), vx(nn), vy(nn);
+  auto step_and_compare = [&](int step) {
+    for (int n = 0; n < nn; ++n) {
+      ux[n] = gap(rng);
+      uy[n] = gap(rng);
+      vx[n] = speed(rng);
+      vy[n] = speed(rng);
+    }
+    std::vector<std::vector<double>> fx(2, std::vector<double>(nn, 0.0)), fy = fx;
+    double friction[2];
+    for (int t = 0; t < 2; ++t) {
+      friction[t] = ci[t].add_forces(1e-8 * step, ux.data(), uy.data(), vx.data(), vy.data(), 1e-8,
+                                     &st[t], fx[t].data(), fy[t].data());
+    }
+    ASSERT_EQ(fx[0], fx[1]) << "step " << step;
+    ASSERT_EQ(fy[0], fy[1]) << "step " << step;
+    ASSERT_EQ(st[0].weight, st[1].weight) << "step " << step;
+    EXPECT_NEAR(friction[0], friction[1], 1e-12 * std::abs(friction[0])) << "step " << step;
+    EXPECT_NEAR(st[0].dissipated_J, st[1].dissipated_J, 1e-12 * st[0].dissipated_J)
+        << "step " << step;
+  };
+  constexpr int kBatches = 4;
+  int step = 0;
+  for (int batch = 0; batch < kBatches; ++batch) {
+    std::vector<int> edges;
+    for (int e = batch * m.num_edges / kBatches; e < (batch + 1) * m.num_edges / kBatches; ++e) {
+      edges.push_back(e);
+    }
+    ASSERT_GT(edges.size(), 256u);  // past the 128 that trigger a sort
+    std::vector<int> shuffled = edges;
+    std::shuffle(shuffled.begin(), shuffled.end(), rng);
+    for (int t = 0; t < 2; ++t) {
+      for (const int e : t == 0 ? edges : shuffled) {
+        for (int k = 0; k < 2; ++k) {
+          const int sp = 2 * e + k;
+          st[t].intact[sp] = 0;
+          ci[t].start(onset(sp, e % 3 == 0 ? FractureMode::shear : FractureMode::tension), &st[t]);
+        }
+      }
+    }
+    for (int i = 0; i < 5; ++i) step_and_compare(step++);
+  }
+  // The state must have moved on for the comparison to mean anything.
+  EXPECT_GT(st[0].dissipated_J, 0.0);
+  EXPECT_GT(ci[0].active_pairs(), 0);
 }
 
 }  // namespace
