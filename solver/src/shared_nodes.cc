@@ -167,16 +167,12 @@ std::vector<int> break_shared_edges(const Model& model, const data::Material& ma
                                     int num_threads) {
   if (!scratch->filled) {
     scratch->intact_edges.clear();
-    scratch->intact_blocks.clear();
     for (int e = 0; e < model.num_edges; ++e) {
-      if (!state->intact[2 * e]) continue;
-      scratch->intact_edges.push_back(e);
-      scratch->intact_blocks.push_back({model.edge_block_a[e], model.edge_block_b[e]});
+      if (state->intact[2 * e]) scratch->intact_edges.push_back(e);
     }
     scratch->filled = true;
   }
   const int* edges = scratch->intact_edges.data();
-  const std::pair<int, int>* blocks = scratch->intact_blocks.data();
   const int ne = static_cast<int>(scratch->intact_edges.size());
   const int threads = std::max(1, num_threads);
   scratch->failing.resize(threads);
@@ -212,14 +208,14 @@ std::vector<int> break_shared_edges(const Model& model, const data::Material& ma
     };
     const int lo = first_at(t), hi = first_at(t + 1);
     for (int i = lo; i < hi; ++i) {
-      assert(intact[2 * edges[i]]);  // both semi-springs of an edge break together here
-      const BlockScreen& sa = screen[blocks[i].first];
-      const BlockScreen& sb = screen[blocks[i].second];
+      const int e = edges[i];
+      assert(intact[2 * e]);  // both semi-springs of an edge break together here
+      const BlockScreen& sa = screen[model.edge_block_a[e]];
+      const BlockScreen& sb = screen[model.edge_block_b[e]];
       if (0.5 * (sa.top_Pa + sb.top_Pa) <= tensile_Pa &&
           0.5 * (sa.radius_Pa + sb.radius_Pa) <= std::min(sa.strength_Pa, sb.strength_Pa)) {
         continue;
       }
-      const int e = edges[i];
       const EdgeTraction tr = edge_traction(model, block_stress, e);
       // breaking_mode() judges tension first; below the bound it cannot find shear failure.
       if (!(tr.normal_Pa > tensile_Pa) && std::abs(tr.shear_Pa) <= table.at(tr.pressure_Pa)) {
@@ -254,15 +250,8 @@ std::vector<int> break_shared_edges(const Model& model, const data::Material& ma
   }
   if (!broken.empty()) {
     std::vector<int>& list = scratch->intact_edges;
-    std::size_t kept = 0;
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      if (!intact[2 * list[i]]) continue;
-      list[kept] = list[i];
-      scratch->intact_blocks[kept] = scratch->intact_blocks[i];
-      ++kept;
-    }
-    list.resize(kept);
-    scratch->intact_blocks.resize(kept);
+    list.erase(std::remove_if(list.begin(), list.end(), [intact](int e) { return !intact[2 * e]; }),
+               list.end());
   }
   return broken;
 }

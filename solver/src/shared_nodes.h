@@ -108,8 +108,7 @@ struct BlockScreen {
   double strength_Pa = 0.0;  // ShearStrengthBound::at(block pressure), 0 when none is known
 };
 struct BreakScratch {
-  std::vector<int> intact_edges;                   // ascending; filled at the first call
-  std::vector<std::pair<int, int>> intact_blocks;  // blocks a and b of each, likewise
+  std::vector<int> intact_edges;  // ascending; filled at the first call
   bool filled = false;
   std::vector<BlockScreen> screen;  // per block, refreshed at every call
   std::vector<std::vector<std::pair<int, FractureMode>>> failing;  // per thread
