@@ -375,6 +375,32 @@ TEST(CrackInterfaces, ABrittleCrackUnderCompressionSlidesAtTheCoulombLimitAndDis
 // for the parallel pass. One and two threads give the same forces, energies and states, bit for
 // bit; the forces are internal (they sum to zero, and so does their moment about the origin at
 // the reference positions, where each force's partner acts at the same vertex).
+// Two crack-interface objects stepped from one random state (gaps of +-2 um, velocities of
+// +-1 m/s, drawn from rng): each one's nodal forces and frictional work.
+struct PairStep {
+  std::vector<std::vector<double>> fx, fy;
+  double friction[2];
+};
+PairStep step_both(const Model& m, std::mt19937* rng, int step,
+                   std::vector<detail::CrackInterfaces>* ci, std::vector<FractureState>* st) {
+  std::uniform_real_distribution<double> gap(-2e-6, 2e-6), speed(-1.0, 1.0);
+  const int nn = m.num_nodes();
+  std::vector<double> ux(nn), uy(nn), vx(nn), vy(nn);
+  for (int n = 0; n < nn; ++n) {
+    ux[n] = gap(*rng);
+    uy[n] = gap(*rng);
+    vx[n] = speed(*rng);
+    vy[n] = speed(*rng);
+  }
+  PairStep out{std::vector<std::vector<double>>(2, std::vector<double>(nn, 0.0)), {}, {}};
+  out.fy = out.fx;
+  for (int t = 0; t < 2; ++t) {
+    out.friction[t] = (*ci)[t].add_forces(1e-8 * step, ux.data(), uy.data(), vx.data(), vy.data(),
+                                          1e-8, &(*st)[t], out.fx[t].data(), out.fy[t].data());
+  }
+  return out;
+}
+
 TEST(CrackInterfaces, ManyInterfacesGiveTheSameResultOnOneAndTwoThreadsAndOnlyInternalForces) {
   data::Material mat = opening_softens();
   const Model m =
@@ -401,23 +427,13 @@ TEST(CrackInterfaces, ManyInterfacesGiveTheSameResultOnOneAndTwoThreadsAndOnlyIn
   std::printf("%d records\n", records);
   ASSERT_GT(records, 3000);
   std::mt19937 rng(20261220);
-  std::uniform_real_distribution<double> gap(-2e-6, 2e-6), speed(-1.0, 1.0);
   const int nn = m.num_nodes();
-  std::vector<double> ux(nn), uy(nn), vx(nn), vy(nn);
   double force_scale = 0.0, worst_sum = 0.0, worst_moment = 0.0;
   for (int step = 0; step < 30; ++step) {
-    for (int n = 0; n < nn; ++n) {
-      ux[n] = gap(rng);
-      uy[n] = gap(rng);
-      vx[n] = speed(rng);
-      vy[n] = speed(rng);
-    }
-    std::vector<std::vector<double>> fx(2, std::vector<double>(nn, 0.0)), fy = fx;
-    double friction[2];
-    for (int t = 0; t < 2; ++t) {
-      friction[t] = ci[t].add_forces(1e-8 * step, ux.data(), uy.data(), vx.data(), vy.data(), 1e-8,
-                                     &st[t], fx[t].data(), fy[t].data());
-    }
+    const PairStep p = step_both(m, &rng, step, &ci, &st);
+    const auto& fx = p.fx;
+    const auto& fy = p.fy;
+    const double* friction = p.friction;
     ASSERT_EQ(fx[0], fx[1]) << "step " << step;
     ASSERT_EQ(fy[0], fy[1]) << "step " << step;
     ASSERT_EQ(friction[0], friction[1]) << "step " << step;
@@ -462,22 +478,11 @@ TEST(CrackInterfaces, TheOrderInWhichEdgesSplitChangesNoForce) {
     st.emplace_back(m);
   }
   std::mt19937 rng(20261221);
-  std::uniform_real_distribution<double> gap(-2e-6, 2e-6), speed(-1.0, 1.0);
-  const int nn = m.num_nodes();
-  std::vector<double> ux(nn), uy(nn), vx(nn), vy(nn);
   auto step_and_compare = [&](int step) {
-    for (int n = 0; n < nn; ++n) {
-      ux[n] = gap(rng);
-      uy[n] = gap(rng);
-      vx[n] = speed(rng);
-      vy[n] = speed(rng);
-    }
-    std::vector<std::vector<double>> fx(2, std::vector<double>(nn, 0.0)), fy = fx;
-    double friction[2];
-    for (int t = 0; t < 2; ++t) {
-      friction[t] = ci[t].add_forces(1e-8 * step, ux.data(), uy.data(), vx.data(), vy.data(), 1e-8,
-                                     &st[t], fx[t].data(), fy[t].data());
-    }
+    const PairStep p = step_both(m, &rng, step, &ci, &st);
+    const auto& fx = p.fx;
+    const auto& fy = p.fy;
+    const double* friction = p.friction;
     ASSERT_EQ(fx[0], fx[1]) << "step " << step;
     ASSERT_EQ(fy[0], fy[1]) << "step " << step;
     ASSERT_EQ(st[0].weight, st[1].weight) << "step " << step;
