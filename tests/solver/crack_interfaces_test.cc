@@ -431,12 +431,9 @@ TEST(CrackInterfaces, ManyInterfacesGiveTheSameResultOnOneAndTwoThreadsAndOnlyIn
   double force_scale = 0.0, worst_sum = 0.0, worst_moment = 0.0;
   for (int step = 0; step < 30; ++step) {
     const PairStep p = step_both(m, &rng, step, &ci, &st);
-    const auto& fx = p.fx;
-    const auto& fy = p.fy;
-    const double* friction = p.friction;
-    ASSERT_EQ(fx[0], fx[1]) << "step " << step;
-    ASSERT_EQ(fy[0], fy[1]) << "step " << step;
-    ASSERT_EQ(friction[0], friction[1]) << "step " << step;
+    ASSERT_EQ(p.fx[0], p.fx[1]) << "step " << step;
+    ASSERT_EQ(p.fy[0], p.fy[1]) << "step " << step;
+    ASSERT_EQ(p.friction[0], p.friction[1]) << "step " << step;
     ASSERT_EQ(st[0].dissipated_J, st[1].dissipated_J) << "step " << step;
     ASSERT_EQ(st[0].weight, st[1].weight) << "step " << step;
     ASSERT_EQ(st[0].softening, st[1].softening) << "step " << step;
@@ -445,10 +442,10 @@ TEST(CrackInterfaces, ManyInterfacesGiveTheSameResultOnOneAndTwoThreadsAndOnlyIn
     ASSERT_EQ(ci[0].active_pairs(), ci[1].active_pairs()) << "step " << step;
     double sx = 0.0, sy = 0.0, moment = 0.0;
     for (int n = 0; n < nn; ++n) {
-      sx += fx[0][n];
-      sy += fy[0][n];
-      moment += m.x0[n] * fy[0][n] - m.y0[n] * fx[0][n];
-      force_scale = std::max(force_scale, std::hypot(fx[0][n], fy[0][n]));
+      sx += p.fx[0][n];
+      sy += p.fy[0][n];
+      moment += m.x0[n] * p.fy[0][n] - m.y0[n] * p.fx[0][n];
+      force_scale = std::max(force_scale, std::hypot(p.fx[0][n], p.fy[0][n]));
     }
     worst_sum = std::max(worst_sum, std::hypot(sx, sy));
     worst_moment = std::max(worst_moment, std::abs(moment));
@@ -480,13 +477,10 @@ TEST(CrackInterfaces, TheOrderInWhichEdgesSplitChangesNoForce) {
   std::mt19937 rng(20261221);
   auto step_and_compare = [&](int step) {
     const PairStep p = step_both(m, &rng, step, &ci, &st);
-    const auto& fx = p.fx;
-    const auto& fy = p.fy;
-    const double* friction = p.friction;
-    ASSERT_EQ(fx[0], fx[1]) << "step " << step;
-    ASSERT_EQ(fy[0], fy[1]) << "step " << step;
+    ASSERT_EQ(p.fx[0], p.fx[1]) << "step " << step;
+    ASSERT_EQ(p.fy[0], p.fy[1]) << "step " << step;
     ASSERT_EQ(st[0].weight, st[1].weight) << "step " << step;
-    EXPECT_NEAR(friction[0], friction[1], 1e-12 * std::abs(friction[0])) << "step " << step;
+    EXPECT_NEAR(p.friction[0], p.friction[1], 1e-12 * std::abs(p.friction[0])) << "step " << step;
     EXPECT_NEAR(st[0].dissipated_J, st[1].dissipated_J, 1e-12 * st[0].dissipated_J)
         << "step " << step;
   };
