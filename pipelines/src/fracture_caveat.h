@@ -1,7 +1,9 @@
 #pragma once
-// What a fracture run of the springs mode must be told: two of issue 5's checks fail in it and
-// pass in the shared-nodes mode (docs/fracture.md "Linear softening", "Crack-tip speed";
-// tests Softening.DISABLED_* and Softening.SharedNodes*).
+// What a fracture run of the springs mode must be told: with a mode that has no fracture energy
+// (brittle breaking) its crack tips outrun the Rayleigh wave, a check of issue 5 that the
+// shared-nodes mode passes brittle and both modes pass with fracture energies
+// (docs/fracture.md "Crack-tip speed"; tests Softening.DISABLED_BrittleSprings*,
+// Softening.SpringsWithAFractureEnergy*, Softening.SharedNodes*).
 #include <optional>
 #include <string>
 
@@ -10,17 +12,20 @@
 namespace kolsky::pipelines {
 
 // A note for a fracture run of scenario `s` (after overrides), or none when its intact
-// interfaces are shared nodes.
+// interfaces are shared nodes or its material gives both fracture energies.
 inline std::optional<std::string> springs_fracture_caveat(const data::Scenario& s) {
   if (s.intact_interfaces != data::IntactInterfaces::springs) return std::nullopt;
-  std::string note =
-      "note: fracture with intact_interfaces = \"springs\": in this mode crack tips run faster "
-      "than the Rayleigh wave (3.8 km/s against 2.14 km/s measured)";
-  if (s.material.fracture_energy_I_J_m2 || s.material.fracture_energy_II_J_m2) {
-    note += " and a softening crack dissipates 9-14 % more than G times its area";
-  }
-  note += "; intact_interfaces = \"shared_nodes\" passes both checks (docs/fracture.md)";
-  return note;
+  const bool has_I = s.material.fracture_energy_I_J_m2.has_value();
+  const bool has_II = s.material.fracture_energy_II_J_m2.has_value();
+  if (has_I && has_II) return std::nullopt;
+  std::string missing = !has_I && !has_II ? "material.fracture_energy_I_J_m2 and "
+                                            "material.fracture_energy_II_J_m2 are"
+                        : !has_I          ? "material.fracture_energy_I_J_m2 is"
+                                          : "material.fracture_energy_II_J_m2 is";
+  return "note: fracture with intact_interfaces = \"springs\" and " + missing +
+         " not given, so that mode breaks brittle: brittle crack tips in this mode run faster "
+         "than the Rayleigh wave (3.8 km/s against 2.14 km/s measured); give both fracture "
+         "energies or use intact_interfaces = \"shared_nodes\" (docs/fracture.md)";
 }
 
 }  // namespace kolsky::pipelines

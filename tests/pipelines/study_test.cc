@@ -344,10 +344,9 @@ TEST(Study, ShippedScenesRunSharedNodesWithoutAFlagAndTheFlagOverrides) {
     const auto study = kolsky::testing::run_kolsky(
         "study --scene " + scene + common + " --case-files" + mode_flag + " --out " + out.string());
     ASSERT_EQ(study.exit_code, 0) << study.output;
-    // The springs mode's fracture caveat (pipelines/src/fracture_caveat.h), only there.
-    EXPECT_EQ(study.output.find("run faster than the Rayleigh wave") != std::string::npos,
-              flag == 1)
-        << study.output;
+    // The springs mode's fracture note (pipelines/src/fracture_caveat.h) is for brittle modes:
+    // the shipped scenes give both fracture energies, so neither mode gets it.
+    EXPECT_EQ(study.output.find("Rayleigh wave"), std::string::npos) << study.output;
     const auto case_path = out / (scene + ".h5");
     const std::string study_mode = resolved_value(case_path, "mesh.intact_interfaces").first;
     EXPECT_EQ(study_mode, flag ? "springs" : "shared_nodes");
@@ -358,9 +357,7 @@ TEST(Study, ShippedScenesRunSharedNodesWithoutAFlagAndTheFlagOverrides) {
         "simulate " + (kolsky::testing::scenario_dir() / "study" / (scene + ".toml")).string() +
         " --fracture" + common + mode_flag + " --out " + sim_path.string());
     ASSERT_EQ(simulate.exit_code, 0) << simulate.output;
-    EXPECT_EQ(simulate.output.find("run faster than the Rayleigh wave") != std::string::npos,
-              flag == 1)
-        << simulate.output;
+    EXPECT_EQ(simulate.output.find("Rayleigh wave"), std::string::npos) << simulate.output;
     EXPECT_EQ(resolved_value(sim_path, "mesh.intact_interfaces").first,
               flag ? "springs" : "shared_nodes");
     simulate_step[flag] = time_step_s(sim_path);

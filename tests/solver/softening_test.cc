@@ -261,7 +261,10 @@ TEST(Softening, SpringsWithAFractureEnergyNoCrackTipRunsFasterThanTheRayleighWav
 // (ModelOptions::penalty; 2026-12-21, the same set-up with P changed by hand): 2183 / 2130 m/s
 // at P = 10 (still 2 % over c_R for the 6 mm slot), 3778 / 3586 at 100 (the default), 9656 /
 // 9730 at 1000, past the P-wave speed (3.8-3.9 km/s). So the springs' stiffness sets it, not the
-// breaking rule alone; how the load travels ahead of the tip was not traced. See docs/fracture.md.
+// breaking rule alone. Traced on 2026-12-21: each semi-spring breaks when the P wave of the last
+// break reaches it, and a brittle spring pays f_t^2 h / (2 P M) = 0.013 J/m^2 per unit area (1/3700
+// of G_I): docs/fracture.md "Crack-tip speed". kolsky warns of it
+// (pipelines/src/fracture_caveat.h).
 TEST(Softening, DISABLED_BrittleSpringsNoCrackTipRunsFasterThanTheRayleighWave) {
   check_crack_tip(data::IntactInterfaces::springs, std::nullopt);
 }
