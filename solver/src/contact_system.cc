@@ -123,6 +123,7 @@ void ContactSystem::insert_in_grid(int k, double x, double y) {
   cell_head_[c] = k;
   admitted_x_[k] = x;
   admitted_y_[k] = y;
+  admitted_vertex_[k] = model_.vertex[surface_nodes_[k]];
 }
 
 template <typename F>
@@ -142,17 +143,26 @@ void ContactSystem::for_nodes_in_box(double x0, double y0, double x1, double y1,
     const int end = cell_start_[row + ix1 + 1];
     for (int q = cell_start_[row + ix0]; q < end; ++q) {
       const GridNode& g = cell_nodes_[q];
-      f(g.k, g.x, g.y);
+      f(g.k, g.x, g.y, g.vertex);
     }
     for (int ix = ix0; ix <= ix1; ++ix) {
       for (int k = cell_head_[row + ix]; k >= 0; k = node_next_[k]) {
-        f(k, admitted_x_[k], admitted_y_[k]);
+        f(k, admitted_x_[k], admitted_y_[k], admitted_vertex_[k]);
       }
     }
   }
 }
 
 namespace {
+
+// The three mesh vertices of block b: pair_within() never pairs a copy of one of them with one
+// of b's edges, so a query drops those before any distance.
+struct BlockVertices {
+  BlockVertices(const Model& m, int b)
+      : v0(m.vertex[3 * b]), v1(m.vertex[3 * b + 1]), v2(m.vertex[3 * b + 2]) {}
+  bool has(int v) const { return v == v0 || v == v1 || v == v2; }
+  int v0, v1, v2;
+};
 
 // Squared distance from a point to the segment from (x0, y0) to (x0 + ex, y0 + ey), for many
 // points: no division and no branch per point (min / max clamp).
@@ -206,7 +216,8 @@ void ContactSystem::build(const double* ux, const double* uy, int step) {
   const Model& m = model_;
   last_build_ = step;
   ++builds_;
-  travel_m_ = 0.0;  // every candidate is new (awake): the running sum starts again
+  travel_m_ = 0.0;                // every candidate is new (awake): the running sum starts again
+  frame_x_m_ = frame_y_m_ = 0.0;  // the grid holds the nodes where they are
   new_edges_.clear();
   const int ns = static_cast<int>(surface_nodes_.size());
   admitted_nodes_ = surface_nodes_.size();
@@ -241,6 +252,7 @@ void ContactSystem::build(const double* ux, const double* uy, int step) {
   node_next_.assign(ns, -1);
   admitted_x_.assign(ns, 0.0);
   admitted_y_.assign(ns, 0.0);
+  admitted_vertex_.assign(ns, -1);
   // The build's nodes by cell (a counting sort), ascending k within a cell.
   std::vector<int> cell_of(ns);
   cell_start_.assign(cells + 1, 0);
@@ -260,7 +272,7 @@ void ContactSystem::build(const double* ux, const double* uy, int step) {
     std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
     for (int k = 0; k < ns; ++k) {
       const int i = surface_nodes_[k];
-      cell_nodes_[fill[cell_of[k]]++] = {m.x0[i] + ux[i], m.y0[i] + uy[i], k};
+      cell_nodes_[fill[cell_of[k]]++] = {m.x0[i] + ux[i], m.y0[i] + uy[i], k, m.vertex[i]};
     }
   }
   const std::int64_t nn = m.num_nodes();
@@ -282,10 +294,11 @@ void ContactSystem::build(const double* ux, const double* uy, int step) {
       // The grid positions are the current ones at a build.
       const double pretest2 = margin_ * margin_ * (1.0 + kPretestSlack);
       const SegmentDistance segment(x0, y0, x1, y1);
+      const BlockVertices own(m, b);
       for_nodes_in_box(std::min(x0, x1) - margin_, std::min(y0, y1) - margin_,
                        std::max(x0, x1) + margin_, std::max(y0, y1) + margin_,
-                       [&](int k, double x, double y) {
-                         if (!(segment.squared(x, y) < pretest2)) return;
+                       [&](int k, double x, double y, int vertex) {
+                         if (own.has(vertex) || !(segment.squared(x, y) < pretest2)) return;
                          const int i = surface_nodes_[k];
                          if (pair_within(i, be, margin_, ux, uy)) mine.push_back({i, be, {}});
                        });
@@ -320,17 +333,21 @@ void ContactSystem::admit_new_surface(const double* ux, const double* uy) {
   node_next_.resize(ns, -1);
   admitted_x_.resize(ns);
   admitted_y_.resize(ns);
+  admitted_vertex_.resize(ns);
   const std::size_t first_new = admitted_nodes_;
+  // Grid positions are in the frame (header): where a node is, less the frame's translation.
+  const double tx = frame_x_m_, ty = frame_y_m_;
   for (std::size_t k = first_new; k < ns; ++k) {
     const int i = surface_nodes_[k];
-    build_x_[k] = ux[i];
-    build_y_[k] = uy[i];
-    insert_in_grid(static_cast<int>(k), m.x0[i] + ux[i], m.y0[i] + uy[i]);
+    build_x_[k] = ux[i] - tx;
+    build_y_[k] = uy[i] - ty;
+    insert_in_grid(static_cast<int>(k), m.x0[i] + build_x_[k], m.y0[i] + build_y_[k]);
   }
   admitted_nodes_ = ns;
-  // Every node lies within m / 2 of its reference (the drift check ran first), and until the
-  // next build it moves at most m / 2 on the other side of it: an old point moves at most m from
-  // now, a new one m / 2. A new edge may have old ends (a crack tip, a block with another
+  // In the frame every node lies within m / 2 of its reference (the drift check ran first), and
+  // until the next build it moves at most m / 2 on the other side of it: an old point moves at
+  // most m from now, a new one m / 2 (the frame's translation moves every point alike and
+  // changes no distance). A new edge may have old ends (a crack tip, a block with another
   // surface edge): with an old node its pair can close by m + m = 2 m. A new node with any
   // edge: m / 2 + m. Pairs farther apart than that now cannot touch before the next build
   // (docs/fracture.md "Broad phase"). Grid boxes are widened by m / 2, the drift.
@@ -357,24 +374,25 @@ void ContactSystem::admit_new_surface(const double* ux, const double* uy) {
         const int be = new_edges_[q];
         const int b = be / 3, j = be % 3;
         const int n0 = 3 * b + j, n1 = 3 * b + (j + 1) % 3;
-        const double x0 = m.x0[n0] + ux[n0], y0 = m.y0[n0] + uy[n0];
-        const double x1 = m.x0[n1] + ux[n1], y1 = m.y0[n1] + uy[n1];
+        const double x0 = m.x0[n0] + ux[n0] - tx, y0 = m.y0[n0] + uy[n0] - ty;
+        const double x1 = m.x0[n1] + ux[n1] - tx, y1 = m.y0[n1] + uy[n1] - ty;
         const double r = edge_radius + slack;
         // A node within edge_radius of the edge now lies within r of it at its grid position.
         const double pretest2 = r * r * (1.0 + kPretestSlack);
         const SegmentDistance segment(x0, y0, x1, y1);
+        const BlockVertices own(m, b);
         for_nodes_in_box(std::min(x0, x1) - r, std::min(y0, y1) - r, std::max(x0, x1) + r,
-                         std::max(y0, y1) + r, [&](int k, double gx, double gy) {
-                           if (!(segment.squared(gx, gy) < pretest2)) return;
+                         std::max(y0, y1) + r, [&](int k, double gx, double gy, int vertex) {
+                           if (own.has(vertex) || !(segment.squared(gx, gy) < pretest2)) return;
                            consider(surface_nodes_[k], be, edge_radius);
                          });
         continue;
       }
       const int i = surface_nodes_[first_new + (q - num_new_edges)];
-      const double x = m.x0[i] + ux[i], y = m.y0[i] + uy[i];
+      const double x = m.x0[i] + ux[i] - tx, y = m.y0[i] + uy[i] - ty;
       const double pretest2 = reach * reach * (1.0 + kPretestSlack);
       for_nodes_in_box(
-          x - reach, y - reach, x + reach, y + reach, [&](int p, double gx, double gy) {
+          x - reach, y - reach, x + reach, y + reach, [&](int p, double gx, double gy, int) {
             // The box's corners are out of reach: the end lies within reach - m / 2 of i now, so
             // within reach at its grid position.
             const double dx = gx - x, dy = gy - y;
@@ -536,16 +554,32 @@ double ContactSystem::forces(const float* weight, const double* ux, const double
     bool rebuild = last_build_ < 0;
     drift_bound_ += max_node_step_m;
     if (!rebuild && !(drift_bound_ <= 0.5 * margin_)) {
-      // The bound could pass m / 2: measure the drift.
-      double largest2 = 0.0;
+      // The bound could pass m / 2: measure the drift, in the frame that moves with the middle
+      // of the nodes' displacements since they joined (per component), so that a translation of
+      // the whole specimen (in the SHPB it moves with the bars) does not count.
       const int admitted = static_cast<int>(admitted_nodes_);
+      double lo_x = std::numeric_limits<double>::infinity(), lo_y = lo_x, hi_x = -lo_x,
+             hi_y = -lo_x;
       for (int k = 0; k < admitted; ++k) {
         const int i = surface_nodes_[k];
-        const double ddx = ux[i] - build_x_[k], ddy = uy[i] - build_y_[k];
+        const double dx = ux[i] - build_x_[k], dy = uy[i] - build_y_[k];
+        lo_x = std::min(lo_x, dx);
+        hi_x = std::max(hi_x, dx);
+        lo_y = std::min(lo_y, dy);
+        hi_y = std::max(hi_y, dy);
+      }
+      const double tx = admitted > 0 ? 0.5 * (lo_x + hi_x) : frame_x_m_;
+      const double ty = admitted > 0 ? 0.5 * (lo_y + hi_y) : frame_y_m_;
+      double largest2 = 0.0;
+      for (int k = 0; k < admitted; ++k) {
+        const int i = surface_nodes_[k];
+        const double ddx = ux[i] - build_x_[k] - tx, ddy = uy[i] - build_y_[k] - ty;
         largest2 = std::max(largest2, ddx * ddx + ddy * ddy);
       }
       drift_bound_ = std::sqrt(largest2);
       rebuild = !(drift_bound_ <= 0.5 * margin_);
+      frame_x_m_ = tx;
+      frame_y_m_ = ty;
     }
     // A build that found no surface node made no grid: build again rather than admit.
     if (rebuild || cell_head_.empty()) {

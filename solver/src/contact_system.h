@@ -96,10 +96,12 @@ class ContactSystem {
   // 2 m (new edge) or 3 m / 2 (new node) join the list (sorted among themselves, after the
   // others).
   void admit_new_surface(const double* ux, const double* uy);
-  // Adds surface node k, admitted at (x, y), to its cell's list of admitted nodes.
+  // Adds surface node k at grid position (x, y) (in the frame) to its cell's list of admitted
+  // nodes.
   void insert_in_grid(int k, double x, double y);
-  // Calls f(k, x, y) for every surface node k whose grid cell meets [x0, x1] x [y0, y1], with
-  // (x, y) its position when it joined the grid (within the drift bound, m / 2, of where it is).
+  // Calls f(k, x, y, vertex) for every surface node k whose grid cell meets [x0, x1] x [y0, y1],
+  // with (x, y) its grid position (within the drift bound, m / 2, of where it is in the frame)
+  // and vertex its Model::vertex.
   template <typename F>
   void for_nodes_in_box(double x0, double y0, double x1, double y1, F f) const;
   // Node i and block edge be qualify as a pair (not the edge's own block, not a copy of one of
@@ -142,7 +144,7 @@ class ContactSystem {
   std::vector<int> surface_edges_;             // block edges 3 b + j
   std::vector<int> surface_nodes_;             // their nodes, index k
   std::vector<std::uint8_t> node_is_surface_;  // per node
-  std::vector<double> build_x_, build_y_;      // per k: displacement at the reference
+  std::vector<double> build_x_, build_y_;      // per k: displacement at the reference (frame)
   std::vector<Candidate> candidates_;          // build's sorted by key, then admissions
   std::unordered_set<std::int64_t> candidate_keys_;
   std::vector<double> edge_k_n_, edge_k_t_;  // per block edge: face penalty stiffness
@@ -154,6 +156,7 @@ class ContactSystem {
   struct GridNode {
     double x, y;
     int k;
+    int vertex;  // Model::vertex of the node (in the padding: still 24 bytes)
   };
   double grid_x0_ = 0.0, grid_y0_ = 0.0, cell_ = 1.0;
   int grid_nx_ = 0, grid_ny_ = 0;
@@ -161,11 +164,17 @@ class ContactSystem {
   std::vector<GridNode> cell_nodes_;
   std::vector<int> cell_head_, node_next_;
   std::vector<double> admitted_x_, admitted_y_;
+  std::vector<int> admitted_vertex_;
   std::vector<int> new_edges_;      // surface edges not yet admitted
   std::size_t admitted_nodes_ = 0;  // surface_nodes_[k] for k >= this: not in the grid yet
   double margin_ = 0.0;
-  double drift_bound_ = 0.0;  // bound on the largest drift of a surface node from its reference
-  double travel_m_ = 0.0;     // sum of the finite per-step bounds given since the last build
+  // The grid's frame: its translation since the last build (set at each drift measurement).
+  // build_x_ / build_y_ and the grid positions are where a node joined less the frame's
+  // translation then, and a node's drift is u - frame - build (docs/fracture.md "Broad phase").
+  double frame_x_m_ = 0.0, frame_y_m_ = 0.0;
+  // Bound on the largest drift of a surface node from its reference, in the frame.
+  double drift_bound_ = 0.0;
+  double travel_m_ = 0.0;  // sum of the finite per-step bounds given since the last build
   double mean_edge_ = 0.0;
   double max_edge_ = 0.0;  // longest block edge of the reference mesh
   int last_build_ = -1;

@@ -41,6 +41,29 @@ HalfSplit split_at_half_height(const Model& model, double side) {
   return h;
 }
 
+// One step of both lists at (ux, uy): the incremental one given the step's bound `node_step`,
+// the reference none (no drift check skipped, no candidate asleep). They must hold the same
+// pairs in contact and give the same forces.
+void compare_lists(detail::ContactSystem* incremental, detail::ContactSystem* reference,
+                   const std::vector<float>& weight, const std::vector<double>& ux,
+                   const std::vector<double>& uy, const std::vector<double>& vx,
+                   const std::vector<double>& vy, double dt, int step, double node_step) {
+  const std::size_t nn = ux.size();
+  std::vector<double> f1x(nn, 0.0), f1y(nn, 0.0), f2x(nn, 0.0), f2y(nn, 0.0);
+  std::vector<int> touched1, touched2;
+  incremental->forces(weight.data(), ux.data(), uy.data(), vx.data(), vy.data(), dt, step,
+                      node_step, f1x.data(), f1y.data(), &touched1);
+  reference->forces(weight.data(), ux.data(), uy.data(), vx.data(), vy.data(), dt, step,
+                    std::numeric_limits<double>::infinity(), f2x.data(), f2y.data(), &touched2);
+  ASSERT_EQ(incremental->active_pairs(), reference->active_pairs()) << "step " << step;
+  double largest = 0.0, worst = 0.0;
+  for (std::size_t i = 0; i < nn; ++i) {
+    largest = std::max({largest, std::abs(f2x[i]), std::abs(f2y[i])});
+    worst = std::max({worst, std::abs(f1x[i] - f2x[i]), std::abs(f1y[i] - f2y[i])});
+  }
+  ASSERT_LE(worst, kForceAgreement * largest) << "step " << step;
+}
+
 TEST(ContactBroadPhase, IncrementalListFindsEveryTouchOfAnAllPairsSearch) {
   const int n = 12;
   const double h = 1e-3, side = n * h, thickness = 0.01;
@@ -50,7 +73,8 @@ TEST(ContactBroadPhase, IncrementalListFindsEveryTouchOfAnAllPairsSearch) {
 
   // A shear crack: the edges on the line y = side / 2 become surface one by one (every 16
   // steps) while the upper half slides along it by up to 2.5 h, sinks into the lower half by up
-  // to 0.05 h and turns by 2 mrad; the whole body drifts by 3 mm, which forces full builds.
+  // to 0.05 h and turns by 2 mrad; the whole body drifts by 3 mm as well (which the drift check's
+  // frame takes out: the slide alone forces the full builds).
   // After a slide of one element its nodes press on edges that were never their neighbours'.
   // Random interior edges become surface too (admissions that touch nothing).
   auto [upper, cut, interior] = split_at_half_height(model, side);
@@ -76,8 +100,6 @@ TEST(ContactBroadPhase, IncrementalListFindsEveryTouchOfAnAllPairsSearch) {
   const double dt = 1e-8;
   std::vector<double> ux(nn, 0.0), uy(nn, 0.0), vx(nn, 0.0), vy(nn, 0.0);
   std::vector<float> weight(model.num_springs(), 1.0f);
-  std::vector<double> f1x(nn, 0.0), f1y(nn, 0.0), f2x(nn, 0.0), f2y(nn, 0.0);
-  std::vector<int> touched1, touched2;
   std::uniform_real_distribution<double> jitter(-2e-6, 2e-6);
   std::vector<double> jx(nn), jy(nn);
   for (int i = 0; i < nn; ++i) {
@@ -108,22 +130,8 @@ TEST(ContactBroadPhase, IncrementalListFindsEveryTouchOfAnAllPairsSearch) {
       incremental.add_surface_edge(breaks[next].second);
       reference.add_surface_edge(breaks[next].second);
     }
-    std::fill(f1x.begin(), f1x.end(), 0.0);
-    std::fill(f1y.begin(), f1y.end(), 0.0);
-    std::fill(f2x.begin(), f2x.end(), 0.0);
-    std::fill(f2y.begin(), f2y.end(), 0.0);
-    incremental.forces(weight.data(), ux.data(), uy.data(), vx.data(), vy.data(), dt, step,
-                       node_step, f1x.data(), f1y.data(), &touched1);
-    // The reference is given no step bound: no drift check skipped, no candidate asleep.
-    reference.forces(weight.data(), ux.data(), uy.data(), vx.data(), vy.data(), dt, step,
-                     std::numeric_limits<double>::infinity(), f2x.data(), f2y.data(), &touched2);
-    ASSERT_EQ(incremental.active_pairs(), reference.active_pairs()) << "step " << step;
-    double largest = 0.0, worst = 0.0;
-    for (int i = 0; i < nn; ++i) {
-      largest = std::max({largest, std::abs(f2x[i]), std::abs(f2y[i])});
-      worst = std::max({worst, std::abs(f1x[i] - f2x[i]), std::abs(f1y[i] - f2y[i])});
-    }
-    ASSERT_LE(worst, kForceAgreement * largest) << "step " << step;
+    ASSERT_NO_FATAL_FAILURE(
+        compare_lists(&incremental, &reference, weight, ux, uy, vx, vy, dt, step, node_step));
     if (reference.active_pairs() > 0) ++touching_steps;
     most_active = std::max(most_active, reference.active_pairs());
   }
@@ -139,6 +147,65 @@ TEST(ContactBroadPhase, IncrementalListFindsEveryTouchOfAnAllPairsSearch) {
   EXPECT_EQ(reference.builds(), 1);
   // And the list stays local: a small part of all pairs.
   EXPECT_LT(10 * listed, all);
+}
+
+// The drift check measures in a frame that moves with the nodes' middle displacement, so a
+// translation of the whole body (the specimen travels with the bars) costs no full build. Here
+// the body travels 10 mm (25 margins) and turns by 1 mrad while the upper half, its cut edges
+// surface from the start and slid by 1.2 h (its nodes over blocks that are not their vertices'),
+// presses 0.05 h into the lower and slides on by 0.3 h (the frame's drift 0.15 h, under m / 2):
+// one build, and every step the same contacts and forces as the all-pairs list.
+TEST(ContactBroadPhase, ATranslationOfTheWholeBodyCostsNoBuild) {
+  const int n = 12;
+  const double h = 1e-3, side = n * h, thickness = 0.01;
+  const Model model = build_model(testing::square_grid(n, n, h), testing::granite(),
+                                  testing::mesh_settings(h), thickness);
+  const int nn = model.num_nodes();
+  const HalfSplit half = split_at_half_height(model, side);
+  detail::ContactSettings local;
+  local.faces = true;
+  local.broken_pairs = false;
+  local.friction_coefficient = 0.5;
+  detail::ContactSettings all_pairs = local;
+  all_pairs.margin_fraction = 1e3;
+  detail::ContactSystem incremental(model, local), reference(model, all_pairs);
+  for (const int e : half.cut) {
+    incremental.add_surface_edge(e);
+    reference.add_surface_edge(e);
+  }
+  const int steps = 400;
+  const double dt = 1e-8, travel = 10e-3, turn = 1e-3;
+  std::vector<double> ux(nn, 0.0), uy(nn, 0.0), vx(nn, 0.0), vy(nn, 0.0);
+  const std::vector<float> weight(model.num_springs(), 1.0f);
+  int touching_steps = 0;
+  for (int step = 0; step < steps; ++step) {
+    const double s = static_cast<double>(step) / steps;
+    const double c = std::cos(turn * s), sn = std::sin(turn * s);
+    double node_step = 0.0;
+    for (int i = 0; i < nn; ++i) {
+      double x = model.x0[i], y = model.y0[i];
+      if (half.upper[i / 3]) {
+        x += (1.2 + 0.3 * s) * h;
+        y -= 0.05 * h * s;
+      }
+      // The whole body: turned about its centre, then carried along x.
+      const double rx = x - 0.5 * side, ry = y - 0.5 * side;
+      const double nux = 0.5 * side + c * rx - sn * ry + travel * s - model.x0[i];
+      const double nuy = 0.5 * side + sn * rx + c * ry - model.y0[i];
+      vx[i] = (nux - ux[i]) / dt;
+      vy[i] = (nuy - uy[i]) / dt;
+      node_step = std::max(node_step, std::hypot(nux - ux[i], nuy - uy[i]));
+      ux[i] = nux;
+      uy[i] = nuy;
+    }
+    ASSERT_NO_FATAL_FAILURE(
+        compare_lists(&incremental, &reference, weight, ux, uy, vx, vy, dt, step, node_step));
+    if (reference.active_pairs() > 0) ++touching_steps;
+  }
+  std::printf("moving frame: %d of %d steps with face contacts, %d full builds\n", touching_steps,
+              steps, incremental.builds());
+  EXPECT_GT(touching_steps, steps / 2);
+  EXPECT_EQ(incremental.builds(), 1);
 }
 
 // Full builds and admissions search their pairs in parallel (above 64 box queries); the list
