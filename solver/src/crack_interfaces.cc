@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 
 #include "contact_law.h"
@@ -10,6 +11,11 @@
 
 namespace kolsky::solver::detail {
 namespace {
+
+// Two lanes, one per semi-spring of a record (GCC vector extensions: SSE2 on x86-64, with the
+// IEEE operations of the scalar code), and a lane mask (all bits set: keep).
+using Lanes = double __attribute__((vector_size(16)));
+using LaneMask = std::int64_t __attribute__((vector_size(16)));
 
 // Separations of an edge's copies at its two vertices, b minus a.
 struct VertexGaps {
@@ -218,66 +224,86 @@ __attribute__((noinline)) void CrackInterfaces::contact_side(
   s.account_open = !(st.stick_slip_m == 0.0 && st.tangential_N == 0.0 && st.stick_energy_J == 0.0);
 }
 
-// Inlined: once per record every step. The common path of a side (cohesive or fully open, no
-// growth, no contact) stays here; advance_damage() and contact_side() hold the rest.
+// Inlined: once per record every step. The common path of both sides (cohesive or fully open,
+// no growth, no contact) runs as two-lane vectors (lane k: semi-spring k; the same IEEE
+// operations as per side, so the same bits); advance_damage() and contact_side() hold the rest,
+// per side in side order (each adds to its own sums: dissipation, friction and stored energy).
 __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
     const PassConstants pc, Record& r, RecordPairs& x, const SpringLaws* all_laws, const double* ux,
     const double* uy, const double* vx, const double* vy, double dt, FractureState* state,
     BlockEdgeForce* forces, Result* sums) const {
   const double nx = r.nx, ny = r.ny;
-  const VertexGaps gaps = vertex_gaps(r.a0, r.a1, r.b0, r.b1, ux, uy);
+  const VertexGaps g = vertex_gaps(r.a0, r.a1, r.b0, r.b1, ux, uy);
+  const Lanes w0 = {pc.w0[0], pc.w0[1]}, w1 = {pc.w1[0], pc.w1[1]};
+  // point_separation() for both points.
+  const Lanes dx = w0 * g.d0x + w1 * g.d1x, dy = w0 * g.d0y + w1 * g.d1y;
+  const Lanes opening = dx * nx + dy * ny;
+  const Lanes slip = -dx * ny + dy * nx;
   RelativeVelocities rv;
   Result& res = *sums;
-  double force[2][2] = {{0.0, 0.0}, {0.0, 0.0}};  // on b's point of each semi-spring
 #pragma GCC unroll 2
   for (int k = 0; k < 2; ++k) {
     Side& s = r.side[k];
-    if (!s.split) continue;
-    double opening, slip;
-    point_separation(gaps, pc.w0[k], nx, ny, &opening, &slip);
-    double fn = 0.0, ft = 0.0;  // along n and t = (-n_y, n_x)
-    if (s.cohesive) {
-      // Damage depends only on the largest separations: unchanged when neither grew.
-      if (opening > s.max_opening_m || std::abs(slip) > s.max_slip_m) [[unlikely]] {
-        // The separations of the last step: u_n - u_{n-1} = dt v_{n-1/2} for every copy, or
-        // at rest (no velocities) the ones stored at the last call.
-        double last_opening = x.last_opening_m[k], last_slip = x.last_slip_m[k];
-        if (vx != nullptr) {
-          read_relative_velocities(r, vx, vy, &rv);
-          const double w0 = pc.w0[k], w1 = pc.w1[k];
-          const double rvx = w0 * rv.v0x + w1 * rv.v1x, rvy = w0 * rv.v0y + w1 * rv.v1y;
-          last_opening = opening - dt * (rvx * nx + rvy * ny);
-          last_slip = slip - dt * (-rvx * ny + rvy * nx);
-        }
-        advance_damage(r, x.edge, k, all_laws[2 * x.law + k], opening, slip, last_opening,
-                       last_slip, state, &res);
+    // Damage depends only on the largest separations: unchanged when neither grew (a side not
+    // split is not cohesive).
+    if (s.cohesive && (opening[k] > s.max_opening_m || std::abs(slip[k]) > s.max_slip_m))
+        [[unlikely]] {
+      // The separations of the last step: u_n - u_{n-1} = dt v_{n-1/2} for every copy, or at
+      // rest (no velocities) the ones stored at the last call.
+      double last_opening = x.last_opening_m[k], last_slip = x.last_slip_m[k];
+      if (vx != nullptr) {
+        read_relative_velocities(r, vx, vy, &rv);
+        const double rvx = pc.w0[k] * rv.v0x + pc.w1[k] * rv.v1x;
+        const double rvy = pc.w0[k] * rv.v0y + pc.w1[k] * rv.v1y;
+        last_opening = opening[k] - dt * (rvx * nx + rvy * ny);
+        last_slip = slip[k] - dt * (-rvx * ny + rvy * nx);
       }
-      if (vx == nullptr) {  // with velocities the record stays clean on the common path
-        x.last_opening_m[k] = opening;
-        x.last_slip_m[k] = slip;
-      }
-      const double w = s.weight;
-      fn = -w * r.kn * opening;
-      ft = -w * r.ks * slip;
+      advance_damage(r, x.edge, k, all_laws[2 * x.law + k], opening[k], slip[k], last_opening,
+                     last_slip, state, &res);
     }
-    // Open, or without stiffness (w = 1), with its friction account closed: contact_force would
-    // return 0 and leave the state as it is (or not be called), so the velocities are not read.
-    // Bitwise, one branch: the opening's sign alone is close to a coin toss.
-    const bool pair_acts = static_cast<bool>(
-        static_cast<int>(s.account_open != 0) |
-        (static_cast<int>(!(opening >= 0.0)) & static_cast<int>(s.weight < 1.0f)));
-    if (pc.contact && pair_acts) [[unlikely]] {
-      contact_side(r, x.pair[k], k, opening, vx, vy, dt, &rv, &res, &fn, &ft);
+    if (vx == nullptr && s.cohesive) {  // with velocities the record stays clean
+      x.last_opening_m[k] = opening[k];
+      x.last_slip_m[k] = slip[k];
     }
-    force[k][0] = fn * nx - ft * ny;
-    force[k][1] = fn * ny + ft * nx;
   }
+  // The cohesive springs at the new weights, zero on a side that is not cohesive.
+  const Lanes w = {r.side[0].weight, r.side[1].weight};
+  const LaneMask cohesive = {-static_cast<std::int64_t>(r.side[0].cohesive != 0),
+                             -static_cast<std::int64_t>(r.side[1].cohesive != 0)};
+  Lanes fn = (Lanes)((LaneMask)(-w * r.kn * opening) & cohesive);
+  Lanes ft = (Lanes)((LaneMask)(-w * r.ks * slip) & cohesive);
+  // Open, or without stiffness (w = 1), with its friction account closed: contact_force would
+  // return 0 and leave the state as it is (or not be called), so the velocities are not read.
+  // Bitwise, one branch: the opening's sign alone is close to a coin toss.
+  int acts[2];
+#pragma GCC unroll 2
+  for (int k = 0; k < 2; ++k) {
+    const Side& s = r.side[k];
+    acts[k] = static_cast<int>(s.split != 0) &
+              (static_cast<int>(s.account_open != 0) |
+               (static_cast<int>(!(opening[k] >= 0.0)) & static_cast<int>(s.weight < 1.0f)));
+  }
+  if (pc.contact && (acts[0] | acts[1])) [[unlikely]] {
+#pragma GCC unroll 2
+    for (int k = 0; k < 2; ++k) {
+      if (!acts[k]) continue;
+      double side_fn = fn[k], side_ft = ft[k];
+      contact_side(r, x.pair[k], k, opening[k], vx, vy, dt, &rv, &res, &side_fn, &side_ft);
+      fn[k] = side_fn;
+      ft[k] = side_ft;
+    }
+  }
+  // On b's point of each semi-spring (zero, +0, on a side not split).
+  const LaneMask split = {-static_cast<std::int64_t>(r.side[0].split != 0),
+                          -static_cast<std::int64_t>(r.side[1].split != 0)};
+  const Lanes force_x = (Lanes)((LaneMask)(fn * nx - ft * ny) & split);
+  const Lanes force_y = (Lanes)((LaneMask)(fn * ny + ft * nx) & split);
   // Each semi-spring's force spreads over the copies by its point's weights: (f0, f1) on b0 and
   // b1, the opposite on a0 and a1.
-  const double f0x = pc.w0[0] * force[0][0] + pc.w0[1] * force[1][0];
-  const double f0y = pc.w0[0] * force[0][1] + pc.w0[1] * force[1][1];
-  const double f1x = pc.w1[0] * force[0][0] + pc.w1[1] * force[1][0];
-  const double f1y = pc.w1[0] * force[0][1] + pc.w1[1] * force[1][1];
+  const Lanes f0x_k = w0 * force_x, f0y_k = w0 * force_y;
+  const Lanes f1x_k = w1 * force_x, f1y_k = w1 * force_y;
+  const double f0x = f0x_k[0] + f0x_k[1], f0y = f0y_k[0] + f0y_k[1];
+  const double f1x = f1x_k[0] + f1x_k[1], f1y = f1y_k[0] + f1y_k[1];
   forces[0] = {-f0x, -f0y, -f1x, -f1y};  // a0 starts block edge a0, a1 ends it
   forces[1] = {f1x, f1y, f0x, f0y};      // b1 starts block edge b1, b0 ends it
 }
