@@ -136,4 +136,45 @@ inline __attribute__((always_inline)) void block_forces_cst(const KernelView& k,
   }
 }
 
+// block_forces_cst() of blocks b and b + 1 at once, as two-lane vectors (lane 0: block b), with
+// the same IEEE operations in the same order per lane, so the same bits. fx, fy, stress point
+// at block b's entries (block b + 1's follow); stress may be nullptr.
+inline __attribute__((always_inline)) void block_forces_cst_pair(const KernelView& k,
+                                                                 const double* __restrict ux,
+                                                                 const double* __restrict uy, int b,
+                                                                 double* fx, double* fy,
+                                                                 double* stress) {
+  using Pair = double __attribute__((vector_size(16)));
+  const int n0 = 3 * b;
+  auto lanes = [n0](const double* a, int i) { return Pair{a[n0 + i], a[n0 + 3 + i]}; };
+  const Pair gx[3] = {lanes(k.grad_x64, 0), lanes(k.grad_x64, 1), lanes(k.grad_x64, 2)};
+  const Pair gy[3] = {lanes(k.grad_y64, 0), lanes(k.grad_y64, 1), lanes(k.grad_y64, 2)};
+  const Pair ax[3] = {lanes(ux, 0), lanes(ux, 1), lanes(ux, 2)};
+  const Pair ay[3] = {lanes(uy, 0), lanes(uy, 1), lanes(uy, 2)};
+  const Pair exx = gx[0] * ax[0] + gx[1] * ax[1] + gx[2] * ax[2];
+  const Pair eyy = gy[0] * ay[0] + gy[1] * ay[1] + gy[2] * ay[2];
+  const Pair gxy =
+      gy[0] * ax[0] + gy[1] * ax[1] + gy[2] * ax[2] + gx[0] * ay[0] + gx[1] * ay[1] + gx[2] * ay[2];
+  const Pair tx = k.d11 * exx + k.d12 * eyy;
+  const Pair ty = k.d12 * exx + k.d11 * eyy;
+  const Pair tq = k.d33 * gxy;
+  if (stress != nullptr) {
+    for (int l = 0; l < 2; ++l) {
+      stress[3 * l] = tx[l];
+      stress[3 * l + 1] = ty[l];
+      stress[3 * l + 2] = tq[l];
+    }
+  }
+  const Pair v = {k.volume[b], k.volume[b + 1]};
+  const Pair sx = v * tx, sy = v * ty, sq = v * tq;
+  for (int i = 0; i < 3; ++i) {
+    const Pair f_x = -(gx[i] * sx + gy[i] * sq);
+    const Pair f_y = -(gy[i] * sy + gx[i] * sq);
+    fx[i] = f_x[0];
+    fx[3 + i] = f_x[1];
+    fy[i] = f_y[0];
+    fy[3 + i] = f_y[1];
+  }
+}
+
 }  // namespace kolsky::solver::detail

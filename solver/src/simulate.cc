@@ -117,14 +117,29 @@ void shared_block_forces(const detail::KernelView& kernel, const double* ux, con
     }
     return;
   }
-  // Per thread by value: the stores to the forces cannot alias its scalars.
+  // Per thread by value: the stores to the forces cannot alias its scalars. Blocks in pairs
+  // (block_forces_cst_pair(): the same bits), the last one alone when nb is odd.
   const detail::KernelView k = kernel;
+  const int pairs = nb / 2;
 #pragma omp parallel for num_threads(threads) schedule(static) firstprivate(k)
-  for (int b = 0; b < nb; ++b) {
+  for (int q = 0; q < pairs; ++q) {
+    const int b = 2 * q;
     double* bfx = fx + 3 * b;
     double* bfy = fy + 3 * b;
-    detail::block_forces_cst(k, ux, uy, b, bfx, bfy, stress != nullptr ? stress + 3 * b : nullptr);
+    detail::block_forces_cst_pair(k, ux, uy, b, bfx, bfy,
+                                  stress != nullptr ? stress + 3 * b : nullptr);
     if (edge_forces.block_has_record[b]) detail::add_block_edge_forces(edge_forces, b, bfx, bfy);
+    if (edge_forces.block_has_record[b + 1]) {
+      detail::add_block_edge_forces(edge_forces, b + 1, bfx + 3, bfy + 3);
+    }
+  }
+  if (nb % 2 == 1) {
+    const int b = nb - 1;
+    detail::block_forces_cst(k, ux, uy, b, fx + 3 * b, fy + 3 * b,
+                             stress != nullptr ? stress + 3 * b : nullptr);
+    if (edge_forces.block_has_record[b]) {
+      detail::add_block_edge_forces(edge_forces, b, fx + 3 * b, fy + 3 * b);
+    }
   }
 }
 
