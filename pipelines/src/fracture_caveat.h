@@ -12,20 +12,26 @@
 namespace kolsky::pipelines {
 
 // A note for a fracture run of scenario `s` (after overrides), or none when its intact
-// interfaces are shared nodes or its material gives both fracture energies.
+// interfaces are shared nodes or its material gives both fracture energies. Not noted: a
+// fracture energy so small that the springs' law is brittle anyway (2 G / f <= f / k, fracture.h
+// SofteningLaw::brittle; for mode I below about 0.01 J/m^2 at 1 mm), which depends on the mesh.
 inline std::optional<std::string> springs_fracture_caveat(const data::Scenario& s) {
   if (s.intact_interfaces != data::IntactInterfaces::springs) return std::nullopt;
   const bool has_I = s.material.fracture_energy_I_J_m2.has_value();
   const bool has_II = s.material.fracture_energy_II_J_m2.has_value();
   if (has_I && has_II) return std::nullopt;
-  std::string missing = !has_I && !has_II ? "material.fracture_energy_I_J_m2 and "
-                                            "material.fracture_energy_II_J_m2 are"
-                        : !has_I          ? "material.fracture_energy_I_J_m2 is"
-                                          : "material.fracture_energy_II_J_m2 is";
+  const std::string missing = !has_I && !has_II
+                                  ? "material.fracture_energy_I_J_m2 and "
+                                    "material.fracture_energy_II_J_m2 are not given, so both "
+                                    "modes break"
+                              : !has_I ? "material.fracture_energy_I_J_m2 is not given, so mode I "
+                                         "(tension) breaks"
+                                       : "material.fracture_energy_II_J_m2 is not given, so mode "
+                                         "II (shear) breaks";
   return "note: fracture with intact_interfaces = \"springs\" and " + missing +
-         " not given, so that mode breaks brittle: brittle crack tips in this mode run faster "
-         "than the Rayleigh wave (3.8 km/s against 2.14 km/s measured); give both fracture "
-         "energies or use intact_interfaces = \"shared_nodes\" (docs/fracture.md)";
+         " brittle: brittle crack tips in this mode run faster than the Rayleigh wave (3.8 km/s "
+         "against 2.14 km/s measured); give both fracture energies or use intact_interfaces = "
+         "\"shared_nodes\" (docs/fracture.md)";
 }
 
 }  // namespace kolsky::pipelines

@@ -103,6 +103,28 @@ inline __attribute__((always_inline)) void block_forces(const KernelView& k, con
   fy[2] = gy2 - (gy[2] * sy + gx[2] * sq);
 }
 
+// The constant-strain stresses (t: xx, yy, xy) and nodal forces of a block from its node
+// gradients (gx, gy), displacements (ax, ay) and volume v: for T = double one block, for a
+// two-lane vector two blocks at once with the same operations in the same order per lane.
+template <typename T>
+inline __attribute__((always_inline)) void cst_stress_and_forces(const KernelView& k, const T* gx,
+                                                                 const T* gy, const T* ax,
+                                                                 const T* ay, T v, T* t, T* fx,
+                                                                 T* fy) {
+  const T exx = gx[0] * ax[0] + gx[1] * ax[1] + gx[2] * ax[2];
+  const T eyy = gy[0] * ay[0] + gy[1] * ay[1] + gy[2] * ay[2];
+  const T gxy =
+      gy[0] * ax[0] + gy[1] * ax[1] + gy[2] * ax[2] + gx[0] * ay[0] + gx[1] * ay[1] + gx[2] * ay[2];
+  t[0] = k.d11 * exx + k.d12 * eyy;
+  t[1] = k.d12 * exx + k.d11 * eyy;
+  t[2] = k.d33 * gxy;
+  const T sx = v * t[0], sy = v * t[1], sq = v * t[2];
+  for (int i = 0; i < 3; ++i) {
+    fx[i] = -(gx[i] * sx + gy[i] * sq);
+    fy[i] = -(gy[i] * sy + gx[i] * sq);
+  }
+}
+
 // The block's own constant-strain forces only (no springs): the shared-nodes mode, where every
 // intact semi-spring has an exactly zero gap and every broken one a zero weight. When `stress`
 // is given, the block's stresses (Pa: xx, yy, xy) are written to stress[0..2].
@@ -116,29 +138,18 @@ inline __attribute__((always_inline)) void block_forces_cst(const KernelView& k,
   const double gy[3] = {k.grad_y64[n0], k.grad_y64[n0 + 1], k.grad_y64[n0 + 2]};
   const double ax[3] = {ux[n0], ux[n0 + 1], ux[n0 + 2]};
   const double ay[3] = {uy[n0], uy[n0 + 1], uy[n0 + 2]};
-  const double exx = gx[0] * ax[0] + gx[1] * ax[1] + gx[2] * ax[2];
-  const double eyy = gy[0] * ay[0] + gy[1] * ay[1] + gy[2] * ay[2];
-  const double gxy =
-      gy[0] * ax[0] + gy[1] * ax[1] + gy[2] * ax[2] + gx[0] * ay[0] + gx[1] * ay[1] + gx[2] * ay[2];
-  const double tx = k.d11 * exx + k.d12 * eyy;
-  const double ty = k.d12 * exx + k.d11 * eyy;
-  const double tq = k.d33 * gxy;
+  double t[3];
+  cst_stress_and_forces(k, gx, gy, ax, ay, k.volume[b], t, fx, fy);
   if (stress != nullptr) {
-    stress[0] = tx;
-    stress[1] = ty;
-    stress[2] = tq;
-  }
-  const double v = k.volume[b];
-  const double sx = v * tx, sy = v * ty, sq = v * tq;
-  for (int i = 0; i < 3; ++i) {
-    fx[i] = -(gx[i] * sx + gy[i] * sq);
-    fy[i] = -(gy[i] * sy + gx[i] * sq);
+    stress[0] = t[0];
+    stress[1] = t[1];
+    stress[2] = t[2];
   }
 }
 
-// block_forces_cst() of blocks b and b + 1 at once, as two-lane vectors (lane 0: block b), with
-// the same IEEE operations in the same order per lane, so the same bits. fx, fy, stress point
-// at block b's entries (block b + 1's follow); stress may be nullptr.
+// block_forces_cst() of blocks b and b + 1 at once, as two-lane vectors (lane 0: block b): the
+// same bits. fx, fy, stress point at block b's entries (block b + 1's follow); stress may be
+// nullptr.
 inline __attribute__((always_inline)) void block_forces_cst_pair(const KernelView& k,
                                                                  const double* __restrict ux,
                                                                  const double* __restrict uy, int b,
@@ -151,29 +162,14 @@ inline __attribute__((always_inline)) void block_forces_cst_pair(const KernelVie
   const Pair gy[3] = {lanes(k.grad_y64, 0), lanes(k.grad_y64, 1), lanes(k.grad_y64, 2)};
   const Pair ax[3] = {lanes(ux, 0), lanes(ux, 1), lanes(ux, 2)};
   const Pair ay[3] = {lanes(uy, 0), lanes(uy, 1), lanes(uy, 2)};
-  const Pair exx = gx[0] * ax[0] + gx[1] * ax[1] + gx[2] * ax[2];
-  const Pair eyy = gy[0] * ay[0] + gy[1] * ay[1] + gy[2] * ay[2];
-  const Pair gxy =
-      gy[0] * ax[0] + gy[1] * ax[1] + gy[2] * ax[2] + gx[0] * ay[0] + gx[1] * ay[1] + gx[2] * ay[2];
-  const Pair tx = k.d11 * exx + k.d12 * eyy;
-  const Pair ty = k.d12 * exx + k.d11 * eyy;
-  const Pair tq = k.d33 * gxy;
-  if (stress != nullptr) {
-    for (int l = 0; l < 2; ++l) {
-      stress[3 * l] = tx[l];
-      stress[3 * l + 1] = ty[l];
-      stress[3 * l + 2] = tq[l];
+  Pair t[3], f_x[3], f_y[3];
+  cst_stress_and_forces(k, gx, gy, ax, ay, Pair{k.volume[b], k.volume[b + 1]}, t, f_x, f_y);
+  for (int l = 0; l < 2; ++l) {
+    for (int i = 0; i < 3; ++i) {
+      fx[3 * l + i] = f_x[i][l];
+      fy[3 * l + i] = f_y[i][l];
+      if (stress != nullptr) stress[3 * l + i] = t[i][l];
     }
-  }
-  const Pair v = {k.volume[b], k.volume[b + 1]};
-  const Pair sx = v * tx, sy = v * ty, sq = v * tq;
-  for (int i = 0; i < 3; ++i) {
-    const Pair f_x = -(gx[i] * sx + gy[i] * sq);
-    const Pair f_y = -(gy[i] * sy + gx[i] * sq);
-    fx[i] = f_x[0];
-    fx[3 + i] = f_x[1];
-    fy[i] = f_y[0];
-    fy[3 + i] = f_y[1];
   }
 }
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "../../pipelines/src/fracture_caveat.h"
+#include "test_support.h"
 
 namespace kolsky::pipelines {
 namespace {
@@ -47,6 +48,33 @@ TEST(FractureCaveat, SpringsWithABrittleModeNameTheMissingKeys) {
   ASSERT_TRUE(no_II);
   EXPECT_TRUE(names(*no_II, "fracture_energy_II_J_m2 is")) << *no_II;
   EXPECT_FALSE(names(*no_II, "fracture_energy_I_J_m2")) << *no_II;
+}
+
+// `kolsky simulate --fracture` prints the note: the shipped disc without its fracture energies
+// (3 mm, 1 us, springs mode). A scene with them gets none (Study.ShippedScenesRunSharedNodes...).
+TEST(FractureCaveat, SimulatePrintsTheNoteForABrittleSpringsScene) {
+  kolsky::testing::ScratchDir dir("fracture-caveat");
+  std::string text = kolsky::testing::read_text_file(kolsky::testing::scenario_dir() / "study" /
+                                                     "granite-disc.toml");
+  for (const std::string key :
+       {"fracture_energy_I_J_m2 = 50\n", "fracture_energy_II_J_m2 = 500\n"}) {
+    const auto at = text.find(key);
+    ASSERT_NE(at, std::string::npos) << key;
+    text.erase(at, key.size());
+  }
+  const std::string assumed =
+      "assumed = [\"fracture_energy_I_J_m2\", \"fracture_energy_II_J_m2\", "
+      "\"friction_coefficient\"]";
+  const auto at = text.find(assumed);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, assumed.size(), "assumed = [\"friction_coefficient\"]");
+  kolsky::testing::write_text_file(dir / "brittle-disc.toml", text);
+  const auto r = kolsky::testing::run_kolsky(
+      "simulate " + (dir / "brittle-disc.toml").string() +
+      " --fracture --element-size-mm 3 --end-time-us 1 --out " + (dir / "case.h5").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(names(r.output, "note: fracture with intact_interfaces = \"springs\"")) << r.output;
+  EXPECT_TRUE(names(r.output, "so both modes break brittle")) << r.output;
 }
 
 }  // namespace

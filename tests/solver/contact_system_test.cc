@@ -22,6 +22,15 @@ namespace {
 // of the sums.
 constexpr double kForceAgreement = 1e-12;  // relative to the largest nodal force
 
+// Face contact only (no broken pairs), friction 0.5: the settings of every test here.
+detail::ContactSettings faces_only() {
+  detail::ContactSettings s;
+  s.faces = true;
+  s.broken_pairs = false;
+  s.friction_coefficient = 0.5;
+  return s;
+}
+
 // The blocks above y = side / 2 (upper[b] = 1) and the edges: those across that line (`cut`)
 // and the rest (`interior`).
 struct HalfSplit {
@@ -88,10 +97,7 @@ TEST(ContactBroadPhase, IncrementalListFindsEveryTouchOfAnAllPairsSearch) {
   }
   std::sort(breaks.begin(), breaks.end());
 
-  detail::ContactSettings local;
-  local.faces = true;
-  local.broken_pairs = false;
-  local.friction_coefficient = 0.5;
+  detail::ContactSettings local = faces_only();
   detail::ContactSettings all_pairs = local;
   all_pairs.margin_fraction = 1e3;  // every pair a candidate, never a rebuild
   detail::ContactSystem incremental(model, local), reference(model, all_pairs);
@@ -149,43 +155,41 @@ TEST(ContactBroadPhase, IncrementalListFindsEveryTouchOfAnAllPairsSearch) {
   EXPECT_LT(10 * listed, all);
 }
 
-// The drift check measures in a frame that moves with the nodes' middle displacement, so a
-// translation of the whole body (the specimen travels with the bars) costs no full build. Here
-// the body travels 10 mm (25 margins) and turns by 1 mrad while the upper half, its cut edges
-// surface from the start and slid by 1.2 h (its nodes over blocks that are not their vertices'),
-// presses 0.05 h into the lower and slides on by 0.3 h (the frame's drift 0.15 h, under m / 2):
-// one build, and every step the same contacts and forces as the all-pairs list.
-TEST(ContactBroadPhase, ATranslationOfTheWholeBodyCostsNoBuild) {
+// A carried crack: a 12 x 12 grid whose upper half, slid by 1.2 h (its nodes over blocks that
+// are not their vertices'), presses 0.05 h into the lower and slides on by 0.3 h (the frame's
+// drift 0.15 h, under m / 2), plus `jump` h at once at step `jump_step`, while the whole body
+// turns by 1 mrad and travels 10 mm (25 margins) in 400 steps. Cut edge k becomes surface at
+// step admit_at(k). Every step the incremental list must hold the all-pairs list's contacts and
+// forces.
+struct CarriedCrack {
+  int touching_steps = 0, builds = 0;
+};
+template <typename AdmitAt>
+CarriedCrack carry_a_crack(double jump, int jump_step, AdmitAt admit_at) {
   const int n = 12;
   const double h = 1e-3, side = n * h, thickness = 0.01;
   const Model model = build_model(testing::square_grid(n, n, h), testing::granite(),
                                   testing::mesh_settings(h), thickness);
   const int nn = model.num_nodes();
   const HalfSplit half = split_at_half_height(model, side);
-  detail::ContactSettings local;
-  local.faces = true;
-  local.broken_pairs = false;
-  local.friction_coefficient = 0.5;
+  detail::ContactSettings local = faces_only();
   detail::ContactSettings all_pairs = local;
   all_pairs.margin_fraction = 1e3;
   detail::ContactSystem incremental(model, local), reference(model, all_pairs);
-  for (const int e : half.cut) {
-    incremental.add_surface_edge(e);
-    reference.add_surface_edge(e);
-  }
   const int steps = 400;
   const double dt = 1e-8, travel = 10e-3, turn = 1e-3;
   std::vector<double> ux(nn, 0.0), uy(nn, 0.0), vx(nn, 0.0), vy(nn, 0.0);
   const std::vector<float> weight(model.num_springs(), 1.0f);
-  int touching_steps = 0;
+  CarriedCrack out;
   for (int step = 0; step < steps; ++step) {
     const double s = static_cast<double>(step) / steps;
     const double c = std::cos(turn * s), sn = std::sin(turn * s);
+    const double slide = 1.2 + 0.3 * s + (step >= jump_step ? jump : 0.0);
     double node_step = 0.0;
     for (int i = 0; i < nn; ++i) {
       double x = model.x0[i], y = model.y0[i];
       if (half.upper[i / 3]) {
-        x += (1.2 + 0.3 * s) * h;
+        x += slide * h;
         y -= 0.05 * h * s;
       }
       // The whole body: turned about its centre, then carried along x.
@@ -198,14 +202,45 @@ TEST(ContactBroadPhase, ATranslationOfTheWholeBodyCostsNoBuild) {
       ux[i] = nux;
       uy[i] = nuy;
     }
-    ASSERT_NO_FATAL_FAILURE(
-        compare_lists(&incremental, &reference, weight, ux, uy, vx, vy, dt, step, node_step));
-    if (reference.active_pairs() > 0) ++touching_steps;
+    for (std::size_t k = 0; k < half.cut.size(); ++k) {
+      if (admit_at(static_cast<int>(k)) != step) continue;
+      incremental.add_surface_edge(half.cut[k]);
+      reference.add_surface_edge(half.cut[k]);
+    }
+    compare_lists(&incremental, &reference, weight, ux, uy, vx, vy, dt, step, node_step);
+    if (::testing::Test::HasFatalFailure()) return out;
+    if (reference.active_pairs() > 0) ++out.touching_steps;
   }
-  std::printf("moving frame: %d of %d steps with face contacts, %d full builds\n", touching_steps,
-              steps, incremental.builds());
-  EXPECT_GT(touching_steps, steps / 2);
-  EXPECT_EQ(incremental.builds(), 1);
+  out.builds = incremental.builds();
+  std::printf("carried crack: %d of %d steps with face contacts, %d full builds\n",
+              out.touching_steps, steps, out.builds);
+  return out;
+}
+
+// The drift check measures in a frame that moves with the nodes' middle displacement, so a
+// translation of the whole body (the specimen travels with the bars) costs no full build: with
+// the cut surface from the start, one build.
+TEST(ContactBroadPhase, ATranslationOfTheWholeBodyCostsNoBuild) {
+  const CarriedCrack c = carry_a_crack(0.0, 400, [](int) { return 0; });
+  ASSERT_FALSE(::testing::Test::HasFatalFailure());
+  EXPECT_GT(c.touching_steps, 200);
+  EXPECT_EQ(c.builds, 1);
+}
+
+// Admissions query in the frame. The even cut edges are surface from the start; the odd ones
+// join later, so that their nodes press on old edges and old nodes on theirs. Three join at steps
+// 160-164, 4 mm of travel after the only build: a query at the node's own position would look
+// 4 mm off, past its reach of about 2 mm. At step 250 the upper half jumps 0.5 h, which forces a
+// build with the frame 6 mm out, and the other three join in the 3 steps after it: a frame kept
+// across the build would put those queries 6 mm off until the next drift check.
+TEST(ContactBroadPhase, AdmissionsAfterTheBodyHasTravelledFindTheirPairs) {
+  const CarriedCrack c = carry_a_crack(0.5, 250, [](int k) {
+    if (k % 2 == 0) return 0;
+    return k < 6 ? 160 + k - 1 : 251 + (k - 7) / 2;
+  });
+  ASSERT_FALSE(::testing::Test::HasFatalFailure());
+  EXPECT_GT(c.touching_steps, 300);
+  EXPECT_EQ(c.builds, 2);
 }
 
 // Full builds and admissions search their pairs in parallel (above 64 box queries); the list
@@ -224,10 +259,7 @@ TEST(ContactBroadPhase, OneAndTwoThreadsListTheSamePairsAndForces) {
   std::mt19937 rng(11);
   std::shuffle(interior.begin(), interior.end(), rng);
   interior.resize(40);
-  detail::ContactSettings one;
-  one.faces = true;
-  one.broken_pairs = false;
-  one.friction_coefficient = 0.5;
+  detail::ContactSettings one = faces_only();
   detail::ContactSettings two = one;
   two.num_threads = 2;
   detail::ContactSystem serial(model, one), parallel(model, two);
@@ -313,10 +345,7 @@ TEST(ContactBroadPhase, ANewEdgeWithOldEndsAndAReversingNodeIsFoundInTime) {
     if (std::hypot(mx - 2.5 * h, my - 0.5 * h) < 1e-9) diagonal = e;
   }
   ASSERT_GE(diagonal, 0);
-  detail::ContactSettings local;
-  local.faces = true;
-  local.broken_pairs = false;
-  local.friction_coefficient = 0.5;
+  detail::ContactSettings local = faces_only();
   local.margin_fraction = 0.5;  // the layout below is in units of m = 0.5 h (not the default)
   detail::ContactSettings all_pairs = local;
   all_pairs.margin_fraction = 1e3;
