@@ -14,7 +14,8 @@ namespace kolsky::pipelines {
 // A note for a fracture run of scenario `s` (after overrides), or none when its intact
 // interfaces are shared nodes or its material gives both fracture energies. Not noted: a
 // fracture energy so small that the springs' law is brittle anyway (2 G / f <= f / k, fracture.h
-// SofteningLaw::brittle; for mode I below about 0.01 J/m^2 at 1 mm), which depends on the mesh.
+// SofteningLaw::brittle; for mode I below f_t^2 h / (2 P M), about 0.02 J/m^2 for the study's
+// granite at 1 mm), which depends on the mesh.
 inline std::optional<std::string> springs_fracture_caveat(const data::Scenario& s) {
   if (s.intact_interfaces != data::IntactInterfaces::springs) return std::nullopt;
   const bool has_I = s.material.fracture_energy_I_J_m2.has_value();

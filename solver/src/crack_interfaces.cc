@@ -27,11 +27,12 @@ inline VertexGaps vertex_gaps(int a0, int a1, int b0, int b1, const double* ux, 
 }
 
 // Opening (along n) and slip (along t = (-n_y, n_x)) of the semi-spring point with weight w0 on
-// the copies 0.
-inline void point_separation(const VertexGaps& g, double w0, double nx, double ny, double* opening,
-                             double* slip) {
-  const double w1 = 1.0 - w0;
-  const double dx = w0 * g.d0x + w1 * g.d1x, dy = w0 * g.d0y + w1 * g.d1y;
+// the copies 0 and w1 = 1 - w0 on the copies 1: for T = double one point, for Lanes both
+// semi-springs of a record with the same operations per lane.
+template <typename T>
+inline void point_separation(const VertexGaps& g, T w0, T w1, double nx, double ny, T* opening,
+                             T* slip) {
+  const T dx = w0 * g.d0x + w1 * g.d1x, dy = w0 * g.d0y + w1 * g.d1y;
   *opening = dx * nx + dy * ny;
   *slip = -dx * ny + dy * nx;
 }
@@ -235,10 +236,8 @@ __attribute__((always_inline)) inline void CrackInterfaces::evaluate(
   const double nx = r.nx, ny = r.ny;
   const VertexGaps g = vertex_gaps(r.a0, r.a1, r.b0, r.b1, ux, uy);
   const Lanes w0 = {pc.w0[0], pc.w0[1]}, w1 = {pc.w1[0], pc.w1[1]};
-  // point_separation() for both points.
-  const Lanes dx = w0 * g.d0x + w1 * g.d1x, dy = w0 * g.d0y + w1 * g.d1y;
-  const Lanes opening = dx * nx + dy * ny;
-  const Lanes slip = -dx * ny + dy * nx;
+  Lanes opening, slip;
+  point_separation(g, w0, w1, nx, ny, &opening, &slip);
   RelativeVelocities rv;
   Result& res = *sums;
 #pragma GCC unroll 2
@@ -410,7 +409,7 @@ double CrackInterfaces::stored_J(const double* ux, const double* uy,
       const double w = state.weight[2 * record_pairs_[i].edge + k];
       if (!(w > 0.0)) continue;
       double opening, slip;
-      point_separation(gaps, point_w0_[k], r.nx, r.ny, &opening, &slip);
+      point_separation(gaps, point_w0_[k], 1.0 - point_w0_[k], r.nx, r.ny, &opening, &slip);
       sum += w * 0.5 * (r.kn * opening * opening + r.ks * slip * slip);
     }
   }
