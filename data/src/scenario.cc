@@ -224,7 +224,8 @@ IncidentPulse read_loading(TomlReader t) {
   return p;
 }
 
-MeshSettings read_mesh(TomlReader t, IntactInterfaces* intact_interfaces) {
+MeshSettings read_mesh(TomlReader t, IntactInterfaces* intact_interfaces,
+                       BreakingTraction* breaking_traction) {
   MeshSettings m;
   m.max_element_size_m = t.number("max_element_size_mm", kMm, Bound::positive);
   m.flaw_refinement_size_m = t.number("flaw_refinement_size_mm", kMm, Bound::non_negative, 0.0);
@@ -245,6 +246,10 @@ MeshSettings read_mesh(TomlReader t, IntactInterfaces* intact_interfaces) {
       t.choice("intact_interfaces", {"springs", "shared_nodes"}, "springs") == "springs"
           ? IntactInterfaces::springs
           : IntactInterfaces::shared_nodes;
+  *breaking_traction = t.choice("breaking_traction", {"spring_force", "block_stress"},
+                                "spring_force") == "spring_force"
+                           ? BreakingTraction::spring_force
+                           : BreakingTraction::block_stress;
   t.finish();
   return m;
 }
@@ -407,7 +412,7 @@ Scenario parse_scenario(const std::string& toml_text, const std::string& source_
   s.specimen = read_specimen(root.table("specimen"));
   s.material = read_material(root.table("material"));
   s.loading = read_loading(root.table("loading"));
-  s.mesh = read_mesh(root.table("mesh"), &s.intact_interfaces);
+  s.mesh = read_mesh(root.table("mesh"), &s.intact_interfaces, &s.breaking_traction);
   s.camera = read_camera(root.table("camera"));
   s.output = read_output(root.table("output"));
   for (auto& t : root.table_array("stress_path")) {

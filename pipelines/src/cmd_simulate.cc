@@ -36,6 +36,7 @@ struct SimulateArgs {
   double damping_per_us = 0.0;
   bool fracture = false;
   std::string intact_interfaces;  // empty: the scenario's
+  std::string breaking_traction;  // empty: the scenario's
   bool no_face_contact = false;
 };
 
@@ -66,6 +67,9 @@ void run_simulate(const SimulateArgs& a) {
   if (a.end_time_us > 0.0) overrides.push_back({"output.end_time_us", a.end_time_us});
   if (!a.intact_interfaces.empty()) {
     overrides.push_back({"mesh.intact_interfaces", a.intact_interfaces});
+  }
+  if (!a.breaking_traction.empty()) {
+    overrides.push_back({"mesh.breaking_traction", a.breaking_traction});
   }
   if (!overrides.empty()) s = data::override_scenario(s, overrides);
 
@@ -165,6 +169,10 @@ void add_simulate_command(CLI::App& app) {
                   "springs or shared_nodes, replacing mesh.intact_interfaces (docs/solver.md "
                   "\"Shared nodes\")")
       ->check(CLI::IsMember({"springs", "shared_nodes"}));
+  cmd->add_option("--breaking-traction", args->breaking_traction,
+                  "spring_force or block_stress, replacing mesh.breaking_traction (springs mode; "
+                  "docs/fracture.md \"Crack-tip speed\")")
+      ->check(CLI::IsMember({"spring_force", "block_stress"}));
   cmd->callback([args] { run_simulate(*args); });
 }
 

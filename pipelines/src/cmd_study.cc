@@ -55,6 +55,7 @@ struct StudyArgs {
   int jobs = 2;  // scenes run at once: both cores of the 2-core reference machine
   bool case_files = false;
   std::string intact_interfaces;  // empty: the scenarios'
+  std::string breaking_traction;  // empty: the scenarios'
   bool no_face_contact = false;
   bool without_hole = false;  // each scene's hole removed (its outline still divides T2-T4)
 };
@@ -196,9 +197,9 @@ void write_open_crack_history(const fs::path& path, const solver::CrackRegionGeo
   if (!out) throw std::runtime_error("cannot write " + path.string());
 }
 
-SceneRow run_scene(const StudyArgs& a, const std::string& scene,
-                   const std::atomic<bool>* interrupt) {
-  const fs::path file = fs::path(a.scenarios) / (scene + ".toml");
+// The scene as run: its file read and validated, the command's overrides applied. Throws
+// data::InputError naming the file, line and key.
+data::Scenario load_scene(const StudyArgs& a, const fs::path& file) {
   if (!fs::exists(file)) {
     throw data::InputError(file.string(), 0, "--scenarios", "the scene file does not exist");
   }
@@ -208,7 +209,16 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene,
   if (!a.intact_interfaces.empty()) {
     overrides.push_back({"mesh.intact_interfaces", a.intact_interfaces});
   }
-  s = data::override_scenario(s, overrides);
+  if (!a.breaking_traction.empty()) {
+    overrides.push_back({"mesh.breaking_traction", a.breaking_traction});
+  }
+  return data::override_scenario(s, overrides);
+}
+
+SceneRow run_scene(const StudyArgs& a, const std::string& scene,
+                   const std::atomic<bool>* interrupt) {
+  const fs::path file = fs::path(a.scenarios) / (scene + ".toml");
+  data::Scenario s = load_scene(a, file);
   // The regions from the scene as shipped: without the hole its outline still divides them.
   const solver::CrackRegionOptions region_options;
   const solver::CrackRegionGeometry regions = [&] {
@@ -494,12 +504,9 @@ void run_study(const StudyArgs& a) {
   // Scenes run on `jobs` worker threads (each simulation on `threads` OpenMP threads), taken in
   // the summary's order; a finished row is printed and the summaries rewritten with the rows
   // finished so far, in the summary's order, so the files do not depend on the job count.
-  for (const auto& scene : scenes) {
-    const fs::path file = fs::path(a.scenarios) / (scene + ".toml");
-    if (!fs::exists(file)) {
-      throw data::InputError(file.string(), 0, "--scenarios", "the scene file does not exist");
-    }
-  }
+  // Every scene file is read and checked before any runs: bad input stops the study before
+  // its summary is written.
+  for (const auto& scene : scenes) load_scene(a, fs::path(a.scenarios) / (scene + ".toml"));
   // The scenes that run at once: no more than there are (one scene keeps its terminal line).
   StudyArgs run_args = a;
   run_args.jobs = static_cast<int>(std::min<std::size_t>(a.jobs, scenes.size()));
@@ -583,6 +590,10 @@ void add_study_command(CLI::App& app) {
                   "springs or shared_nodes, replacing the scenarios' mesh.intact_interfaces "
                   "(docs/solver.md \"Shared nodes\")")
       ->check(CLI::IsMember({"springs", "shared_nodes"}));
+  cmd->add_option("--breaking-traction", args->breaking_traction,
+                  "spring_force or block_stress, replacing the scenarios' mesh.breaking_traction "
+                  "(springs mode; docs/fracture.md \"Crack-tip speed\")")
+      ->check(CLI::IsMember({"spring_force", "block_stress"}));
   cmd->add_flag("--no-face-contact", args->no_face_contact,
                 "Contact of broken pairs only: no node-to-face contact of flaw faces, the outline "
                 "and broken edges (on by default)");

@@ -135,6 +135,7 @@ SimulationOptions scenario_simulation_options(const data::Scenario& scenario) {
   o.incident.mode = PlatenMode::bar;
   o.transmitted.mode = PlatenMode::bar;
   o.intact_interfaces = scenario.intact_interfaces;
+  o.breaking_traction = scenario.breaking_traction;
   return o;
 }
 

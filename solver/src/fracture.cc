@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "edge_traction.h"
+
 namespace kolsky::solver {
 
 double spring_shear_strength_Pa(const data::Material& material, double pressure_Pa) {
@@ -57,8 +59,9 @@ void spring_position(const Model& model, int spring, double* x_m, double* y_m) {
 
 namespace {
 
+// Pressure (Eq. 6) of every block; with `stress`, also its CST stresses (xx, yy, xy at 3 b).
 void block_pressures(const Model& model, const double* ux, const double* uy,
-                     std::vector<double>* out, int num_threads) {
+                     std::vector<double>* out, int num_threads, double* stress = nullptr) {
   std::vector<double>& pressure = *out;
   pressure.resize(model.num_blocks);
 #pragma omp parallel for num_threads(num_threads) schedule(static)
@@ -69,9 +72,17 @@ void block_pressures(const Model& model, const double* ux, const double* uy,
       exx += model.grad_x[n] * ux[n];
       eyy += model.grad_y[n] * uy[n];
     }
-    pressure[b] =
-        block_pressure_Pa(model.d11 * exx + model.d12 * eyy, model.d12 * exx + model.d11 * eyy,
-                          model.plane, model.poisson_ratio);
+    const double sxx = model.d11 * exx + model.d12 * eyy, syy = model.d12 * exx + model.d11 * eyy;
+    pressure[b] = block_pressure_Pa(sxx, syy, model.plane, model.poisson_ratio);
+    if (stress == nullptr) continue;
+    double gxy = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const int n = 3 * b + i;
+      gxy += model.grad_y[n] * ux[n] + model.grad_x[n] * uy[n];
+    }
+    stress[3 * b] = sxx;
+    stress[3 * b + 1] = syy;
+    stress[3 * b + 2] = model.d33 * gxy;
   }
 }
 
@@ -204,7 +215,8 @@ double advance_damage(const Model& model, const data::Material& material, const 
 int update_fracture(const Model& model, const data::Material& material, double time_s,
                     const double* ux, const double* uy, const double* vx, const double* vy,
                     double dt, FractureState* state, SpringStresses* scratch,
-                    std::vector<CrackEvent>* events, int num_threads) {
+                    std::vector<CrackEvent>* events, int num_threads,
+                    data::BreakingTraction traction) {
   const bool softens =
       material.fracture_energy_I_J_m2.has_value() || material.fracture_energy_II_J_m2.has_value();
   // Damage of springs already softening (before new ones join the list).
@@ -220,8 +232,20 @@ int update_fracture(const Model& model, const data::Material& material, double t
     }
     state->softening.resize(keep);
   }
-  block_pressures(model, ux, uy, &scratch->block_pressure_Pa, num_threads);
+  const bool from_blocks = traction == data::BreakingTraction::block_stress;
+  if (from_blocks) scratch->block_stress_Pa.resize(3 * static_cast<std::size_t>(model.num_blocks));
+  block_pressures(model, ux, uy, &scratch->block_pressure_Pa, num_threads,
+                  from_blocks ? scratch->block_stress_Pa.data() : nullptr);
   const double* bp = scratch->block_pressure_Pa.data();
+  const double* bs = scratch->block_stress_Pa.data();
+  // The tractions the check compares with the strengths, per semi-spring; returns P (Eq. 6).
+  auto tractions = [&](int e, double sn[2], double tau[2]) {
+    if (!from_blocks) return edge_stresses(model, ux, uy, bp, e, sn, tau);
+    const detail::EdgeTraction t = detail::edge_traction(model, bs, e);
+    sn[0] = sn[1] = t.normal_Pa;
+    tau[0] = tau[1] = t.shear_Pa;
+    return t.pressure_Pa;
+  };
   const std::uint8_t* intact = state->intact.data();
   const int ns = model.num_springs();
   std::vector<FractureMode>& modes = scratch->mode;
@@ -232,7 +256,7 @@ int update_fracture(const Model& model, const data::Material& material, double t
     modes[2 * e] = modes[2 * e + 1] = FractureMode::none;
     if (!intact[2 * e] && !intact[2 * e + 1]) continue;
     double sn[2], tau[2];
-    const double p = edge_stresses(model, ux, uy, bp, e, sn, tau);
+    const double p = tractions(e, sn, tau);
     for (int k = 0; k < 2; ++k) {
       if (!intact[2 * e + k]) continue;
       modes[2 * e + k] = breaking_mode(material, sn[k], tau[k], p);
@@ -245,7 +269,7 @@ int update_fracture(const Model& model, const data::Material& material, double t
     const FractureMode mode = modes[sp];
     if (mode == FractureMode::none) continue;
     double sn2[2], tau2[2];
-    const double p = edge_stresses(model, ux, uy, bp, sp / 2, sn2, tau2);
+    const double p = tractions(sp / 2, sn2, tau2);
     const double sn = sn2[sp % 2], tau = tau2[sp % 2];
     const int e = sp / 2;
     const double area = 0.5 * model.thickness_m * model.edge_length[e];
@@ -271,9 +295,17 @@ int update_fracture(const Model& model, const data::Material& material, double t
         state->open_time_s[sp] = time_s;
       }
     } else {
-      // F^2 / (2 K) per component, F = sigma A.
-      ev.energy_J = 0.5 * (sn * area) * (sn * area) / model.spring_kn[e] +
-                    0.5 * (tau * area) * (tau * area) / model.spring_ks[e];
+      // What the spring held: F^2 / (2 K) per component of its own force F = sigma A (with
+      // block_stress not the traction compared).
+      double fn = sn, fs = tau;
+      if (from_blocks) {
+        double own_n[2], own_s[2];
+        edge_stresses(model, ux, uy, bp, e, own_n, own_s);
+        fn = own_n[sp % 2];
+        fs = own_s[sp % 2];
+      }
+      ev.energy_J = 0.5 * (fn * area) * (fn * area) / model.spring_kn[e] +
+                    0.5 * (fs * area) * (fs * area) / model.spring_ks[e];
       state->weight[sp] = 0.0f;
       state->open_time_s[sp] = time_s;
     }

@@ -1,5 +1,7 @@
 #include "shared_nodes.h"
 
+#include "edge_traction.h"
+
 #include <omp.h>
 #include <algorithm>
 #include <cassert>
@@ -114,26 +116,6 @@ void unify_group_velocities(const NodeGroups& groups, const Model& model, double
 }
 
 namespace {
-
-struct EdgeTraction {
-  double normal_Pa, shear_Pa, pressure_Pa;
-};
-
-EdgeTraction edge_traction(const Model& m, const double* stress, int e) {
-  const int a = m.edge_block_a[e], b = m.edge_block_b[e];
-  const double* sa = stress + 3 * a;
-  const double* sb = stress + 3 * b;
-  const double xx = 0.5 * (sa[0] + sb[0]), yy = 0.5 * (sa[1] + sb[1]);
-  const double xy = 0.5 * (sa[2] + sb[2]);
-  const double nx = m.edge_nx[e], ny = m.edge_ny[e];
-  const double tx = xx * nx + xy * ny, ty = xy * nx + yy * ny;  // T = sigma n
-  EdgeTraction t;
-  t.normal_Pa = tx * nx + ty * ny;
-  t.shear_Pa = -tx * ny + ty * nx;
-  t.pressure_Pa = 0.5 * (block_pressure_Pa(sa[0], sa[1], m.plane, m.poisson_ratio) +
-                         block_pressure_Pa(sb[0], sb[1], m.plane, m.poisson_ratio));
-  return t;
-}
 
 // Relative rounding margin of BlockScreen: the traction's few roundings are ~1e-16 of the
 // stress magnitude |centre| + R.

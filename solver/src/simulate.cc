@@ -486,7 +486,8 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
     } else if (options.fracture) {
       const std::size_t before = r.cracks.size();
       update_fracture(model, *options.fracture, t, ux.data(), uy.data(), vx.data(), vy.data(), dt,
-                      &fracture, &fracture_scratch, &r.cracks, options.num_threads);
+                      &fracture, &fracture_scratch, &r.cracks, options.num_threads,
+                      options.breaking_traction);
       if (contacts) {
         for (std::size_t k = before; k < r.cracks.size(); ++k) {
           CrackEvent& ev = r.cracks[k];

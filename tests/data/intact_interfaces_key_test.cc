@@ -1,5 +1,6 @@
-// Scenario key [mesh] intact_interfaces (docs/scenario-format.md): springs by default,
-// shared_nodes when asked, anything else refused naming file, line and key.
+// Scenario keys [mesh] intact_interfaces and breaking_traction (docs/scenario-format.md):
+// springs and spring_force by default, the other choice when asked, anything else refused naming
+// file, line and key.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -37,6 +38,23 @@ TEST(IntactInterfacesKey, AnUnknownChoiceNamesFileLineAndKey) {
     EXPECT_EQ(e.key(), "mesh.intact_interfaces") << e.what();
     EXPECT_THAT(e.what(), HasSubstr("not one of"));
     EXPECT_THAT(e.what(), HasSubstr("shared_nodes"));
+  }
+}
+
+TEST(BreakingTractionKey, DefaultsToSpringForceAndReadsBlockStress) {
+  EXPECT_EQ(parse(with_mesh_line("")).breaking_traction, BreakingTraction::spring_force);
+  EXPECT_EQ(parse(with_mesh_line("breaking_traction = \"spring_force\"")).breaking_traction,
+            BreakingTraction::spring_force);
+  EXPECT_EQ(parse(with_mesh_line("breaking_traction = \"block_stress\"")).breaking_traction,
+            BreakingTraction::block_stress);
+  try {
+    parse(with_mesh_line("breaking_traction = \"blocks\""));
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "key.toml");
+    EXPECT_EQ(e.line(), 5) << e.what();
+    EXPECT_EQ(e.key(), "mesh.breaking_traction") << e.what();
+    EXPECT_THAT(e.what(), HasSubstr("block_stress"));
   }
 }
 

@@ -1,5 +1,6 @@
 // The springs mode's fracture note (pipelines/src/fracture_caveat.h): given exactly when a
-// fracture run of the springs mode breaks some mode brittle, naming the missing keys.
+// fracture run of the springs mode breaks some mode brittle by the springs' own traction, naming
+// the missing keys, or softens by the blocks' traction.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -48,6 +49,24 @@ TEST(FractureCaveat, SpringsWithABrittleModeNameTheMissingKeys) {
   ASSERT_TRUE(no_II);
   EXPECT_TRUE(names(*no_II, "fracture_energy_II_J_m2 is")) << *no_II;
   EXPECT_FALSE(names(*no_II, "fracture_energy_I_J_m2")) << *no_II;
+}
+
+TEST(FractureCaveat, BlockTractionIsNotedWithAFractureEnergyOnly) {
+  for (const bool has_I : {false, true}) {
+    for (const bool has_II : {false, true}) {
+      data::Scenario s = springs_scene(has_I, has_II);
+      s.breaking_traction = data::BreakingTraction::block_stress;
+      const auto note = springs_fracture_caveat(s);
+      EXPECT_EQ(static_cast<bool>(note), has_I || has_II) << has_I << has_II;
+      if (note) {
+        EXPECT_TRUE(names(*note, "breaking_traction = \"block_stress\"")) << *note;
+        EXPECT_TRUE(names(*note, "G A")) << *note;
+      }
+    }
+  }
+  const auto brittle = springs_fracture_caveat(springs_scene(false, false));
+  ASSERT_TRUE(brittle);
+  EXPECT_TRUE(names(*brittle, "block_stress")) << *brittle;  // the way out it offers
 }
 
 // `kolsky simulate --fracture` prints the note: the shipped disc without its fracture energies

@@ -516,5 +516,35 @@ TEST(Study, ASceneWithoutTheHoleIsRefusedNamingItsFile) {
   EXPECT_FALSE(std::filesystem::exists(dir / "out" / "specimen-III-100MPa")) << "a scene ran";
 }
 
+// Every scene file is checked before any scene runs: a bad value in the last scene stops the
+// study with the file, line and key named, before the first scene has run or a summary is
+// written.
+TEST(Study, ABadValueInALaterSceneStopsTheStudyBeforeAnySceneRuns) {
+  kolsky::testing::ScratchDir dir("study-bad-later-scene");
+  const auto scenarios = dir / "scenarios";
+  std::filesystem::create_directories(scenarios);
+  for (const auto& entry :
+       std::filesystem::directory_iterator(kolsky::testing::scenario_dir() / "study")) {
+    std::filesystem::copy_file(entry.path(), scenarios / entry.path().filename());
+  }
+  const auto bad = scenarios / "specimen-III-150MPa.toml";
+  std::string text = kolsky::testing::read_text_file(bad);
+  const auto at = text.find("peak_MPa = 150");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 14, "peak_MPa = -150");
+  kolsky::testing::write_text_file(bad, text);
+  const auto out = dir / "out";
+  const auto result = kolsky::testing::run_kolsky(
+      "study --scenarios " + scenarios.string() +
+      " --scene specimen-I-050MPa --scene specimen-III-150MPa --jobs 1 --element-size-mm 5 "
+      "--end-time-us 1 --out " +
+      out.string());
+  EXPECT_EQ(result.exit_code, 2) << result.output;
+  EXPECT_NE(result.output.find("specimen-III-150MPa.toml"), std::string::npos) << result.output;
+  EXPECT_NE(result.output.find("peak_MPa"), std::string::npos) << result.output;
+  EXPECT_FALSE(std::filesystem::exists(out / "summary.csv")) << "a summary was written";
+  EXPECT_FALSE(std::filesystem::exists(out / "specimen-I-050MPa")) << "a scene ran";
+}
+
 }  // namespace
 }  // namespace kolsky

@@ -37,7 +37,7 @@ Mesh grid(int nx, int ny, double h) {
   return m;
 }
 
-TEST(FractureStrip, UniaxialTensionBreaksAtTheTensileStrengthAndNotBefore) {
+void check_strip(data::BreakingTraction traction) {
   const double h = 1e-3, thickness = 0.01;
   const int nx = 60, ny = 4;
   data::Material mat = testing::granite();
@@ -60,6 +60,7 @@ TEST(FractureStrip, UniaxialTensionBreaksAtTheTensileStrengthAndNotBefore) {
   opt.incident.mode = PlatenMode::none;
   opt.transmitted.mode = PlatenMode::none;
   opt.fracture = mat;
+  opt.breaking_traction = traction;
   for (int k = 0; k <= 300; ++k) opt.output_times_s.push_back(t_end * k / 300);
   opt.initial_vx.resize(model.num_nodes());
   opt.initial_vy.resize(model.num_nodes());
@@ -112,6 +113,16 @@ TEST(FractureStrip, UniaxialTensionBreaksAtTheTensileStrengthAndNotBefore) {
     EXPECT_EQ(r2.cracks[i].spring, r.cracks[i].spring);
     EXPECT_EQ(r2.cracks[i].time_s, r.cracks[i].time_s);
   }
+}
+
+TEST(FractureStrip, UniaxialTensionBreaksAtTheTensileStrengthAndNotBefore) {
+  check_strip(data::BreakingTraction::spring_force);
+}
+
+// The same with the blocks' traction compared (data::BreakingTraction): the energy of a break
+// is still what its spring held.
+TEST(FractureStrip, ByBlockTractionUniaxialTensionBreaksAtTheTensileStrengthAndNotBefore) {
+  check_strip(data::BreakingTraction::block_stress);
 }
 
 }  // namespace

@@ -183,6 +183,85 @@ TEST(Fracture, ConfinedShearFollowsLinearPressureModelEq4) {
   }
 }
 
+// BreakingTraction::block_stress: both blocks under one homogeneous stress (no relative
+// motion, the springs unstretched), ramped until the check fires. Plane stress, by hand:
+// uniaxial eps_xx = eps (eps_yy = -nu eps) gives sigma_xx = E eps; eps_xx = eps_yy = e and
+// gamma_xy = g give sigma_xx = sigma_yy = E e / (1 - nu), sigma_xy = G g, so the shared edge
+// (normal along x) sees sigma_xx in tension and sigma_xy in shear at P = -2 sigma_xx / 3.
+struct BlockTractionBreak {
+  CrackEvent event;
+  double hand_before_Pa = 0.0, hand_at_Pa = 0.0;  // the ramped stress by hand
+};
+BlockTractionBreak block_traction_break(const Pair& pair, double e, double expected, bool shear) {
+  const double E = pair.material.youngs_modulus_Pa, nu = pair.material.poisson_ratio;
+  const double G = E / (2.0 * (1.0 + nu));
+  FractureState state(pair.model);
+  SpringStresses scratch;
+  std::vector<CrackEvent> events;
+  std::vector<double> ux(pair.model.num_nodes()), uy(pair.model.num_nodes());
+  BlockTractionBreak out;
+  for (int i = 1; i < 20000; ++i) {
+    // sigma_xx, or sigma_xy in shear; half a step off, so that no step lands on the strength
+    // itself (the check fires when it is exceeded).
+    const double load = (i - 0.5) * kRampStep * expected;
+    const double eps = shear ? e : load / E, g = shear ? load / G : 0.0;
+    for (int n = 0; n < pair.model.num_nodes(); ++n) {
+      const double x = pair.model.x0[n], y = pair.model.y0[n];
+      ux[n] = eps * x + 0.5 * g * y;
+      uy[n] = (shear ? eps : -nu * eps) * y + 0.5 * g * x;
+    }
+    if (update_fracture(pair.model, pair.material, i, ux.data(), uy.data(), nullptr, nullptr, 0.0,
+                        &state, &scratch, &events, 1, data::BreakingTraction::block_stress) > 0) {
+      out.event = events.front();
+      out.hand_at_Pa = load;
+      return out;
+    }
+    out.hand_before_Pa = load;
+  }
+  ADD_FAILURE() << "no break";
+  return out;
+}
+
+TEST(Fracture, BlockTractionTensionBreaksAtTheTensileStrengthAndNotBefore) {
+  Pair pair;
+  pair.material.strength = data::LinearPressureStrength{30e6, 0.5};
+  const double ft = pair.material.tensile_strength_Pa;
+  const BlockTractionBreak r = block_traction_break(pair, 0.0, ft, false);
+  EXPECT_EQ(r.event.mode, FractureMode::tension);
+  EXPECT_NEAR(r.event.normal_stress_Pa, ft, kCriterionTolerance * ft);
+  EXPECT_NEAR(r.hand_at_Pa, ft, kCriterionTolerance * ft);
+  EXPECT_LT(r.hand_before_Pa, ft);
+  // The traction compared is the blocks', not the unstretched springs' (0).
+  EXPECT_NEAR(r.event.normal_stress_Pa, r.hand_at_Pa, kRoundOff * ft);
+}
+
+TEST(Fracture, BlockTractionConfinedShearFollowsEq5AndEq4) {
+  for (const bool eq5 : {true, false}) {
+    Pair pair;
+    const double hel = 4.5e9, a = 1.15, b = -1.06, k = 1.78, tau0 = 20e6, alpha = 0.8;
+    const double nu = pair.material.poisson_ratio;
+    const double p_hel = hel * (1.0 + nu) / (3.0 * (1.0 - nu));
+    const double tau_hel = 0.5 * hel * (1.0 - 2.0 * nu) / (1.0 - nu);
+    if (eq5) {
+      pair.material.strength = data::ExtendedMohrCoulombStrength{a, b, k, hel};
+    } else {
+      pair.material.strength = data::LinearPressureStrength{tau0, alpha};
+    }
+    for (const double p_star : {0.0, 0.5, 1.0, 2.0}) {
+      const double p = p_star * p_hel;
+      const double expected = eq5 ? tau_hel * (a + b * std::exp(-k * p_star)) : tau0 + alpha * p;
+      const BlockTractionBreak r =
+          block_traction_break(pair, pair.strain_for_pressure(p), expected, true);
+      EXPECT_EQ(r.event.mode, FractureMode::shear) << "P* = " << p_star;
+      EXPECT_NEAR(r.event.pressure_Pa, p, 1e-6 * std::max(p, 1e6)) << "P* = " << p_star;
+      EXPECT_NEAR(std::abs(r.event.shear_stress_Pa), expected, kCriterionTolerance * expected)
+          << (eq5 ? "Eq. 5" : "Eq. 4") << ", P* = " << p_star;
+      EXPECT_NEAR(r.hand_at_Pa, expected, kCriterionTolerance * expected);
+      EXPECT_LT(r.hand_before_Pa, expected);
+    }
+  }
+}
+
 TEST(Fracture, ShearStrengthIsNeverNegative) {
   data::Material mat = testing::granite();
   mat.strength = data::LinearPressureStrength{1e6, 1.0};

@@ -166,7 +166,8 @@ struct CrackRun {
   std::size_t cracks = 0;
 };
 CrackRun crack_run(data::IntactInterfaces interfaces, std::optional<double> g_I, double h,
-                   double slot_m, double end_fraction) {
+                   double slot_m, double end_fraction,
+                   data::BreakingTraction traction = data::BreakingTraction::spring_force) {
   data::Specimen spec = testing::rectangle(30e-3, 80e-3, 0.01);
   data::SlotFlaw slot;
   slot.length_m = slot_m;
@@ -182,6 +183,7 @@ CrackRun crack_run(data::IntactInterfaces interfaces, std::optional<double> g_I,
   const double rate = ft / (E * t_far);
   SimulationOptions opt;
   opt.intact_interfaces = interfaces;
+  opt.breaking_traction = traction;
   opt.end_time_s = end_fraction * t_far;
   opt.incident.mode = PlatenMode::none;
   opt.transmitted.mode = PlatenMode::none;
@@ -232,9 +234,10 @@ double fastest_over(const CrackRun& c, double length) {
 // and the unloading from y = +-40 mm has not reached the slot.
 constexpr double kTipElement_m = 0.75e-3;
 constexpr double kSpeedLength_m = 3e-3;
-void check_crack_tip(data::IntactInterfaces interfaces, std::optional<double> g_I) {
+void check_crack_tip(data::IntactInterfaces interfaces, std::optional<double> g_I,
+                     data::BreakingTraction traction = data::BreakingTraction::spring_force) {
   for (const double slot : {6e-3, 10e-3}) {
-    const CrackRun c = crack_run(interfaces, g_I, kTipElement_m, slot, 0.85);
+    const CrackRun c = crack_run(interfaces, g_I, kTipElement_m, slot, 0.85, traction);
     const double fastest = fastest_over(c, kSpeedLength_m);
     std::printf(
         "slot %.3g mm: first crack %.3g us, %zu cracked springs, tip reached |x| = %.3g mm; "
@@ -254,19 +257,25 @@ TEST(Softening, SpringsWithAFractureEnergyNoCrackTipRunsFasterThanTheRayleighWav
   check_crack_tip(data::IntactInterfaces::springs, 50.0);
 }
 
-// DISABLED: fails: the brittle springs lattice's crack front runs far faster than
-// c_R = 2.14 km/s (measured 02:10 UTC on 2026-12-14 with this set-up: 3.8 / 3.6 km/s over 3 mm
-// for the 6 / 10 mm slots, cracks across the whole plate; 4288 m/s with the earlier 1 us-window
-// measure; 3778 / 3586 m/s on 2026-12-20). The speed grows with the springs' penalty P
-// (ModelOptions::penalty; 2026-12-21, the same set-up with P changed by hand): 2183 / 2130 m/s
-// at P = 10 (still 2 % over c_R for the 6 mm slot), 3778 / 3586 at 100 (the default), 9656 /
-// 9730 at 1000, past the P-wave speed (3.8-3.9 km/s). So the springs' stiffness sets it, not the
-// breaking rule alone. Traced on 2026-12-21: each semi-spring breaks when the P wave of the last
-// break reaches it, and a brittle spring pays f_t^2 h / (2 P M) = 0.013 J/m^2 per unit area (1/3700
-// of G_I): docs/fracture.md "Crack-tip speed". kolsky warns of it
+// DISABLED: fails: with each semi-spring's own traction (BreakingTraction::spring_force, the
+// default) the brittle springs lattice's crack front runs far faster than c_R = 2.14 km/s
+// (3778 / 3586 m/s over 3 mm for the 6 / 10 mm slots, cracks across the whole plate; 4111 / 3382
+// at half the time step, so not the step). It grows with the springs' penalty P
+// (ModelOptions::penalty, 2026-12-21, P changed by hand): 2183 / 2130 m/s at P = 10, 9656 / 9730
+// at 1000, past the P-wave speed. The breaking traction sets it: from the blocks' stresses
+// (the test below) the same runs give 1211 / 1153 (P = 10), 2123 / 1779 (100) and 1718 / 1993
+// m/s (1000). docs/fracture.md "Crack-tip speed"; kolsky warns of it
 // (pipelines/src/fracture_caveat.h).
 TEST(Softening, DISABLED_BrittleSpringsNoCrackTipRunsFasterThanTheRayleighWave) {
   check_crack_tip(data::IntactInterfaces::springs, std::nullopt);
+}
+
+// Brittle springs breaking by the traction of the two blocks' mean stress
+// (BreakingTraction::block_stress): measured 2026-12-21, 2123 / 1779 m/s over 3 mm (6 / 10 mm
+// slots) against c_R = 2140 m/s.
+TEST(Softening, BrittleSpringsByBlockTractionNoCrackTipRunsFasterThanTheRayleighWave) {
+  check_crack_tip(data::IntactInterfaces::springs, std::nullopt,
+                  data::BreakingTraction::block_stress);
 }
 
 // Shared nodes (split edges soften as cohesive springs): measured 02:10 UTC on 2026-12-14,

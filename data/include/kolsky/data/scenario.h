@@ -31,6 +31,14 @@ struct ResolvedValue {
 // until an interface breaks (extrinsic treatment). Scenario key [mesh] intact_interfaces.
 enum class IntactInterfaces { springs, shared_nodes };
 
+// The traction the springs mode's breaking check (PAPER.md Eqs. 3-5) compares with the
+// strengths: each semi-spring's own force over its area (the paper's rule, the default), or the
+// traction on the edge of the mean stress of its two blocks (as the shared-nodes mode always
+// does). Penalty springs' own tractions carry the stiff interface's oscillations, and a brittle
+// crack then runs faster than the Rayleigh wave (docs/fracture.md "Crack-tip speed"). Scenario
+// key [mesh] breaking_traction.
+enum class BreakingTraction { spring_force, block_stress };
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -39,7 +47,8 @@ struct Scenario {
   Material material;
   IncidentPulse loading;
   MeshSettings mesh;
-  IntactInterfaces intact_interfaces = IntactInterfaces::springs;  // [mesh] intact_interfaces
+  IntactInterfaces intact_interfaces = IntactInterfaces::springs;       // [mesh] intact_interfaces
+  BreakingTraction breaking_traction = BreakingTraction::spring_force;  // [mesh] breaking_traction
   Camera camera;
   OutputSettings output;
   std::vector<StressPathSpec> stress_paths;  // [[stress_path]], in file order

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "kolsky/data/material.h"
+#include "kolsky/data/scenario.h"
 #include "kolsky/data/settings.h"
 #include "kolsky/solver/model.h"
 
@@ -73,6 +74,7 @@ struct SpringStresses {
   std::vector<double> shear_Pa;           // along the edge tangent (-n_y, n_x)
   std::vector<double> pressure_Pa;        // mean block pressure of the two blocks
   std::vector<double> block_pressure_Pa;  // work space, per block
+  std::vector<double> block_stress_Pa;    // work space, 3 per block (block_stress traction)
   std::vector<FractureMode> mode;         // work space, per spring
 };
 void spring_stresses(const Model& model, const double* ux, const double* uy, SpringStresses* out,
@@ -133,11 +135,14 @@ struct FractureState {
 // whose weight reaches 0 gets open_time_s = t. `v` holds v_{n-1/2} (u_n - u_{n-1} = dt v: the
 // separation d' of a spring softening from this step's onset is d - dt (relative velocity);
 // vx = vy = nullptr: at rest, d' = d).
+// `traction`: the semi-spring's own force over its area, or the traction of its two blocks'
+// mean stress (data::BreakingTraction); a CrackEvent records the one compared.
 // Returns the number cracked in this call. `scratch` is work space reused between calls (its
 // per-spring stress arrays are not filled).
 int update_fracture(const Model& model, const data::Material& material, double time_s,
                     const double* ux, const double* uy, const double* vx, const double* vy,
                     double dt, FractureState* state, SpringStresses* scratch,
-                    std::vector<CrackEvent>* events, int num_threads = 1);
+                    std::vector<CrackEvent>* events, int num_threads = 1,
+                    data::BreakingTraction traction = data::BreakingTraction::spring_force);
 
 }  // namespace kolsky::solver

@@ -106,6 +106,9 @@ struct SimulationOptions {
   // Intact interfaces as penalty semi-springs (default) or shared nodes (see above).
   data::IntactInterfaces intact_interfaces = data::IntactInterfaces::springs;
   SharedNodesOptions shared_nodes;
+  // Springs mode: what the breaking check compares with the strengths (data/scenario.h). The
+  // shared-nodes mode always uses the blocks' stresses.
+  data::BreakingTraction breaking_traction = data::BreakingTraction::spring_force;
   double end_time_s = 0.0;
   double time_step_s = 0.0;               // 0: time_step_safety * the stable limit
   double time_step_safety = 0.9;          // default fraction of the stable limit
