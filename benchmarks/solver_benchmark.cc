@@ -142,12 +142,13 @@ void BM_SpecimenIIIShared(benchmark::State& state) {
 // the scenario's softening; intact interfaces as springs (default) or shared nodes (extrinsic
 // cohesive springs, solver/src/crack_interfaces.h).
 void run_fracture(benchmark::State& state, Scene& scene, data::IntactInterfaces mode,
-                  bool face_contact = false) {
+                  bool face_contact = false, bool corotational = false) {
   const int threads = static_cast<int>(state.range(0));
   solver::SimulationOptions opt = scene.options;
   opt.num_threads = threads;
   opt.intact_interfaces = mode;
   opt.contact.faces = face_contact;
+  opt.corotational_blocks = corotational;
   opt.fracture = scene.material;
   opt.end_time_s = 400e-6;
   long steps = 0;
@@ -187,6 +188,12 @@ void BM_SpecimenIIIFractureSharedFaces(benchmark::State& state) {
   run_fracture(state, *scene, data::IntactInterfaces::shared_nodes, true);
 }
 
+// The same with co-rotational blocks (docs/solver.md "Co-rotation").
+void BM_SpecimenIIIFractureSharedFacesCorotational(benchmark::State& state) {
+  static std::unique_ptr<Scene> scene = specimen_iii();
+  run_fracture(state, *scene, data::IntactInterfaces::shared_nodes, true, true);
+}
+
 BENCHMARK(BM_Strip)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(0.1);
 BENCHMARK(BM_SpecimenIII)
     ->Arg(1)
@@ -221,6 +228,12 @@ BENCHMARK(BM_SpecimenIIIFractureShared)
     ->UseRealTime()
     ->Iterations(1);
 BENCHMARK(BM_SpecimenIIIFractureSharedFaces)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
+BENCHMARK(BM_SpecimenIIIFractureSharedFacesCorotational)
     ->Arg(1)
     ->Arg(2)
     ->Unit(benchmark::kSecond)

@@ -225,7 +225,7 @@ IncidentPulse read_loading(TomlReader t) {
 }
 
 MeshSettings read_mesh(TomlReader t, IntactInterfaces* intact_interfaces,
-                       BreakingTraction* breaking_traction) {
+                       BreakingTraction* breaking_traction, BlockKinematics* block_kinematics) {
   MeshSettings m;
   m.max_element_size_m = t.number("max_element_size_mm", kMm, Bound::positive);
   m.flaw_refinement_size_m = t.number("flaw_refinement_size_mm", kMm, Bound::non_negative, 0.0);
@@ -250,6 +250,15 @@ MeshSettings read_mesh(TomlReader t, IntactInterfaces* intact_interfaces,
                                 "spring_force") == "spring_force"
                            ? BreakingTraction::spring_force
                            : BreakingTraction::block_stress;
+  *block_kinematics = t.choice("block_kinematics", {"linear", "corotational"}, "linear") == "linear"
+                          ? BlockKinematics::linear
+                          : BlockKinematics::corotational;
+  if (*block_kinematics == BlockKinematics::corotational &&
+      *intact_interfaces != IntactInterfaces::shared_nodes) {
+    t.fail("block_kinematics",
+           "\"corotational\" needs intact_interfaces = \"shared_nodes\" (the springs mode's "
+           "blocks are linear)");
+  }
   t.finish();
   return m;
 }
@@ -412,7 +421,8 @@ Scenario parse_scenario(const std::string& toml_text, const std::string& source_
   s.specimen = read_specimen(root.table("specimen"));
   s.material = read_material(root.table("material"));
   s.loading = read_loading(root.table("loading"));
-  s.mesh = read_mesh(root.table("mesh"), &s.intact_interfaces, &s.breaking_traction);
+  s.mesh = read_mesh(root.table("mesh"), &s.intact_interfaces, &s.breaking_traction,
+                     &s.block_kinematics);
   s.camera = read_camera(root.table("camera"));
   s.output = read_output(root.table("output"));
   for (auto& t : root.table_array("stress_path")) {

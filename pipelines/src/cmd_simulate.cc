@@ -37,6 +37,7 @@ struct SimulateArgs {
   bool fracture = false;
   std::string intact_interfaces;  // empty: the scenario's
   std::string breaking_traction;  // empty: the scenario's
+  std::string block_kinematics;   // empty: the scenario's
   bool no_face_contact = false;
 };
 
@@ -70,6 +71,9 @@ void run_simulate(const SimulateArgs& a) {
   }
   if (!a.breaking_traction.empty()) {
     overrides.push_back({"mesh.breaking_traction", a.breaking_traction});
+  }
+  if (!a.block_kinematics.empty()) {
+    overrides.push_back({"mesh.block_kinematics", a.block_kinematics});
   }
   if (!overrides.empty()) s = data::override_scenario(s, overrides);
 
@@ -173,6 +177,10 @@ void add_simulate_command(CLI::App& app) {
                   "spring_force or block_stress, replacing mesh.breaking_traction (springs mode; "
                   "docs/fracture.md \"Crack-tip speed\")")
       ->check(CLI::IsMember({"spring_force", "block_stress"}));
+  cmd->add_option("--block-kinematics", args->block_kinematics,
+                  "linear or corotational, replacing mesh.block_kinematics (shared-nodes mode; "
+                  "docs/solver.md \"Co-rotation\")")
+      ->check(CLI::IsMember({"linear", "corotational"}));
   cmd->callback([args] { run_simulate(*args); });
 }
 

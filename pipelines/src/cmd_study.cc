@@ -56,6 +56,7 @@ struct StudyArgs {
   bool case_files = false;
   std::string intact_interfaces;  // empty: the scenarios'
   std::string breaking_traction;  // empty: the scenarios'
+  std::string block_kinematics;   // empty: the scenarios'
   bool no_face_contact = false;
   bool without_hole = false;  // each scene's hole removed (its outline still divides T2-T4)
 };
@@ -211,6 +212,9 @@ data::Scenario load_scene(const StudyArgs& a, const fs::path& file) {
   }
   if (!a.breaking_traction.empty()) {
     overrides.push_back({"mesh.breaking_traction", a.breaking_traction});
+  }
+  if (!a.block_kinematics.empty()) {
+    overrides.push_back({"mesh.block_kinematics", a.block_kinematics});
   }
   return data::override_scenario(s, overrides);
 }
@@ -594,6 +598,10 @@ void add_study_command(CLI::App& app) {
                   "spring_force or block_stress, replacing the scenarios' mesh.breaking_traction "
                   "(springs mode; docs/fracture.md \"Crack-tip speed\")")
       ->check(CLI::IsMember({"spring_force", "block_stress"}));
+  cmd->add_option("--block-kinematics", args->block_kinematics,
+                  "linear or corotational, replacing the scenarios' mesh.block_kinematics "
+                  "(shared-nodes mode; docs/solver.md \"Co-rotation\")")
+      ->check(CLI::IsMember({"linear", "corotational"}));
   cmd->add_flag("--no-face-contact", args->no_face_contact,
                 "Contact of broken pairs only: no node-to-face contact of flaw faces, the outline "
                 "and broken edges (on by default)");

@@ -76,24 +76,43 @@ void write_mesh(data::GroupWriter& sim, const Mesh& mesh, const Model& model) {
   s.set_attribute("semi_spring_fraction", model.semi_spring_fraction);
 }
 
-// Per block: the fraction of the semi-springs on its shared edges that are broken (0 when it
-// has none), the cell field ParaView shows as cracks.
-std::vector<double> broken_fraction(const Model& model, const std::vector<std::uint8_t>& intact) {
-  std::vector<double> broken(model.num_blocks, 0.0), count(model.num_blocks, 0.0);
-  if (intact.size() != static_cast<std::size_t>(model.num_springs())) return broken;
+// Per block: the fraction of the semi-springs on its shared edges for which `counts(spring)`
+// holds (0 when it has none).
+template <typename Counts>
+std::vector<double> spring_fraction(const Model& model, Counts counts) {
+  std::vector<double> fraction(model.num_blocks, 0.0), count(model.num_blocks, 0.0);
   for (int e = 0; e < model.num_edges; ++e) {
     for (int k = 0; k < 2; ++k) {
-      const double b = intact[2 * e + k] ? 0.0 : 1.0;
+      const double b = counts(2 * e + k) ? 1.0 : 0.0;
       for (const int blk : {model.edge_block_a[e], model.edge_block_b[e]}) {
-        broken[blk] += b;
+        fraction[blk] += b;
         count[blk] += 1.0;
       }
     }
   }
   for (int b = 0; b < model.num_blocks; ++b) {
-    if (count[b] > 0.0) broken[b] /= count[b];
+    if (count[b] > 0.0) fraction[b] /= count[b];
   }
-  return broken;
+  return fraction;
+}
+
+// The broken fraction: semi-springs that met the breaking rule (cohesive or open), the cell
+// field ParaView shows as cracks.
+std::vector<double> broken_fraction(const Model& model, const std::vector<std::uint8_t>& intact) {
+  if (intact.size() != static_cast<std::size_t>(model.num_springs())) {
+    return std::vector<double>(model.num_blocks, 0.0);
+  }
+  return spring_fraction(model, [&](int sp) { return intact[sp] == 0; });
+}
+
+// The open fraction at time t: semi-springs with no cohesion left (weight 0 at or before t),
+// the cracks that have opened.
+std::vector<double> open_fraction(const Model& model, const std::vector<double>& open_time_s,
+                                  double t) {
+  if (open_time_s.size() != static_cast<std::size_t>(model.num_springs())) {
+    return std::vector<double>(model.num_blocks, 0.0);
+  }
+  return spring_fraction(model, [&](int sp) { return open_time_s[sp] <= t; });
 }
 
 void write_cracks(data::GroupWriter& sim, const SimulationResult& r) {
@@ -136,6 +155,7 @@ SimulationOptions scenario_simulation_options(const data::Scenario& scenario) {
   o.transmitted.mode = PlatenMode::bar;
   o.intact_interfaces = scenario.intact_interfaces;
   o.breaking_traction = scenario.breaking_traction;
+  o.corotational_blocks = scenario.block_kinematics == data::BlockKinematics::corotational;
   return o;
 }
 
@@ -191,6 +211,7 @@ void write_simulation_case(const std::filesystem::path& case_path, const Mesh& m
       }
       g.write("stress", stress, "Pa");
       g.write("broken", broken_fraction(model, f.spring_intact), "1");
+      g.write("open", open_fraction(model, r.spring_open_time_s, f.time_s), "1");
       ek.push_back(f.energy.kinetic_J);
       eb.push_back(f.energy.block_strain_J);
       es.push_back(f.energy.spring_J);
@@ -266,7 +287,8 @@ void write_simulation_xdmf(const std::filesystem::path& case_path, const Model& 
         {{"displacement", base + "displacement", data::XdmfCenter::node, model.num_nodes(), 2},
          {"velocity", base + "velocity", data::XdmfCenter::node, model.num_nodes(), 2},
          {"stress", base + "stress", data::XdmfCenter::cell, model.num_blocks, 3},
-         {"broken", base + "broken", data::XdmfCenter::cell, model.num_blocks, 1}});
+         {"broken", base + "broken", data::XdmfCenter::cell, model.num_blocks, 1},
+         {"open", base + "open", data::XdmfCenter::cell, model.num_blocks, 1}});
   }
   data::write_xdmf(simulation_xdmf_path(case_path), case_path.filename().string(), series);
 }

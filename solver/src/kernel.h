@@ -2,6 +2,7 @@
 // The force kernel shared by the integrator, internal_forces() and the stable-step estimate.
 #include <cstdint>
 
+#include "corotation.h"
 #include "kolsky/solver/model.h"
 
 namespace kolsky::solver::detail {
@@ -19,6 +20,8 @@ struct KernelView {
   const float* __restrict syy;
   const float* __restrict sxy;
   double d11, d12, d33, s;
+  // Shared-nodes blocks co-rotational (corotation.h; block_forces_cst() only).
+  bool corotational = false;
 
   explicit KernelView(const Model& m)
       : grad_x(m.kernel_grad_x.data()),
@@ -125,6 +128,29 @@ inline __attribute__((always_inline)) void cst_stress_and_forces(const KernelVie
   }
 }
 
+// The co-rotational form of cst_stress_and_forces() for one block (corotation.h): t receives
+// the local stress S (in the block's reference axes, as the interfaces' reference normals
+// need), the forces are -v R S g_i.
+inline void cst_corotational_stress_and_forces(const KernelView& k, const double* gx,
+                                               const double* gy, const double* ax, const double* ay,
+                                               double v, double* t, double* fx, double* fy) {
+  const double h11 = gx[0] * ax[0] + gx[1] * ax[1] + gx[2] * ax[2];
+  const double h12 = gy[0] * ax[0] + gy[1] * ax[1] + gy[2] * ax[2];
+  const double h21 = gx[0] * ay[0] + gx[1] * ay[1] + gx[2] * ay[2];
+  const double h22 = gy[0] * ay[0] + gy[1] * ay[1] + gy[2] * ay[2];
+  const CorotatedStress r = corotated_stress(k.d11, k.d12, k.d33, h11, h12, h21, h22);
+  t[0] = r.s11;
+  t[1] = r.s22;
+  t[2] = r.s12;
+  const double c = r.cos_theta, s = r.sin_theta;
+  const double p11 = v * (c * r.s11 - s * r.s12), p12 = v * (c * r.s12 - s * r.s22);
+  const double p21 = v * (s * r.s11 + c * r.s12), p22 = v * (s * r.s12 + c * r.s22);
+  for (int i = 0; i < 3; ++i) {
+    fx[i] = -(p11 * gx[i] + p12 * gy[i]);
+    fy[i] = -(p21 * gx[i] + p22 * gy[i]);
+  }
+}
+
 // The block's own constant-strain forces only (no springs): the shared-nodes mode, where every
 // intact semi-spring has an exactly zero gap and every broken one a zero weight. When `stress`
 // is given, the block's stresses (Pa: xx, yy, xy) are written to stress[0..2].
@@ -139,7 +165,11 @@ inline __attribute__((always_inline)) void block_forces_cst(const KernelView& k,
   const double ax[3] = {ux[n0], ux[n0 + 1], ux[n0 + 2]};
   const double ay[3] = {uy[n0], uy[n0 + 1], uy[n0 + 2]};
   double t[3];
-  cst_stress_and_forces(k, gx, gy, ax, ay, k.volume[b], t, fx, fy);
+  if (k.corotational) {
+    cst_corotational_stress_and_forces(k, gx, gy, ax, ay, k.volume[b], t, fx, fy);
+  } else {
+    cst_stress_and_forces(k, gx, gy, ax, ay, k.volume[b], t, fx, fy);
+  }
   if (stress != nullptr) {
     stress[0] = t[0];
     stress[1] = t[1];

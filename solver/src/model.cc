@@ -227,9 +227,35 @@ void internal_forces(const Model& model, const std::uint8_t* spring_intact, cons
   }
 }
 
+namespace {
+// Displacement gradient h_ij = d u_i / d X_j of block b.
+struct Gradient {
+  double h11 = 0.0, h12 = 0.0, h21 = 0.0, h22 = 0.0;
+};
+Gradient block_gradient(const Model& model, const double* ux, const double* uy, int b) {
+  Gradient g;
+  for (int i = 0; i < 3; ++i) {
+    const int n = 3 * b + i;
+    g.h11 += model.grad_x[n] * ux[n];
+    g.h12 += model.grad_y[n] * ux[n];
+    g.h21 += model.grad_x[n] * uy[n];
+    g.h22 += model.grad_y[n] * uy[n];
+  }
+  return g;
+}
+detail::CorotatedStress corotated(const Model& model, const Gradient& g) {
+  return detail::corotated_stress(model.d11, model.d12, model.d33, g.h11, g.h12, g.h21, g.h22);
+}
+}  // namespace
+
 void block_stresses(const Model& model, const double* ux, const double* uy, double* sxx,
-                    double* syy, double* sxy) {
+                    double* syy, double* sxy, bool corotational) {
   for (int b = 0; b < model.num_blocks; ++b) {
+    if (corotational) {
+      detail::global_stress(corotated(model, block_gradient(model, ux, uy, b)), &sxx[b], &syy[b],
+                            &sxy[b]);
+      continue;
+    }
     double exx = 0.0, eyy = 0.0, gxy = 0.0;
     for (int i = 0; i < 3; ++i) {
       const int n = 3 * b + i;
@@ -243,9 +269,15 @@ void block_stresses(const Model& model, const double* ux, const double* uy, doub
   }
 }
 
-double block_strain_energy(const Model& model, const double* ux, const double* uy) {
+double block_strain_energy(const Model& model, const double* ux, const double* uy,
+                           bool corotational) {
   double sum = 0.0;
   for (int b = 0; b < model.num_blocks; ++b) {
+    if (corotational) {
+      const detail::CorotatedStress r = corotated(model, block_gradient(model, ux, uy, b));
+      sum += 0.5 * model.volume[b] * (r.s11 * r.e11 + r.s22 * r.e22 + r.s12 * r.g12);
+      continue;
+    }
     double exx = 0.0, eyy = 0.0, gxy = 0.0;
     for (int i = 0; i < 3; ++i) {
       const int n = 3 * b + i;

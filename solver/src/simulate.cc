@@ -109,11 +109,15 @@ void step_blocks(const detail::KernelView& kernel, const float* intact, const St
 void shared_block_forces(const detail::KernelView& kernel, const double* ux, const double* uy,
                          int nb, int threads, double* fx, double* fy, double* stress,
                          const detail::CrackInterfaces::EdgeForces& edge_forces) {
-  if (edge_forces.entry == nullptr) {
+  if (edge_forces.entry == nullptr || kernel.corotational) {
+    // One block at a time (the co-rotational form has no two-lane pair).
 #pragma omp parallel for num_threads(threads) schedule(static)
     for (int b = 0; b < nb; ++b) {
       detail::block_forces_cst(kernel, ux, uy, b, fx + 3 * b, fy + 3 * b,
                                stress != nullptr ? stress + 3 * b : nullptr);
+      if (edge_forces.entry != nullptr && edge_forces.block_has_record[b]) {
+        detail::add_block_edge_forces(edge_forces, b, fx + 3 * b, fy + 3 * b);
+      }
     }
     return;
   }
@@ -291,6 +295,10 @@ bool SimulationOptions::validate(std::string* error) const {
   if (!contact.validate(error)) return false;
   if (intact_interfaces == data::IntactInterfaces::shared_nodes) {
     if (!shared_nodes.validate(error)) return false;
+  } else if (corotational_blocks) {
+    return fail(
+        "SimulationOptions::corotational_blocks needs intact_interfaces = shared_nodes (the "
+        "springs mode's blocks are linear)");
   }
   return true;
 }
@@ -428,7 +436,8 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
   const double alpha = options.mass_damping_1_s;
   const double c_old = (1.0 - 0.5 * alpha * dt) / (1.0 + 0.5 * alpha * dt);
   const double c_force = dt / (1.0 + 0.5 * alpha * dt);
-  const detail::KernelView kernel(model);
+  detail::KernelView kernel(model);
+  kernel.corotational = options.corotational_blocks;
 
   double x1 = model.min_x(), x2 = model.max_x();
   const bool touch_in = options.incident.mode != PlatenMode::none;
@@ -558,8 +567,9 @@ SimulationResult simulate(const Model& model, const data::BarSetup& bars,
       frame.syy.resize(nb);
       frame.sxy.resize(nb);
       block_stresses(model, ux.data(), uy.data(), frame.sxx.data(), frame.syy.data(),
-                     frame.sxy.data());
-      frame.energy.block_strain_J = block_strain_energy(model, ux.data(), uy.data());
+                     frame.sxy.data(), options.corotational_blocks);
+      frame.energy.block_strain_J =
+          block_strain_energy(model, ux.data(), uy.data(), options.corotational_blocks);
       // Shared nodes: intact springs have exactly zero gaps; only cohesive springs hold energy.
       frame.energy.spring_J = !shared      ? spring_energy(model, weight, ux.data(), uy.data())
                               : interfaces ? interfaces->stored_J(ux.data(), uy.data(), fracture)

@@ -58,6 +58,22 @@ TEST(BreakingTractionKey, DefaultsToSpringForceAndReadsBlockStress) {
   }
 }
 
+TEST(BlockKinematicsKey, DefaultsToLinearAndRefusesCorotationalSprings) {
+  EXPECT_EQ(parse(with_mesh_line("")).block_kinematics, BlockKinematics::linear);
+  EXPECT_EQ(parse(with_mesh_line("intact_interfaces = \"shared_nodes\"\n"
+                                 "block_kinematics = \"corotational\""))
+                .block_kinematics,
+            BlockKinematics::corotational);
+  try {
+    parse(with_mesh_line("block_kinematics = \"corotational\""));  // springs by default
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "key.toml");
+    EXPECT_EQ(e.key(), "mesh.block_kinematics") << e.what();
+    EXPECT_THAT(e.what(), HasSubstr("shared_nodes"));
+  }
+}
+
 // `kolsky simulate --intact-interfaces` goes through override_scenario with a string value, so
 // that /setup stores what is run.
 TEST(IntactInterfacesKey, AStringOverrideSetsTheChoiceAndIsValidatedAgain) {

@@ -1,10 +1,14 @@
 // `kolsky mesh` and `kolsky simulate` end to end: case file groups and units, XDMF sidecar,
-// gauge CSV, and a refused time step.
+// gauge CSV, a refused time step, and the frames' crack fields of a fracture run.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
+#include <vector>
 
 #include "kolsky/data/case_file.h"
 #include "test_support.h"
@@ -100,6 +104,58 @@ TEST(Cli, MeshAndSimulateWriteTheCaseFileSidecarAndCsv) {
   std::string header;
   std::getline(in, header);
   EXPECT_EQ(header, "time_s,incident,transmitted");
+}
+
+// The shipped Specimen III at 100 MPa, 3 mm, 150 us, with fracture (shared nodes, softening):
+// per block and frame, `open` (no cohesion left) never exceeds `broken` (met the rule), never
+// falls, starts at 0, and is non-zero exactly when some semi-spring's open time (read from
+// /simulation/springs/open_time) lies at or before the frame.
+TEST(Cli, FractureFramesCarryBrokenAndOpenFractions) {
+  kolsky::testing::ScratchDir dir("solver-cli-open");
+  const auto case_path = dir / "case.h5";
+  const auto r = kolsky::testing::run_kolsky(
+      "simulate " +
+      (kolsky::testing::scenario_dir() / "study" / "specimen-III-100MPa.toml").string() +
+      " --fracture --element-size-mm 3 --end-time-us 150 --out " + case_path.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  data::CaseReader reader(case_path);
+  const auto times = reader.read_vector("/simulation/frames/time");
+  const auto open_time = reader.read_vector("/simulation/springs/open_time");
+  ASSERT_GT(times.size(), 10u);
+  std::vector<double> last_open;
+  bool some_open = false, some_cohesive = false;
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    char name[24];
+    std::snprintf(name, sizeof name, "%04zu", k);
+    const std::string frame = std::string("/simulation/frames/") + name;
+    const auto broken = reader.read_vector(frame + "/broken");
+    const auto open = reader.read_vector(frame + "/open");
+    EXPECT_EQ(reader.unit(frame + "/open"), "1");
+    ASSERT_EQ(open.size(), broken.size());
+    const double t = reader.attribute_double(frame, "sample_time_s");
+    const bool any_spring_open =
+        std::any_of(open_time.begin(), open_time.end(), [&](double o) { return o <= t; });
+    bool any_block_open = false;
+    for (std::size_t b = 0; b < open.size(); ++b) {
+      EXPECT_LE(open[b], broken[b]) << frame << ", block " << b;
+      if (!last_open.empty()) {
+        EXPECT_GE(open[b], last_open[b]) << frame << ", block " << b;
+      }
+      any_block_open = any_block_open || open[b] > 0.0;
+      some_cohesive = some_cohesive || broken[b] > open[b];
+    }
+    EXPECT_EQ(any_block_open, any_spring_open) << frame;
+    if (k == 0) {
+      EXPECT_FALSE(any_block_open);
+    }
+    some_open = some_open || any_block_open;
+    last_open = open;
+  }
+  EXPECT_TRUE(some_open) << "no crack opened: the test shows nothing";
+  EXPECT_TRUE(some_cohesive) << "no cohesive interface: open and broken were not told apart";
+  std::ifstream xdmf(dir / "case.simulation.xdmf");
+  const std::string text((std::istreambuf_iterator<char>(xdmf)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("Name=\"open\""), std::string::npos);
 }
 
 TEST(Cli, ATimeStepAboveTheLimitIsRefused) {

@@ -39,6 +39,11 @@ enum class IntactInterfaces { springs, shared_nodes };
 // key [mesh] breaking_traction.
 enum class BreakingTraction { spring_force, block_stress };
 
+// Blocks as linear small-strain triangles, or co-rotational (docs/solver.md "Co-rotation":
+// rotating fragments hold no spurious strain; shared-nodes mode only). Scenario key [mesh]
+// block_kinematics.
+enum class BlockKinematics { linear, corotational };
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -49,6 +54,7 @@ struct Scenario {
   MeshSettings mesh;
   IntactInterfaces intact_interfaces = IntactInterfaces::springs;       // [mesh] intact_interfaces
   BreakingTraction breaking_traction = BreakingTraction::spring_force;  // [mesh] breaking_traction
+  BlockKinematics block_kinematics = BlockKinematics::linear;           // [mesh] block_kinematics
   Camera camera;
   OutputSettings output;
   std::vector<StressPathSpec> stress_paths;  // [[stress_path]], in file order

@@ -109,12 +109,14 @@ Model build_model(const Mesh& mesh, const data::Material& material,
 void internal_forces(const Model& model, const std::uint8_t* spring_intact, const double* ux,
                      const double* uy, double* fx, double* fy, int num_threads = 1);
 
-// Block stresses (Pa) for displacement u: one value per block.
+// Block stresses (Pa) for displacement u: one value per block, in the global axes. With
+// `corotational` the co-rotational blocks' R S R^T (docs/solver.md "Co-rotation").
 void block_stresses(const Model& model, const double* ux, const double* uy, double* sxx,
-                    double* syy, double* sxy);
+                    double* syy, double* sxy, bool corotational = false);
 
-// Strain energy of the blocks and of the intact springs (J) for displacement u.
-double block_strain_energy(const Model& model, const double* ux, const double* uy);
+// Strain energy of the blocks (J) for displacement u; with `corotational` of the Biot strain.
+double block_strain_energy(const Model& model, const double* ux, const double* uy,
+                           bool corotational = false);
 double spring_energy(const Model& model, const std::uint8_t* spring_intact, const double* ux,
                      const double* uy);
 // Spring energy with a weight (1 - damage) per semi-spring.

@@ -109,6 +109,10 @@ struct SimulationOptions {
   // Springs mode: what the breaking check compares with the strengths (data/scenario.h). The
   // shared-nodes mode always uses the blocks' stresses.
   data::BreakingTraction breaking_traction = data::BreakingTraction::spring_force;
+  // Co-rotational blocks (docs/solver.md "Co-rotation"): stresses from the Biot strain in each
+  // block's rotated axes, so that a turning fragment holds no spurious strain. Shared-nodes
+  // mode only; off: linear small-strain blocks.
+  bool corotational_blocks = false;
   double end_time_s = 0.0;
   double time_step_s = 0.0;               // 0: time_step_safety * the stable limit
   double time_step_safety = 0.9;          // default fraction of the stable limit
