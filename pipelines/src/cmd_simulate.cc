@@ -11,6 +11,7 @@
 
 #include "commands.h"
 #include "fracture_caveat.h"
+#include "interface_choices.h"
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
 #include "kolsky/data/scenario.h"
@@ -35,9 +36,7 @@ struct SimulateArgs {
   double time_step_ns = 0.0;
   double damping_per_us = 0.0;
   bool fracture = false;
-  std::string intact_interfaces;  // empty: the scenario's
-  std::string breaking_traction;  // empty: the scenario's
-  std::string block_kinematics;   // empty: the scenario's
+  InterfaceChoices interfaces;  // [mesh] choices replaced from the command line
   bool no_face_contact = false;
 };
 
@@ -66,15 +65,7 @@ void run_simulate(const SimulateArgs& a) {
   std::vector<data::ScenarioOverride> overrides;
   if (a.element_size_mm > 0.0) overrides.push_back({"mesh.max_element_size_mm", a.element_size_mm});
   if (a.end_time_us > 0.0) overrides.push_back({"output.end_time_us", a.end_time_us});
-  if (!a.intact_interfaces.empty()) {
-    overrides.push_back({"mesh.intact_interfaces", a.intact_interfaces});
-  }
-  if (!a.breaking_traction.empty()) {
-    overrides.push_back({"mesh.breaking_traction", a.breaking_traction});
-  }
-  if (!a.block_kinematics.empty()) {
-    overrides.push_back({"mesh.block_kinematics", a.block_kinematics});
-  }
+  a.interfaces.append_overrides(&overrides);
   if (!overrides.empty()) s = data::override_scenario(s, overrides);
 
   const solver::Mesh mesh = solver::mesh_specimen(s.specimen, s.mesh);
@@ -169,18 +160,7 @@ void add_simulate_command(CLI::App& app) {
                 "fracture energies, with broken-pair and face contact (docs/fracture.md)");
   cmd->add_flag("--no-face-contact", args->no_face_contact,
                 "With --fracture: contact of broken pairs only, no node-to-face contact");
-  cmd->add_option("--intact-interfaces", args->intact_interfaces,
-                  "springs or shared_nodes, replacing mesh.intact_interfaces (docs/solver.md "
-                  "\"Shared nodes\")")
-      ->check(CLI::IsMember({"springs", "shared_nodes"}));
-  cmd->add_option("--breaking-traction", args->breaking_traction,
-                  "spring_force or block_stress, replacing mesh.breaking_traction (springs mode; "
-                  "docs/fracture.md \"Crack-tip speed\")")
-      ->check(CLI::IsMember({"spring_force", "block_stress"}));
-  cmd->add_option("--block-kinematics", args->block_kinematics,
-                  "linear or corotational, replacing mesh.block_kinematics (shared-nodes mode; "
-                  "docs/solver.md \"Co-rotation\")")
-      ->check(CLI::IsMember({"linear", "corotational"}));
+  args->interfaces.add_options(cmd, "the scenario's");
   cmd->callback([args] { run_simulate(*args); });
 }
 

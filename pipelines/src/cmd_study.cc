@@ -29,6 +29,7 @@
 
 #include "commands.h"
 #include "fracture_caveat.h"
+#include "interface_choices.h"
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
 #include "kolsky/data/scenario.h"
@@ -54,9 +55,7 @@ struct StudyArgs {
   int threads = 1;
   int jobs = 2;  // scenes run at once: both cores of the 2-core reference machine
   bool case_files = false;
-  std::string intact_interfaces;  // empty: the scenarios'
-  std::string breaking_traction;  // empty: the scenarios'
-  std::string block_kinematics;   // empty: the scenarios'
+  InterfaceChoices interfaces;  // [mesh] choices replaced from the command line
   bool no_face_contact = false;
   bool without_hole = false;  // each scene's hole removed (its outline still divides T2-T4)
 };
@@ -207,15 +206,7 @@ data::Scenario load_scene(const StudyArgs& a, const fs::path& file) {
   data::Scenario s = data::load_scenario(file);
   std::vector<data::ScenarioOverride> overrides = {{"mesh.max_element_size_mm", a.element_size_mm},
                                                    {"output.end_time_us", a.end_time_us}};
-  if (!a.intact_interfaces.empty()) {
-    overrides.push_back({"mesh.intact_interfaces", a.intact_interfaces});
-  }
-  if (!a.breaking_traction.empty()) {
-    overrides.push_back({"mesh.breaking_traction", a.breaking_traction});
-  }
-  if (!a.block_kinematics.empty()) {
-    overrides.push_back({"mesh.block_kinematics", a.block_kinematics});
-  }
+  a.interfaces.append_overrides(&overrides);
   return data::override_scenario(s, overrides);
 }
 
@@ -505,12 +496,12 @@ void run_study(const StudyArgs& a) {
   // written with the rows so far, the remaining scenes are not started, and the exit status is
   // 130.
   const InterruptGuard interrupt;
+  // Every scene file is read and checked (keys, values, overrides) before any runs: bad input
+  // there stops the study before its summary is written.
+  for (const auto& scene : scenes) load_scene(a, fs::path(a.scenarios) / (scene + ".toml"));
   // Scenes run on `jobs` worker threads (each simulation on `threads` OpenMP threads), taken in
   // the summary's order; a finished row is printed and the summaries rewritten with the rows
   // finished so far, in the summary's order, so the files do not depend on the job count.
-  // Every scene file is read and checked before any runs: bad input stops the study before
-  // its summary is written.
-  for (const auto& scene : scenes) load_scene(a, fs::path(a.scenarios) / (scene + ".toml"));
   // The scenes that run at once: no more than there are (one scene keeps its terminal line).
   StudyArgs run_args = a;
   run_args.jobs = static_cast<int>(std::min<std::size_t>(a.jobs, scenes.size()));
@@ -590,18 +581,7 @@ void add_study_command(CLI::App& app) {
                   "Scenes run at once, each on --threads threads (default 2: on a 2-core "
                   "machine that uses both cores better than --threads 2, docs/study.md; the "
                   "summary does not depend on it)");
-  cmd->add_option("--intact-interfaces", args->intact_interfaces,
-                  "springs or shared_nodes, replacing the scenarios' mesh.intact_interfaces "
-                  "(docs/solver.md \"Shared nodes\")")
-      ->check(CLI::IsMember({"springs", "shared_nodes"}));
-  cmd->add_option("--breaking-traction", args->breaking_traction,
-                  "spring_force or block_stress, replacing the scenarios' mesh.breaking_traction "
-                  "(springs mode; docs/fracture.md \"Crack-tip speed\")")
-      ->check(CLI::IsMember({"spring_force", "block_stress"}));
-  cmd->add_option("--block-kinematics", args->block_kinematics,
-                  "linear or corotational, replacing the scenarios' mesh.block_kinematics "
-                  "(shared-nodes mode; docs/solver.md \"Co-rotation\")")
-      ->check(CLI::IsMember({"linear", "corotational"}));
+  args->interfaces.add_options(cmd, "the scenarios'");
   cmd->add_flag("--no-face-contact", args->no_face_contact,
                 "Contact of broken pairs only: no node-to-face contact of flaw faces, the outline "
                 "and broken edges (on by default)");

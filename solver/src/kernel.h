@@ -1,5 +1,6 @@
 #pragma once
 // The force kernel shared by the integrator, internal_forces() and the stable-step estimate.
+#include <cassert>
 #include <cstdint>
 
 #include "corotation.h"
@@ -177,14 +178,15 @@ inline __attribute__((always_inline)) void block_forces_cst(const KernelView& k,
   }
 }
 
-// block_forces_cst() of blocks b and b + 1 at once, as two-lane vectors (lane 0: block b): the
-// same bits. fx, fy, stress point at block b's entries (block b + 1's follow); stress may be
-// nullptr.
+// block_forces_cst() of linear blocks b and b + 1 at once, as two-lane vectors (lane 0: block
+// b): the same bits. fx, fy, stress point at block b's entries (block b + 1's follow); stress may
+// be nullptr.
 inline __attribute__((always_inline)) void block_forces_cst_pair(const KernelView& k,
                                                                  const double* __restrict ux,
                                                                  const double* __restrict uy, int b,
                                                                  double* fx, double* fy,
                                                                  double* stress) {
+  assert(!k.corotational);  // linear blocks only: the caller takes one block at a time
   using Pair = double __attribute__((vector_size(16)));
   const int n0 = 3 * b;
   auto lanes = [n0](const double* a, int i) { return Pair{a[n0 + i], a[n0 + 3 + i]}; };

@@ -122,9 +122,8 @@ void shared_block_forces(const detail::KernelView& kernel, const double* ux, con
     return;
   }
   // Per thread by value: the stores to the forces cannot alias its scalars. Blocks in pairs
-  // (block_forces_cst_pair(): the same bits), the last one alone when nb is odd (2643 blocks in
-  // SceneEnergy.FragmentingSpecimenIIISharedNodes*, which fails with the tail skipped, or with
-  // its edge forces left out).
+  // (block_forces_cst_pair(): the same bits), the last one alone when nb is odd (run by
+  // SceneEnergy.FragmentingSpecimenIIISharedNodes*, 2643 blocks).
   const detail::KernelView k = kernel;
   const int pairs = nb / 2;
 #pragma omp parallel for num_threads(threads) schedule(static) firstprivate(k)

@@ -1,6 +1,6 @@
-// Scenario keys [mesh] intact_interfaces and breaking_traction (docs/scenario-format.md):
-// springs and spring_force by default, the other choice when asked, anything else refused naming
-// file, line and key.
+// Scenario keys [mesh] intact_interfaces, breaking_traction and block_kinematics
+// (docs/scenario-format.md): springs, spring_force and linear by default, the other choice when
+// asked, anything else (and corotational springs) refused naming file, line and key.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 

@@ -119,8 +119,7 @@ TEST(FractureStrip, UniaxialTensionBreaksAtTheTensileStrengthAndNotBefore) {
   check_strip(data::BreakingTraction::spring_force);
 }
 
-// The same with the blocks' traction compared (data::BreakingTraction): the energy of a break
-// is still what its spring held.
+// The same with the blocks' traction compared (data::BreakingTraction).
 TEST(FractureStrip, ByBlockTractionUniaxialTensionBreaksAtTheTensileStrengthAndNotBefore) {
   check_strip(data::BreakingTraction::block_stress);
 }

@@ -231,8 +231,10 @@ TEST(Fracture, BlockTractionTensionBreaksAtTheTensileStrengthAndNotBefore) {
   EXPECT_NEAR(r.event.normal_stress_Pa, ft, kCriterionTolerance * ft);
   EXPECT_NEAR(r.hand_at_Pa, ft, kCriterionTolerance * ft);
   EXPECT_LT(r.hand_before_Pa, ft);
-  // The traction compared is the blocks', not the unstretched springs' (0).
+  // The traction compared is the blocks', not the unstretched springs' (0); the energy of the
+  // break is what the spring held: none.
   EXPECT_NEAR(r.event.normal_stress_Pa, r.hand_at_Pa, kRoundOff * ft);
+  EXPECT_EQ(r.event.energy_J, 0.0);
 }
 
 TEST(Fracture, BlockTractionConfinedShearFollowsEq5AndEq4) {
@@ -258,6 +260,7 @@ TEST(Fracture, BlockTractionConfinedShearFollowsEq5AndEq4) {
           << (eq5 ? "Eq. 5" : "Eq. 4") << ", P* = " << p_star;
       EXPECT_NEAR(r.hand_at_Pa, expected, kCriterionTolerance * expected);
       EXPECT_LT(r.hand_before_Pa, expected);
+      EXPECT_EQ(r.event.energy_J, 0.0) << "the unstretched spring held no energy";
     }
   }
 }

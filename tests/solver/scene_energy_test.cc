@@ -2,7 +2,8 @@
 // study at 2 mm, 400 us, in the shared-nodes mode with the scenario's softening, broken pairs and
 // face contact, through the fragmentation after ~120 us where sliding fragments make Coulomb
 // friction the largest dissipation. Before the friction work was counted in the product form of
-// the loop (contact.h, D_step) this scene lost 3.9 % of the bars' work by 340 us.
+// the loop (contact.h, D_step) this scene lost 3.9 % of the bars' work by 340 us. Linear and
+// co-rotational blocks.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -28,7 +29,7 @@ constexpr double kSmallWorkFraction = 0.05;
 constexpr double kMinFrictionFraction = 0.05;
 constexpr int kFrames = 200;
 
-TEST(SceneEnergy, FragmentingSpecimenIIISharedNodesBalancesAtEveryFrame) {
+void check_fragmenting_scene(bool corotational) {
   const data::Scenario sc = data::load_scenario(std::string(KOLSKY_SOURCE_DIR) +
                                                 "/data/scenarios/study/specimen-III-100MPa.toml");
   ASSERT_TRUE(sc.material.fracture_energy_I_J_m2 && sc.material.fracture_energy_II_J_m2);
@@ -41,6 +42,7 @@ TEST(SceneEnergy, FragmentingSpecimenIIISharedNodesBalancesAtEveryFrame) {
   opt.fracture = sc.material;  // the scenario's softening: cohesive springs
   opt.contact.broken_pairs = true;
   opt.contact.faces = true;
+  opt.corotational_blocks = corotational;
   opt.end_time_s = 400e-6;
   opt.output_times_s.clear();
   for (int k = 0; k <= kFrames; ++k) opt.output_times_s.push_back(opt.end_time_s * k / kFrames);
@@ -83,6 +85,16 @@ TEST(SceneEnergy, FragmentingSpecimenIIISharedNodesBalancesAtEveryFrame) {
   print("last ", r.frames.back());
   std::printf("worst balance %+.3f %% of the work (tolerance %.1f %%)\n", 100.0 * worst,
               100.0 * kEnergyTolerance);
+}
+
+TEST(SceneEnergy, FragmentingSpecimenIIISharedNodesBalancesAtEveryFrame) {
+  check_fragmenting_scene(false);
+}
+
+// The same with co-rotational blocks (docs/solver.md "Co-rotation"): the crack interfaces'
+// forces join the one-block-at-a-time pass, and the energy is the Biot strain's.
+TEST(SceneEnergy, FragmentingSpecimenIIICorotationalBalancesAtEveryFrame) {
+  check_fragmenting_scene(true);
 }
 
 }  // namespace
