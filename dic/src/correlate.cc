@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "discontinuity.h"
 #include "icgn.h"
 
 namespace kolsky::dic {
@@ -30,6 +31,10 @@ bool Options::validate(std::string* error) const {
     return fail("min_subset_fraction must lie in (0, 1]");
   }
   if (seed_search_radius_px < 0) return fail("seed search radius must be >= 0");
+  if (!(straddle_residual_ratio > 1.0)) return fail("straddle_residual_ratio must be > 1");
+  if (!(discontinuity_margin_px >= 0.0 && discontinuity_margin_px < subset_radius_px)) {
+    return fail("discontinuity_margin_px must lie in [0, subset radius)");
+  }
   if (num_threads < 1) return fail("num_threads must be at least 1");
   return true;
 }
@@ -532,6 +537,15 @@ FrameResult Correlator::correlate(const cv::Mat& deformed, const Field* previous
     }
   }
   Summary& s = result.summary;
+  if (m.options.resolve_discontinuities) {
+    detail::DiscontinuityPass pass =
+        detail::resolve_discontinuities(m.ref, spline, m.grid, m.options, field);
+    result.crack_sites = std::move(pass.sites);
+    s.median_residual_grey = pass.median_residual_grey;
+    s.points_split = pass.split;
+    s.points_recovered = pass.recovered;
+    s.points_invalidated = pass.invalidated;
+  }
   s.points = static_cast<int>(n);
   s.units = units;
   long long iterations = 0;
@@ -556,6 +570,10 @@ FrameResult Correlator::correlate(const cv::Mat& deformed, const Field* previous
     if (s.status_counts[c] > 0) {
       msg << ", " << s.status_counts[c] << " " << status_name(static_cast<PointStatus>(c));
     }
+  }
+  if (s.points_split > 0 || s.points_recovered > 0 || s.points_invalidated > 0) {
+    msg << " (discontinuity pass: " << s.points_split << " split at a crack, " << s.points_recovered
+        << " recovered, " << s.points_invalidated << " invalidated)";
   }
   msg << "; " << s.units_seeded << " of " << units << " propagation units seeded ("
       << s.seeds_accepted << " seeds, " << s.seeds_tried << " tried)";

@@ -293,6 +293,7 @@ struct Fit {
   PointStatus status = PointStatus::not_converged;
   ShapeParameters p;
   double zncc = 0.0;
+  double residual_grey = 0.0;  // sqrt(ZNSSD * sum (f - fm)^2 / n) at the last iteration
   int iterations = 0;
 };
 
@@ -480,6 +481,7 @@ template <int N, bool kAvx2>
     }
     if (norm < o.convergence_tolerance_px) {
       fit.p = p;
+      fit.residual_grey = std::sqrt(std::max(0.0, 2.0 * (1.0 - fit.zncc)) * ss / nd);
       fit.status = PointStatus::valid;
       return fit;
     }
@@ -708,6 +710,26 @@ bool subset_large_enough(const ReferenceData& ref, int xc, int yc, const Options
   return ws.dx.size() >= o.min_subset_fraction * ref.circle_dx.size() && ws.dx.size() >= 6;
 }
 
+SubsetOutcome solve_pixels(const ReferenceData& ref, const BSplineImage& deformed, int xc, int yc,
+                           const ShapeParameters& guess, const Options& o, Workspace& ws) {
+  SubsetOutcome out;
+  const Fit fit = run_fit(ref, deformed, xc, yc, guess, o, ws);
+  out.status = fit.status;
+  if (fit.status == PointStatus::valid && fit.zncc < o.min_correlation) {
+    out.status = PointStatus::low_correlation;
+  }
+  out.solution.p = fit.p;
+  out.solution.zncc = fit.zncc;
+  out.solution.residual_grey = fit.residual_grey;
+  out.solution.iterations = fit.iterations;
+  out.solution.pixels = static_cast<int>(ws.dx.size());
+  return out;
+}
+
+void subset_pixels(const ReferenceData& ref, int xc, int yc, const Options& o, Workspace& ws) {
+  build_subset(ref, xc, yc, o.subset_radius_px, ws);
+}
+
 SubsetOutcome solve_subset(const ReferenceData& ref, const BSplineImage& deformed, int xc, int yc,
                            const ShapeParameters& guess, bool guess_converged, double noise_level,
                            const Options& o, Workspace& ws) {
@@ -781,6 +803,7 @@ SubsetOutcome solve_subset(const ReferenceData& ref, const BSplineImage& deforme
   out.status = PointStatus::valid;
   out.solution.p = fit.p;
   out.solution.zncc = fit.zncc;
+  out.solution.residual_grey = fit.residual_grey;
   out.solution.iterations = fit.iterations;
   out.solution.pixels = static_cast<int>(ws.dx.size());
   out.solution.truncated_at_roi = truncated_at_roi;

@@ -42,6 +42,14 @@ SubsetOutcome solve_subset(const ReferenceData& ref, const BSplineImage& deforme
 // True when the (truncated) subset at (xc, yc) keeps enough pixels to be solved
 // (min_subset_fraction of the full circle, and at least 6).
 bool subset_large_enough(const ReferenceData& ref, int xc, int yc, const Options& o, Workspace& ws);
+// The subset of (xc, yc) (the circle truncated at the ROI, connected to the centre) into
+// ws.dx, ws.dy.
+void subset_pixels(const ReferenceData& ref, int xc, int yc, const Options& o, Workspace& ws);
+// IC-GN on the pixels ws.dx, ws.dy (offsets from (xc, yc), set by the caller; the centre need
+// not be among them), from `guess`. `solution` is filled for any converged fit; `status` is
+// valid, low_correlation (ZNCC below the option) or the failure.
+SubsetOutcome solve_pixels(const ReferenceData& ref, const BSplineImage& deformed, int xc, int yc,
+                           const ShapeParameters& guess, const Options& o, Workspace& ws);
 double residual_level(const ReferenceData& ref, const BSplineImage& deformed, int xc, int yc,
                       const ShapeParameters& p, const Options& o, Workspace& ws);
 

@@ -146,7 +146,9 @@ TEST(Regions, SeparateRegionsCorrelatedSeparatelyAndFlatAreaInvalid) {
     if (!p) continue;
     ++valid;
     const bool left = c.grid().x_px[k] < 80;
-    EXPECT_NEAR(p->p.u, left ? 0.4 : -1.6, 0.05);
+    EXPECT_NEAR(p->p.u, left ? 0.4 : -1.6, 0.05)
+        << "(" << c.grid().x_px[k] << ", " << c.grid().y_px[k] << "), " << p->pixels << " pixels"
+        << (p->truncated_at_discontinuity ? ", split" : "");
     EXPECT_NEAR(p->p.v, left ? -0.3 : 2.2, 0.05);
   }
   EXPECT_GT(valid, 0.9 * c.grid().size());

@@ -57,6 +57,7 @@ TEST(RealData, SurepulseSet1RunsEndToEnd) {
                 frames[f].path.filename().c_str(), 100.0 * fraction, out.reference_frame,
                 out.reference_updated ? " (updated)" : "",
                 out.valid_count() ? mean_u / out.valid_count() : 0.0, ns ? mean_exx / ns : 0.0);
+    std::printf("  %s\n", out.summary.message.c_str());
     EXPECT_GE(fraction, kMinTrackedFraction) << frames[f].name();
   }
 }

@@ -39,7 +39,11 @@ TEST(Resolution, SinusoidAmplitudeFollowsDiscAverage) {
       o.subset_radius_px = radius;
       o.spacing_px = 4;
       o.num_threads = 2;
+      // The subset's spatial filter is measured, so no part of a subset is cut away: neither
+      // the truncation nor the discontinuity pass (which splits subsets that a field this
+      // curved, 8 % shear over 10 px, lets two half-subsets disagree across).
       o.truncate_discontinuities = false;
+      o.resolve_discontinuities = false;
       const Correlator c(reference, whole_frame_roi(size, size), o);
       const FrameResult res = c.correlate(deformed);
       // Least-squares amplitude of sin(kx) and cos(kx) fitted to v over valid points.

@@ -33,6 +33,16 @@ struct Options {
   // Discontinuity truncation: every converged subset is checked for a coherent patch of large
   // residuals (a crack); the patch is cut off and IC-GN rerun on the part with the centre.
   bool truncate_discontinuities = true;
+  // Discontinuity pass after propagation (docs/dic.md, "Cracks"): a point whose residual
+  // (PointSolution::residual_grey squared) exceeds straddle_residual_ratio times the frame's
+  // median, or that failed, is compared with its clean neighbours within 2 R + spacing; where
+  // their displacements carried to it split into two sides, the subset is split along the line
+  // that best separates the two sides' residuals, refitted on its centre's side (keeping
+  // `discontinuity_margin_px` from the line, 0: the interpolation stencil, 2 px bicubic and
+  // 3 px biquintic) and verified, or marked `discontinuity`.
+  bool resolve_discontinuities = true;
+  double straddle_residual_ratio = 2.0;
+  double discontinuity_margin_px = 0.0;
   // Seeds: integer guess by normalised cross-correlation within this radius of the expected
   // position (0: the whole image), then IC-GN.
   int seed_search_radius_px = 0;
@@ -79,6 +89,10 @@ struct ShapeParameters {
 struct PointSolution {
   ShapeParameters p;
   double zncc = 0.0;
+  // RMS of the fit's residual per pixel in grey levels of the reference,
+  // sqrt(ZNSSD * sum (f - fm)^2 / n): about sqrt(2) times the image noise where the subset
+  // follows the shape function, more where it straddles a discontinuity.
+  double residual_grey = 0.0;
   int iterations = 0;
   int pixels = 0;  // pixels in the (possibly truncated) subset
   bool truncated_at_roi = false;
@@ -118,13 +132,30 @@ struct Summary {
   int units = 0;           // propagation units (regions x threads bands)
   int units_seeded = 0;    // units where at least one seed converged
   double mean_iterations = 0.0;
+  // The frame's median of PointSolution::residual_grey over the first pass's valid points
+  // (grey levels): the noise level the discontinuity pass compares against.
+  double median_residual_grey = 0.0;
+  int points_split = 0;        // valid after a split at a crack
+  int points_recovered = 0;    // failed in propagation, valid after the discontinuity pass
+  int points_invalidated = 0;  // valid in propagation, `discontinuity` after the pass
   double seconds = 0.0;
+};
+
+// A crack crossing a subset, found by the discontinuity pass: the line that separates the two
+// sides' residuals and the jump between the two sides' fields at the line.
+struct CrackSite {
+  int point = -1;                       // grid index of the subset
+  double x_px = 0, y_px = 0;            // the subset centre's foot on the line (reference image)
+  double normal_x = 0, normal_y = 0;    // unit normal of the line, from the centre's side out
+  double jump_u_px = 0, jump_v_px = 0;  // far side minus the centre's side, at the foot
+  bool centre_on_line = false;          // the centre lies within 1 px of the line (point invalid)
 };
 
 struct FrameResult {
   Field field;
   Summary summary;
-  std::vector<int> seed_points;  // grid index of the first accepted seed of each seeded unit
+  std::vector<CrackSite> crack_sites;  // one per subset split or invalidated at a crack
+  std::vector<int> seed_points;        // grid index of the first accepted seed of each seeded unit
 };
 
 // Reference image, ROI and grid with what IC-GN precomputes (gradients, subset masks).
