@@ -47,3 +47,17 @@ endif()
 if(KOLSKY_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
+
+# Spreadsheets for gauge records (bar/worksheet.h): libfreexl (.xls), libzip and expat (.xlsx),
+# through pkg-config; libxlsxwriter only writes the test workbooks.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(KOLSKY_FREEXL REQUIRED IMPORTED_TARGET GLOBAL freexl)
+pkg_check_modules(KOLSKY_LIBZIP REQUIRED IMPORTED_TARGET GLOBAL libzip)
+pkg_check_modules(KOLSKY_EXPAT REQUIRED IMPORTED_TARGET GLOBAL expat)
+add_library(kolsky::freexl ALIAS PkgConfig::KOLSKY_FREEXL)
+add_library(kolsky::libzip ALIAS PkgConfig::KOLSKY_LIBZIP)
+add_library(kolsky::expat ALIAS PkgConfig::KOLSKY_EXPAT)
+if(KOLSKY_BUILD_TESTS)
+  pkg_check_modules(KOLSKY_XLSXWRITER REQUIRED IMPORTED_TARGET GLOBAL xlsxwriter)
+  add_library(kolsky::xlsxwriter ALIAS PkgConfig::KOLSKY_XLSXWRITER)
+endif()

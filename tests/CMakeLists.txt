@@ -8,6 +8,9 @@ function(kolsky_module_tests module)
   add_executable(kolsky_${module}_tests ${sources})
   target_link_libraries(kolsky_${module}_tests PRIVATE kolsky::${module} kolsky_test_support
                                                        GTest::gtest_main GTest::gmock kolsky::warnings)
+  if(module STREQUAL "bar")
+    target_link_libraries(kolsky_bar_tests PRIVATE kolsky::xlsxwriter)
+  endif()
   target_compile_definitions(kolsky_${module}_tests PRIVATE
     KOLSKY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     KOLSKY_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"

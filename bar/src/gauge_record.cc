@@ -7,7 +7,10 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 
+#include "gauge_table.h"
+#include "kolsky/bar/worksheet.h"
 #include "kolsky/data/error.h"
 
 namespace kolsky::bar {
@@ -71,9 +74,12 @@ std::vector<std::string> split_fields(const std::string& line, char delim) {
   return out;
 }
 
-// A whole field as a number (NaN and infinities included: they are rejected later, by name).
+// A whole field as a decimal number (NaN and infinities included: they are refused later, by
+// name). Hexadecimal ("0x10", which strtod would read as 16) and fields holding a NUL byte are
+// not numbers.
 bool parse_number(const std::string& field, bool comma, double* value) {
-  if (field.empty()) return false;
+  if (field.empty() || field.find('\0') != std::string::npos) return false;
+  if (field.find_first_of("xXpP") != std::string::npos) return false;
   std::string s = field;
   if (comma) std::replace(s.begin(), s.end(), ',', '.');
   const char* begin = s.c_str();
@@ -82,30 +88,9 @@ bool parse_number(const std::string& field, bool comma, double* value) {
   const double v = std::strtod(begin, &end);
   if (end == begin) return false;
   while (*end == ' ') ++end;
-  if (*end != '\0') return false;
+  if (end != begin + s.size()) return false;
   *value = v;
   return true;
-}
-
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-// Bytes >= 0x80 shown as \xNN so that messages stay valid text whatever the file's encoding.
-std::string printable(const std::string& s) {
-  std::string out;
-  for (unsigned char c : s) {
-    if (c >= 0x20 && c < 0x7f) {
-      out.push_back(static_cast<char>(c));
-    } else {
-      static const char* hex = "0123456789ABCDEF";
-      out += "\\x";
-      out.push_back(hex[c >> 4]);
-      out.push_back(hex[c & 15]);
-    }
-  }
-  return out;
 }
 
 // The candidate (tab, ';', ',', blanks) that splits the lines from the middle of the file on into a
@@ -141,319 +126,161 @@ char detect_delimiter(const std::vector<Line>& lines) {
   return best;
 }
 
-// Seconds per unit from a unit token in `text`, 0 when none.
-double unit_from_text(const std::string& text) {
-  const std::string t = lower(text);
-  const std::pair<const char*, double> units[] = {
-      {"(ms)", 1e-3},        {"(us)", 1e-6},    {"(\xc2\xb5s)", 1e-6},
-      {"(\xce\xbcs)", 1e-6}, {"(\xb5s)", 1e-6}, {"(ns)", 1e-9},
-      {"(s)", 1.0},          {"[ms]", 1e-3},    {"[us]", 1e-6},
-      {"[ns]", 1e-9},        {"[s]", 1.0},      {"_ms", 1e-3},
-      {"_us", 1e-6},         {"_ns", 1e-9},     {"_s", 1.0}};
-  for (const auto& [token, factor] : units)
-    if (t.find(token) != std::string::npos) return factor;
-  return 0.0;
-}
-
-double metadata_sample_interval(const std::map<std::string, std::string>& meta) {
-  for (const auto& [key, value] : meta) {
-    const std::string k = lower(key);
-    if (k.find("sample interval") != std::string::npos ||
-        k.find("sampling interval") != std::string::npos || k == "dt" || k == "timestep") {
-      double v = 0.0;
-      if (parse_number(value, false, &v) && v > 0.0) return v;
+// Text as UTF-8: a UTF-8 byte-order mark (Excel's "CSV UTF-8") is dropped; UTF-16 (with a
+// byte-order mark, or NUL in every other byte as Windows tools write it without one) is
+// converted. Other bytes are passed through undecoded.
+std::string as_utf8(const std::string& raw, const std::string& source,
+                    std::vector<Warning>* warnings) {
+  auto u8 = [](const std::string& s) { return std::string_view(s).substr(0, 3) == "\xEF\xBB\xBF"; };
+  if (u8(raw)) return raw.substr(3);
+  bool le = raw.size() >= 2 && raw[0] == '\xFF' && raw[1] == '\xFE';
+  bool be = raw.size() >= 2 && raw[0] == '\xFE' && raw[1] == '\xFF';
+  std::size_t from = 2;
+  if (!le && !be && raw.size() >= 8) {
+    std::size_t odd_nul = 0, even_nul = 0, n = std::min<std::size_t>(raw.size() & ~1u, 256);
+    for (std::size_t i = 0; i < n; i += 2) {
+      even_nul += raw[i] == '\0';
+      odd_nul += raw[i + 1] == '\0';
+    }
+    le = odd_nul * 10 >= n / 2 * 9 && even_nul == 0;
+    be = even_nul * 10 >= n / 2 * 9 && odd_nul == 0;
+    from = 0;
+  }
+  if (!le && !be) return raw;
+  warnings->push_back({"utf16", source + ": UTF-16 text (" + std::string(le ? "LE" : "BE") +
+                                    (from ? "" : ", no byte-order mark") + "), read as UTF-8"});
+  std::string out;
+  out.reserve(raw.size() / 2);
+  for (std::size_t i = from; i + 1 < raw.size(); i += 2) {
+    auto unit = [&](std::size_t k) {
+      const auto lo = static_cast<unsigned char>(raw[k]),
+                 hi = static_cast<unsigned char>(raw[k + 1]);
+      return le ? static_cast<char32_t>(lo | hi << 8) : static_cast<char32_t>(hi | lo << 8);
+    };
+    char32_t c = unit(i);
+    if (c >= 0xD800 && c < 0xDC00 && i + 3 < raw.size()) {
+      const char32_t d = unit(i + 2);
+      if (d >= 0xDC00 && d < 0xE000) {
+        c = 0x10000 + ((c - 0xD800) << 10) + (d - 0xDC00);
+        i += 2;
+      }
+    }
+    if (c < 0x80) {
+      out.push_back(static_cast<char>(c));
+    } else if (c < 0x800) {
+      out.push_back(static_cast<char>(0xC0 | c >> 6));
+      out.push_back(static_cast<char>(0x80 | (c & 0x3F)));
+    } else if (c < 0x10000) {
+      out.push_back(static_cast<char>(0xE0 | c >> 12));
+      out.push_back(static_cast<char>(0x80 | (c >> 6 & 0x3F)));
+      out.push_back(static_cast<char>(0x80 | (c & 0x3F)));
+    } else {
+      out.push_back(static_cast<char>(0xF0 | c >> 18));
+      out.push_back(static_cast<char>(0x80 | (c >> 12 & 0x3F)));
+      out.push_back(static_cast<char>(0x80 | (c >> 6 & 0x3F)));
+      out.push_back(static_cast<char>(0x80 | (c & 0x3F)));
     }
   }
-  return 0.0;
-}
-
-std::string line_col(const std::string& source, int line, const std::string& column) {
-  return source + ":" + std::to_string(line) + ", column " + column;
+  if (u8(out)) out.erase(0, 3);
+  return out;
 }
 }  // namespace
 
-GaugeTable parse_gauge_table(const std::string& text, const std::string& source,
-                             const TableRequest& request, const TableOptions& options) {
-  GaugeTable table;
-  table.source = source;
-  const std::vector<Line> lines = split_lines(text);
-  if (request.columns.empty())
-    throw data::InputError(source, 0, "columns", "no channel column requested");
-  const char delim = options.delimiter ? options.delimiter : detect_delimiter(lines);
+bool TableOptions::validate(std::string* error) const {
+  if (!(time_unit_s >= 0.0 && std::isfinite(time_unit_s)))
+    *error = "time unit must be > 0 seconds (0: from the header)";
+  else if (!(sample_interval_s >= 0.0 && std::isfinite(sample_interval_s)))
+    *error = "sample interval must be > 0 (0: from the time column)";
+  else if (!(max_step_ratio > 1.0 && std::isfinite(max_step_ratio)))
+    *error = "max_step_ratio (--max-time-step-ratio) must be a finite number > 1";
+  else if (clip_run < 2)
+    *error = "clip_run must be at least 2 samples";
+  else if (channel_unit.quantity == Quantity::time)
+    *error = "a channel unit must be a strain or voltage unit";
+  else
+    return true;
+  return false;
+}
 
-  // A line from the middle of the file (data in any real export) fixes the field count and
-  // which fields are numeric.
-  int last = static_cast<int>(lines.size()) / 2;
-  while (last < static_cast<int>(lines.size()) && blank(lines[static_cast<std::size_t>(last)].text))
-    ++last;
-  if (last >= static_cast<int>(lines.size())) {
-    last = static_cast<int>(lines.size()) - 1;
-    while (last >= 0 && blank(lines[static_cast<std::size_t>(last)].text)) --last;
+GaugeTable parse_gauge_table(const std::string& raw, const std::string& source,
+                             const TableRequest& request, const TableOptions& options) {
+  std::string why;
+  if (!options.validate(&why)) throw data::InputError(source, 0, "options", why);
+  std::vector<Warning> warnings;
+  const std::string text = as_utf8(raw, source, &warnings);
+  const std::vector<Line> lines = split_lines(text);
+  const char delim = options.delimiter ? options.delimiter : detect_delimiter(lines);
+  if (options.decimal == DecimalMark::comma && delim == ',')
+    throw data::InputError(source, 0, "--decimal",
+                           "a decimal comma cannot be read in comma-separated lines (give "
+                           "--delimiter ';' or tab, or --decimal point)");
+
+  // The decimal mark, from a line in the middle of the file (data in any real export). A comma
+  // is a decimal mark only where the delimiter is not a comma.
+  std::size_t probe = lines.size() / 2;
+  while (probe < lines.size() && blank(lines[probe].text)) ++probe;
+  if (probe >= lines.size()) {
+    probe = lines.size();
+    while (probe > 0 && blank(lines[probe - 1].text)) --probe;
+    if (probe == 0) throw data::InputError(source, 0, "", "file is empty");
+    --probe;
   }
-  if (last < 0) throw data::InputError(source, 0, "", "file is empty");
-  const auto tail = split_fields(lines[static_cast<std::size_t>(last)].text, delim);
   bool comma = options.decimal == DecimalMark::comma;
   if (options.decimal == DecimalMark::auto_detect && delim != ',') {
     bool has_comma = false, has_point = false;
-    for (const auto& f : tail) {
+    for (const auto& f : split_fields(lines[probe].text, delim)) {
       has_comma |= f.find(',') != std::string::npos;
       has_point |= f.find('.') != std::string::npos;
     }
     comma = has_comma && !has_point;
-    if (comma)
-      table.warnings.push_back({"decimal_comma", source + ": numbers use a decimal comma"});
-  }
-  std::vector<std::size_t> numeric_cols;
-  for (std::size_t c = 0; c < tail.size(); ++c) {
-    double v;
-    if (parse_number(tail[c], comma, &v)) numeric_cols.push_back(c);
-  }
-  if (numeric_cols.empty())
-    throw data::InputError(source, lines[static_cast<std::size_t>(last)].number, "",
-                           "no numeric column in the last line");
-  auto is_data = [&](const Line& l) {
-    const auto f = split_fields(l.text, delim);
-    if (f.size() < tail.size()) return false;
-    double v;
-    for (std::size_t c : numeric_cols)
-      if (!parse_number(f[c], comma, &v)) return false;
-    return true;
-  };
-  std::size_t start = 0;
-  while (start < lines.size() &&
-         !(is_data(lines[start]) && (start + 1 >= lines.size() || blank(lines[start + 1].text) ||
-                                     is_data(lines[start + 1]))))
-    ++start;
-
-  // Metadata: `key<delim>value` or `key: value` lines in the header and beside the data.
-  const std::size_t meta_end = std::min(lines.size(), start + 64);
-  for (std::size_t i = 0; i < meta_end; ++i) {
-    const auto f = split_fields(lines[i].text, delim);
-    double v;
-    if (f.size() >= 2 && !f[0].empty() && !parse_number(f[0], comma, &v) && !f[1].empty()) {
-      table.metadata.emplace(f[0], f[1]);
-    } else {
-      const auto colon = lines[i].text.find(':');
-      if (i < start && colon != std::string::npos && colon > 0) {
-        const std::string key = trim(lines[i].text.substr(0, colon));
-        const std::string value = trim(lines[i].text.substr(colon + 1));
-        if (!key.empty() && !value.empty()) table.metadata.emplace(key, value);
-      }
-    }
+    if (comma) warnings.push_back({"decimal_comma", source + ": numbers use a decimal comma"});
   }
 
-  // Header names: the last header line with the data's field count not made of units only.
-  std::vector<std::string> names;
-  std::string units_line;
-  int names_line = 0;
-  for (std::size_t i = start; i-- > 0;) {
-    const auto f = split_fields(lines[i].text, delim);
-    if (f.size() != tail.size()) continue;
-    const bool all_units = std::all_of(f.begin(), f.end(), [](const std::string& s) {
-      return s.empty() || (s.front() == '(' && s.back() == ')') ||
-             (s.front() == '[' && s.back() == ']');
-    });
-    if (all_units) {
-      if (units_line.empty()) units_line = lines[i].text;
-      continue;
+  Worksheet sheet;
+  sheet.source = source;
+  std::map<std::string, std::string> metadata;
+  for (const Line& l : lines) {
+    if (blank(l.text)) continue;
+    SheetRow row;
+    row.number = l.number;
+    for (std::string& f : split_fields(l.text, delim)) {
+      Cell c;
+      if (parse_number(f, comma, &c.number))
+        c.kind = CellKind::number;
+      else if (!f.empty())
+        c.kind = CellKind::text;
+      c.text = std::move(f);
+      row.cells.push_back(std::move(c));
     }
-    names = f;
-    names_line = lines[i].number;
-    break;
-  }
-  auto resolve = [&](const std::string& spec, const std::string& role) -> std::size_t {
-    std::size_t index = 0;
-    bool is_index = !spec.empty() && std::all_of(spec.begin(), spec.end(), [](char c) {
-      return std::isdigit(static_cast<unsigned char>(c));
-    });
-    if (is_index) {
-      index = static_cast<std::size_t>(std::stoul(spec));
-      if (index < 1 || index > tail.size())
-        throw data::InputError(source, 0, role,
-                               "column " + spec + " out of range: the data has " +
-                                   std::to_string(tail.size()) + " columns");
-      return index - 1;
-    }
-    for (int pass = 0; pass < 2; ++pass) {
-      for (std::size_t c = 0; c < names.size(); ++c) {
-        if (pass == 0 ? names[c] == spec : lower(names[c]) == lower(spec)) return c;
+    // `key: value` lines (one field) are settings.
+    if (row.cells.size() == 1 && l.number <= 400) {
+      const auto colon = l.text.find(':');
+      if (colon != std::string::npos && colon > 0) {
+        const std::string key = trim(l.text.substr(0, colon));
+        const std::string value = trim(l.text.substr(colon + 1));
+        if (!key.empty() && !value.empty()) metadata.emplace(key, value);
       }
     }
-    std::string known;
-    for (const auto& n : names) {
-      if (!known.empty()) known.append(", ");
-      known.append("'").append(printable(n)).append("'");
-    }
-    throw data::InputError(
-        source, names_line, role,
-        "no column named '" + printable(spec) + "'" +
-            (names.empty() ? std::string(" (no header names found; give a 1-based position)")
-                           : "; columns are " + known));
-  };
-  std::vector<std::size_t> cols;
-  for (const auto& spec : request.columns) cols.push_back(resolve(spec, "column " + spec));
-  const bool has_time = !request.time_column.empty();
-  const std::size_t time_col = has_time ? resolve(request.time_column, "time column") : 0;
-  auto col_name = [&](std::size_t c) {
-    return c < names.size() && !names[c].empty() ? printable(names[c])
-                                                 : "column " + std::to_string(c + 1);
-  };
-  for (std::size_t c : cols) table.column_names.push_back(col_name(c));
-
-  // Data rows.
-  table.columns.assign(cols.size(), {});
-  std::vector<double> time;
-  std::vector<int> line_of;
-  auto parse_field = [&](const std::vector<std::string>& f, std::size_t c, const Line& l) {
-    if (c >= f.size())
-      throw data::InputError(source, l.number, col_name(c),
-                             line_col(source, l.number, col_name(c)) +
-                                 ": missing value (line has " + std::to_string(f.size()) +
-                                 " fields)");
-    double v;
-    if (!parse_number(f[c], comma, &v))
-      throw data::InputError(source, l.number, col_name(c),
-                             line_col(source, l.number, col_name(c)) + ": non-numeric value '" +
-                                 printable(f[c]) + "'");
-    if (!std::isfinite(v))
-      throw data::InputError(
-          source, l.number, col_name(c),
-          line_col(source, l.number, col_name(c)) + ": value is " + printable(f[c]));
-    return v;
-  };
-  // The block ends at the last line shaped like the data; lines after it (another section of
-  // the export) are ignored with a warning, malformed lines inside it are errors.
-  std::size_t end = lines.size();
-  while (end > start && !(split_fields(lines[end - 1].text, delim).size() == tail.size() &&
-                          is_data(lines[end - 1])))
-    --end;
-  std::size_t ignored = 0;
-  for (std::size_t i = end; i < lines.size(); ++i) ignored += blank(lines[i].text) ? 0 : 1;
-  if (ignored > 0)
-    table.warnings.push_back({"trailing_lines_ignored",
-                              source + ": " + std::to_string(ignored) + " lines after line " +
-                                  std::to_string(end < lines.size() ? lines[end - 1].number : 0) +
-                                  " do not have the data's columns and were ignored"});
-  for (std::size_t i = start; i < end; ++i) {
-    if (blank(lines[i].text)) continue;
-    const auto f = split_fields(lines[i].text, delim);
-    for (std::size_t k = 0; k < cols.size(); ++k)
-      table.columns[k].push_back(parse_field(f, cols[k], lines[i]));
-    if (has_time) time.push_back(parse_field(f, time_col, lines[i]));
-    line_of.push_back(lines[i].number);
+    sheet.rows.push_back(std::move(row));
   }
-
-  std::size_t n = table.columns.front().size();
-  double t0 = 0.0, dt = 0.0;
-  std::string dt_source;
-  if (options.layout == TableLayout::lanl_raw) {
-    if (n < 3) throw data::InputError(source, 0, "", "LANL .raw: fewer than three data rows");
-    t0 = table.columns.front()[0];
-    dt = table.columns.front()[1];
-    if (!(dt > 0.0))
-      throw data::InputError(source, line_of[1], col_name(cols[0]),
-                             "LANL .raw: sample interval (row 3) must be > 0");
-    for (auto& c : table.columns) c.erase(c.begin(), c.begin() + 2);
-    line_of.erase(line_of.begin(), line_of.begin() + 2);
-    n -= 2;
-    dt_source = "the .raw rows 2-3 (start " + std::to_string(t0) + " s)";
-  } else if (has_time) {
-    double unit = options.time_unit_s;
-    if (unit <= 0.0) {
-      unit = time_col < names.size() ? unit_from_text(names[time_col]) : 0.0;
-      if (unit <= 0.0 && !units_line.empty())
-        unit = unit_from_text(split_fields(units_line, delim)[time_col]);
-      if (unit <= 0.0 && start > 0) unit = unit_from_text(lines[start - 1].text);
-      if (unit <= 0.0) {
-        unit = 1.0;
-      } else if (unit != 1.0) {
-        table.warnings.push_back(
-            {"time_unit_from_header", source + ": time column read in units of " +
-                                          std::to_string(unit) + " s, from its header"});
-      }
-    }
-    for (double& t : time) t *= unit;
-    std::size_t repeats = 0;
-    for (std::size_t k = 1; k < n; ++k) {
-      if (time[k] < time[k - 1])
-        throw data::InputError(source, line_of[k], col_name(time_col),
-                               line_col(source, line_of[k], col_name(time_col)) +
-                                   ": time goes backwards (" + std::to_string(time[k]) + " after " +
-                                   std::to_string(time[k - 1]) + ")");
-      if (time[k] == time[k - 1]) ++repeats;
-    }
-    if (n < 2) throw data::InputError(source, 0, "", "record too short: fewer than two samples");
-    t0 = time.front();
-    if (repeats > 0) {
-      dt = options.sample_interval_s > 0.0 ? options.sample_interval_s
-                                           : metadata_sample_interval(table.metadata);
-      dt_source = options.sample_interval_s > 0.0 ? "the given sample interval"
-                  : dt > 0.0                      ? "the header's sample interval"
-                                                  : "the first and last time and the count";
-      if (!(dt > 0.0)) dt = (time.back() - time.front()) / static_cast<double>(n - 1);
-      table.warnings.push_back(
-          {"coarse_time_column", source + ": time column '" + col_name(time_col) +
-                                     "' repeats values (" + std::to_string(repeats) +
-                                     " equal neighbours): printed with too few digits; rebuilt a "
-                                     "uniform time base with dt = " +
-                                     std::to_string(dt) + " s from " + dt_source});
-    } else {
-      dt = (time.back() - time.front()) / static_cast<double>(n - 1);
-      double worst = 0.0;
-      for (std::size_t k = 1; k < n; ++k)
-        worst = std::max(worst, std::abs(time[k] - time[k - 1] - dt));
-      if (worst > 0.01 * dt)
-        table.warnings.push_back(
-            {"nonuniform_time", source + ": sample spacing varies by up to " +
-                                    std::to_string(100.0 * worst / dt) +
-                                    " %; a uniform base from the first and last time is used"});
-    }
-    if (dt > 1e-3 && options.time_unit_s <= 0.0)
-      table.warnings.push_back(
-          {"time_unit_assumed", source + ": time unit assumed seconds but the sample interval is " +
-                                    std::to_string(dt) + " s; give the time unit"});
-  } else {
-    dt = options.sample_interval_s > 0.0 ? options.sample_interval_s
-                                         : metadata_sample_interval(table.metadata);
-    if (!(dt > 0.0))
-      throw data::InputError(source, 0, "time column",
-                             "no time column and no sample interval (give one, or a time column)");
-  }
-  if (n < 16)
-    throw data::InputError(source, 0, "", "record too short: " + std::to_string(n) + " samples");
-  table.dt_s = dt;
-  table.time_s.resize(n);
-  for (std::size_t k = 0; k < n; ++k) table.time_s[k] = t0 + static_cast<double>(k) * dt;
-
-  // Clipping: a run of samples pinned at the channel's extreme.
-  for (std::size_t c = 0; c < table.columns.size(); ++c) {
-    const auto& x = table.columns[c];
-    const auto [mn, mx] = std::minmax_element(x.begin(), x.end());
-    for (double extreme : {*mx, *mn}) {
-      std::size_t run = 0, best = 0, at = 0;
-      for (std::size_t k = 0; k < n; ++k) {
-        run = x[k] == extreme ? run + 1 : 0;
-        if (run > best) {
-          best = run;
-          at = k + 1 - run;
-        }
-      }
-      if (*mx == *mn) break;
-      if (best >= static_cast<std::size_t>(std::max(options.clip_run, 2))) {
-        table.warnings.push_back(
-            {"clipped_channel", line_col(source, line_of[at], table.column_names[c]) + ": " +
-                                    std::to_string(best) + " consecutive samples pinned at " +
-                                    std::to_string(extreme) +
-                                    ": the channel is clipped or saturated there"});
-        break;
-      }
-    }
-  }
-  return table;
+  return detail::table_from_rows(sheet, request, options, std::move(metadata), std::move(warnings));
 }
 
 GaugeTable read_gauge_table(const std::filesystem::path& path, const TableRequest& request,
                             const TableOptions& options) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw data::InputError(path.string(), 0, "",
+                           path.string() + " is a directory; give a gauge record file in it");
+  if (workbook_kind(path) != WorkbookKind::none) {
+    std::string why;
+    if (!options.validate(&why)) throw data::InputError(path.string(), 0, "options", why);
+    return detail::table_from_rows(read_worksheet(path, options.sheet), request, options, {}, {});
+  }
+  if (!options.sheet.empty())
+    throw data::InputError(path.string(), 0, "--sheet",
+                           "--sheet applies to .xls and .xlsx workbooks; " + path.string() +
+                               " is read as a text export");
   std::ifstream in(path, std::ios::binary);
   if (!in)
     throw data::InputError(path.string(), 0, "", "cannot open gauge record " + path.string());

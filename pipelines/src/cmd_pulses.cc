@@ -24,33 +24,12 @@
 #include "kolsky/data/error.h"
 #include "kolsky/data/scenario.h"
 #include "kolsky/data/units.h"
+#include "pulses_args.h"
 
 namespace kolsky::pipelines {
+namespace detail {
 namespace {
 using data::units::mm;
-
-struct PulsesArgs {
-  std::string scenario, out, csv, plot;
-  std::vector<std::string> gauges;
-  std::string case_in, gauges_from = "experiment";
-  std::string format = "generic";
-  std::string params, params_format = "lanl";
-  std::string time_col;
-  std::vector<std::string> incident_cols, transmitted_cols;
-  std::string time_unit = "auto", delimiter, decimal = "auto";
-  std::optional<double> sample_interval_us;
-  std::string signal = "auto";
-  std::optional<double> strain_per_volt, gauge_factor, excitation_V, gain, gain_incident,
-      gain_transmitted;
-  std::string bridge;
-  std::optional<double> bar_diameter_mm, bar_modulus_GPa, bar_density, bar_poisson,
-      gauge_incident_mm, gauge_transmitted_mm, specimen_diameter_mm, specimen_length_mm;
-  std::string polarity;
-  std::optional<double> lowpass_kHz;
-  bool dispersion = false, dispersion_amplitude = false;
-  std::string wave_speed = "nominal";
-  std::optional<double> incident_start_us, reflected_start_us, transmitted_start_us, window_us;
-};
 
 // "COL" or "COL@N": column COL (name or 1-based position) of the N-th --gauges file.
 std::pair<std::size_t, std::string> split_column(const std::string& spec, std::size_t files) {
@@ -74,7 +53,42 @@ std::pair<std::size_t, std::string> split_column(const std::string& spec, std::s
 struct Channels {
   bar::GaugeRecordInfo info;
   double start_s = 0.0, dt_s = 0.0;
+  // What the headers (or --strain-unit / --voltage-unit) say the channels hold; none: unknown.
+  bar::Quantity incident_quantity = bar::Quantity::none, transmitted_quantity = bar::Quantity::none;
+  std::string units;  // printed: "time us (header 'Time (us)'); incident microstrain (...)"
 };
+
+bar::HeaderUnit channel_unit_option(const PulsesArgs& a) {
+  if (a.strain_unit != "auto" && a.voltage_unit != "auto")
+    throw data::InputError("", 0, "--strain-unit",
+                           "give --strain-unit or --voltage-unit, not both");
+  if (a.strain_unit != "auto") {
+    bar::HeaderUnit u = bar::unit_by_symbol(a.strain_unit == "percent" ? "%" : a.strain_unit);
+    u.header = "--strain-unit " + a.strain_unit;
+    return u;
+  }
+  if (a.voltage_unit != "auto") {
+    bar::HeaderUnit u = bar::unit_by_symbol(a.voltage_unit);
+    u.header = "--voltage-unit " + a.voltage_unit;
+    return u;
+  }
+  return {};
+}
+
+// "με = 1e-06 strain, from the header 'incident/με'".
+std::string describe_unit(const bar::HeaderUnit& u) {
+  if (u.quantity == bar::Quantity::none) return "no unit given";
+  std::ostringstream s;
+  s << u.symbol;
+  const char* si = u.quantity == bar::Quantity::time     ? " s"
+                   : u.quantity == bar::Quantity::strain ? " strain"
+                                                         : " V";
+  if (u.to_si != 1.0 || u.quantity == bar::Quantity::strain) s << " = " << u.to_si << si;
+  if (!u.header.empty())
+    s << (u.header.rfind("--", 0) == 0 ? ", from " + u.header
+                                       : ", from the header '" + u.header + "'");
+  return s.str();
+}
 
 Channels read_channels(const PulsesArgs& a, std::vector<bar::Warning>* warnings) {
   bar::TableOptions topt;
@@ -90,6 +104,9 @@ Channels read_channels(const PulsesArgs& a, std::vector<bar::Warning>* warnings)
                        : a.time_unit == "us" ? 1e-6
                                              : 1e-9;
   if (a.sample_interval_us) topt.sample_interval_s = *a.sample_interval_us * 1e-6;
+  topt.sheet = a.sheet;
+  topt.channel_unit = channel_unit_option(a);
+  topt.max_step_ratio = a.max_time_step_ratio;
 
   std::vector<std::string> inc = a.incident_cols, tra = a.transmitted_cols;
   if (a.format == "lanl-raw") {
@@ -130,16 +147,36 @@ Channels read_channels(const PulsesArgs& a, std::vector<bar::Warning>* warnings)
   c.start_s = tables[0].time_s.front();
   c.dt_s = tables[0].dt_s;
   c.info.time_s = tables[0].time_s;
-  auto gather = [&](const std::vector<std::pair<std::size_t, std::size_t>>& at) {
+  c.units = "time " + (a.format == "lanl-raw" ? std::string("s (the .raw rows 2-3)")
+                       : tables[0].time_unit.quantity == bar::Quantity::none
+                           ? std::string("s (assumed: no unit in the header)")
+                           : describe_unit(tables[0].time_unit));
+  if (!tables[0].sheet.empty()) c.units = "sheet '" + tables[0].sheet + "'; " + c.units;
+  // Each column in SI (strain, or volts) before averaging; a bar's columns must agree.
+  auto gather = [&](const std::vector<std::pair<std::size_t, std::size_t>>& at,
+                    const std::string& bar_name, bar::Quantity* quantity) {
     std::vector<std::vector<double>> ch;
-    for (const auto& [f, k] : at) {
+    for (std::size_t i = 0; i < at.size(); ++i) {
+      const auto [f, k] = at[i];
+      const bar::HeaderUnit& u = tables[f].column_units[k];
+      if (i > 0 && u.quantity != *quantity)
+        throw data::InputError(a.gauges[f], 0, tables[f].column_names[k],
+                               "the " + bar_name + " columns hold different quantities (" +
+                                   bar::quantity_name(*quantity) + " and " +
+                                   bar::quantity_name(u.quantity) + ")");
+      *quantity = u.quantity;
       ch.push_back(tables[f].columns[k]);
-      c.info.sources.push_back(a.gauges[f] + " : " + tables[f].column_names[k]);
+      if (u.quantity != bar::Quantity::none)
+        for (double& v : ch.back()) v *= u.to_si;
+      c.info.sources.push_back(a.gauges[f] +
+                               (tables[f].sheet.empty() ? "" : " [" + tables[f].sheet + "]") +
+                               " : " + tables[f].column_names[k]);
+      c.units += "; " + bar_name + ": " + describe_unit(u);
     }
     return bar::average_channels(ch);
   };
-  c.info.incident_signal = gather(inc_at);
-  c.info.transmitted_signal = gather(tra_at);
+  c.info.incident_signal = gather(inc_at, "incident", &c.incident_quantity);
+  c.info.transmitted_signal = gather(tra_at, "transmitted", &c.transmitted_quantity);
   if (inc.size() > 1 || tra.size() > 1)
     warnings->push_back(
         {"channels_averaged", "several columns per bar were averaged (opposite-side gauges)"});
@@ -174,7 +211,9 @@ std::string fmt(double v, int precision = 5) {
   return s.str();
 }
 
-void run(const PulsesArgs& a) {
+}  // namespace
+
+ShotOutcome run_pulses_shot(const PulsesArgs& a) {
   std::vector<bar::Warning> warnings;
   const bool from_case = !a.case_in.empty();
   if (from_case && !a.gauges.empty())
@@ -295,7 +334,23 @@ void run(const PulsesArgs& a) {
   } else {
     ch = read_channels(a, &warnings);
   }
-  const bool volts = !from_case && (a.signal == "volts" || (a.signal == "auto" && have_circuit));
+  // Units in the headers decide what the record holds; --signal may confirm, not contradict.
+  bool volts = !from_case && (a.signal == "volts" || (a.signal == "auto" && have_circuit));
+  if (!from_case && (ch.incident_quantity != bar::Quantity::none ||
+                     ch.transmitted_quantity != bar::Quantity::none)) {
+    if (ch.incident_quantity != ch.transmitted_quantity)
+      throw data::InputError(
+          a.gauges.front(), 0, "",
+          std::string("the incident channel holds ") + bar::quantity_name(ch.incident_quantity) +
+              " and the transmitted one " + bar::quantity_name(ch.transmitted_quantity) + " (" +
+              ch.units + "); give --strain-unit or --voltage-unit");
+    const bool header_volts = ch.incident_quantity == bar::Quantity::voltage;
+    if ((a.signal == "volts" && !header_volts) || (a.signal == "strain" && header_volts))
+      throw data::InputError(
+          a.gauges.front(), 0, "--signal",
+          "--signal " + a.signal + " contradicts the units read (" + ch.units + ")");
+    volts = header_volts;
+  }
   ch.info.signal_unit = volts ? "V" : "1";
   if (volts) {
     ch.info.incident_strain_per_unit = bar::strain_per_volt(bars.incident.gauge, "incident gauge");
@@ -349,11 +404,19 @@ void run(const PulsesArgs& a) {
     bar::write_pulses_case(out_path, ch.info, stored, *specimen);
   }
   if (!a.csv.empty()) bar::write_pulses_csv(a.csv, r.histories);
+  ShotOutcome outcome;
+  outcome.record_name = record_name;
+  outcome.samples = g.incident.size();
+  outcome.sample_interval_s = g.dt_s;
+  outcome.units = ch.units;
+  outcome.summary = r.summary;
+  outcome.warnings = warnings.size();
   if (!a.plot.empty()) bar::write_pulses_svg(a.plot, r, "kolsky pulses: " + record_name);
 
   const auto& s = r.summary;
   std::cout << "kolsky pulses: " << record_name << " (bars and specimen from " << setup_from
             << ")\n"
+            << (ch.units.empty() ? std::string() : "  units: " + ch.units + "\n")
             << "  sign convention: " << bar::sign_convention_text() << "\n"
             << "  test mode: " << (s.mode == bar::TestMode::compression ? "compression" : "tension")
             << "\n"
@@ -381,11 +444,13 @@ void run(const PulsesArgs& a) {
   std::cout << "  wrote " << out_path
             << (from_case ? " (/experiment/pulses)" : " (/experiment/gauges, /experiment/pulses)")
             << (a.csv.empty() ? "" : ", " + a.csv) << (a.plot.empty() ? "" : ", " + a.plot) << "\n";
+  return outcome;
 }
 
-}  // namespace
+}  // namespace detail
 
 void add_pulses_command(CLI::App& app) {
+  using detail::PulsesArgs;
   auto a = std::make_shared<PulsesArgs>();
   auto* c = app.add_subcommand(
       "pulses",
@@ -393,7 +458,8 @@ void add_pulses_command(CLI::App& app) {
       "(Eqs. 11-13; compression positive)");
   c->add_option("--scenario", a->scenario, "Scenario file (TOML): bars, gauges and specimen");
   c->add_option("--gauges", a->gauges,
-                "Gauge record(s): CSV / text export; repeat for one file per channel");
+                "Gauge record(s): CSV / text export or .xls / .xlsx workbook; repeat for one "
+                "file per channel (with --batch-out: one file per shot)");
   c->add_option("--case", a->case_in,
                 "Read the record from this case file instead of --gauges, and write "
                 "/experiment/pulses into it (bars and specimen from its /setup by default)");
@@ -419,7 +485,8 @@ void add_pulses_command(CLI::App& app) {
                 "several are averaged");
   c->add_option("--transmitted-col", a->transmitted_cols,
                 "Transmitted-bar gauge column(s), as --incident-col");
-  c->add_option("--time-unit", a->time_unit, "Unit of the time column (auto: from its header)")
+  c->add_option("--time-unit", a->time_unit,
+                "Unit of the time column, overriding its header (auto: from its header)")
       ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}));
   c->add_option("--sample-interval-us", a->sample_interval_us,
                 "Sample interval, us (no time column, or to rebuild a coarse one)");
@@ -470,7 +537,27 @@ void add_pulses_command(CLI::App& app) {
   c->add_option("--transmitted-start-us", a->transmitted_start_us,
                 "Manual transmitted window start at the gauge, us");
   c->add_option("--window-us", a->window_us, "Manual window length, us");
-  c->callback([a] { run(*a); });
+  c->add_option("--sheet", a->sheet,
+                "Workbook sheet (.xls, .xlsx): NAME or 1-based position (default: the first); "
+                "'all' with --batch-out: every sheet is a shot");
+  c->add_option("--strain-unit", a->strain_unit,
+                "Unit of the channel columns, overriding their headers (auto: from the headers)")
+      ->check(CLI::IsMember({"auto", "strain", "microstrain", "percent"}));
+  c->add_option("--voltage-unit", a->voltage_unit,
+                "Channels hold volts in this unit, overriding their headers")
+      ->check(CLI::IsMember({"auto", "V", "mV"}));
+  c->add_option("--max-time-step-ratio", a->max_time_step_ratio,
+                "Largest step of the time column, as a multiple of its median step, not "
+                "refused as a gap (default 1.5)");
+  c->add_option("--batch-out", a->batch_out,
+                "Batch: each --gauges file (each sheet with --sheet all) is one shot, written to "
+                "DIR/SHOT.h5 and DIR/SHOT.csv, with DIR/summary.csv and DIR/summary.md");
+  c->callback([a] {
+    if (a->batch_out.empty())
+      detail::run_pulses_shot(*a);
+    else
+      detail::run_pulses_batch(*a);
+  });
 }
 
 }  // namespace kolsky::pipelines
