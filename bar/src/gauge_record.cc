@@ -93,9 +93,10 @@ bool parse_number(const std::string& field, bool comma, double* value) {
   return true;
 }
 
-// The candidate (tab, ';', ',', blanks) that splits the lines from the middle of the file on into a
-// constant number of fields (at least two) with the most numeric fields (decimal commas allowed);
-// ties go to the earlier candidate.
+// The candidate (tab, ';', ',', blanks) that splits the lines from the middle of the file on into
+// one number of fields (at least two) for nearly all of them (a stray line, such as a number
+// written with a decimal comma in a comma-separated file, is refused later by its line), with
+// the most numeric fields (decimal commas allowed); ties go to the earlier candidate.
 char detect_delimiter(const std::vector<Line>& lines) {
   std::vector<const Line*> tail;
   for (std::size_t i = lines.size() / 2; i < lines.size() && tail.size() < 20; ++i)
@@ -103,20 +104,21 @@ char detect_delimiter(const std::vector<Line>& lines) {
   char best = ' ';
   int best_score = -1;
   for (char d : {'\t', ';', ',', ' '}) {
-    std::size_t count = 0;
-    bool ok = !tail.empty();
-    for (const Line* l : tail) {
-      const std::size_t c = split_fields(l->text, d).size();
-      if (count == 0) count = c;
-      if (c != count || c < 2) {
-        ok = false;
+    std::map<std::size_t, std::size_t> counts;
+    for (const Line* l : tail) ++counts[split_fields(l->text, d).size()];
+    std::size_t count = 0, agree = 0;
+    for (const auto& [c, k] : counts)
+      if (k > agree) count = c, agree = k;
+    if (tail.empty() || count < 2 || agree * 10 < tail.size() * 8) continue;
+    const Line* typical = nullptr;
+    for (const Line* l : tail)
+      if (split_fields(l->text, d).size() == count) {
+        typical = l;
         break;
       }
-    }
-    if (!ok) continue;
     int score = 0;
     double v;
-    for (const auto& f : split_fields(tail.front()->text, d))
+    for (const auto& f : split_fields(typical->text, d))
       if (parse_number(f, d != ',', &v)) ++score;
     if (score > best_score) {
       best = d;

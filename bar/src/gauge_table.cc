@@ -269,18 +269,18 @@ GaugeTable table_from_rows(const Worksheet& sheet, const TableRequest& request,
 
   // Data rows: from `start` to the last row shaped like the data. Rows after it (another section
   // of the export) are ignored with a warning; inside it every row must have the data's fields.
-  // A row with the data's fields, a number in some numeric column and no word there (a bad
-  // value such as "1.2<NUL>" or "0x10", not a footer such as "Mean, 0.5, 0.3") is data.
+  // A row with the data's fields (or one more or less), a number in some numeric column and no
+  // word there is data with a fault (an extra or missing field, "1.2<NUL>", "0x10"), refused by
+  // line below; a footer such as "Mean, 0.5, 0.3" or "End of record" is not.
   auto looks_like_data = [&](const SheetRow& r) {
-    if (r.cells.size() != fields) return false;
+    if (r.cells.size() + 1 < fields || r.cells.size() > fields + 1 || r.cells.size() < 2)
+      return false;
     bool number = false;
     for (std::size_t c : numeric_cols) {
+      if (c >= r.cells.size()) continue;
       const Cell& cell = r.cells[c];
       number |= cell.kind == CellKind::number;
-      if (cell.kind == CellKind::text &&
-          std::all_of(cell.text.begin(), cell.text.end(), [](char ch) {
-            return std::isalpha(static_cast<unsigned char>(ch)) || ch == ' ';
-          }))
+      if (cell.kind == CellKind::text && cell.text.find_first_of("0123456789") == std::string::npos)
         return false;
     }
     return number;
