@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <regex>
@@ -61,6 +62,35 @@ std::string xml_value(const std::string& xml, const std::vector<std::string>& ta
   return {};
 }
 
+// A JPEG file ends with its EOI marker: walks the marker segments from SOI (APPn segments by
+// their length, so an EXIF thumbnail's own EOI is skipped) and each scan's entropy-coded data
+// up to the next marker. libjpeg only warns ("Premature end of JPEG file") and fills the rest
+// of a truncated image grey; the reader refuses it instead. Returns an empty string when whole.
+std::string jpeg_truncation(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto at = [&](std::size_t i) { return static_cast<unsigned char>(b[i]); };
+  if (b.size() < 4 || at(0) != 0xFF || at(1) != 0xD8) return {};  // not a JPEG
+  std::size_t i = 2;
+  while (i + 1 < b.size()) {
+    if (at(i) != 0xFF) return "bytes where a marker should start at offset " + std::to_string(i);
+    while (i < b.size() && at(i) == 0xFF) ++i;  // fill bytes
+    if (i >= b.size()) break;
+    const unsigned char m = at(i++);
+    if (m == 0xD9) return {};
+    if ((m >= 0xD0 && m <= 0xD7) || m == 0x01) continue;
+    if (i + 1 >= b.size()) break;
+    const std::size_t length = static_cast<std::size_t>(at(i)) << 8 | at(i + 1);
+    i += length;
+    if (m == 0xDA) {  // a scan: entropy-coded data until a marker other than RSTn or a stuffed 0
+      while (i + 1 < b.size() &&
+             !(at(i) == 0xFF && at(i + 1) != 0x00 && !(at(i + 1) >= 0xD0 && at(i + 1) <= 0xD7)))
+        ++i;
+    }
+  }
+  return "the file ends before the JPEG end-of-image marker (" + std::to_string(b.size()) +
+         " bytes): truncated";
+}
 }  // namespace
 
 int frame_count(const fs::path& path) {
@@ -80,6 +110,8 @@ cv::Mat read_frame(const FrameSource& source, std::vector<std::string>* warnings
   const std::string name = source.path.string();
   require_file(source.path);
   if (is_svf(source.path)) return read_svf_frame(source.path, source.page);
+  if (const std::string why = jpeg_truncation(source.path); !why.empty())
+    throw InputError(name, 0, "", "unreadable JPEG frame: " + why);
   const int flags = cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR;
   cv::Mat image;
   try {

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 
 #include "kolsky/data/error.h"
@@ -144,6 +145,28 @@ TEST_F(Images, BadFilesAreNamed) {
     }
   }
   EXPECT_THROW(sequence_from_list({dir_ / "missing.tif"}), data::InputError);
+}
+
+// Issue 27: a JPEG cut short used to load with only libjpeg's warning and exit 0.
+TEST_F(Images, TruncatedJpegIsAnError) {
+  cv::Mat speckle(64, 80, CV_8U);
+  cv::randu(speckle, 0, 255);
+  const std::string whole = (dir_ / "whole.jpg").string();
+  ASSERT_TRUE(cv::imwrite(whole, speckle));
+  EXPECT_EQ(read_frame({whole}, nullptr).size(), speckle.size());  // the whole file reads
+  std::ifstream in(whole, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const std::size_t keep : {bytes.size() - 2, bytes.size() / 2, std::size_t{700}}) {
+    const fs::path cut = dir_ / ("cut" + std::to_string(keep) + ".jpg");
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, keep);
+    try {
+      read_frame({cut}, nullptr);
+      FAIL() << "accepted a JPEG cut at " << keep << " of " << bytes.size() << " bytes";
+    } catch (const data::InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("truncated"));
+      EXPECT_THAT(e.what(), HasSubstr(cut.filename().string()));
+    }
+  }
 }
 
 TEST_F(Images, FrameTimes) {
