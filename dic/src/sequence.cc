@@ -3,11 +3,14 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+#include <tuple>
 
 namespace kolsky::dic {
 
 bool SequenceOptions::validate(std::string* error) const {
-  if (!correlation.validate(error) || !strain.validate(error)) return false;
+  if (!correlation.validate(error) || !strain.validate(error) || !cracks.validate(error)) {
+    return false;
+  }
   if (!(update_below_valid_ratio >= 0.0 && update_below_valid_ratio <= 1.0)) {
     if (error) *error = "update_below_valid_ratio must lie in [0, 1]";
     return false;
@@ -82,6 +85,36 @@ struct SequenceAnalysis::Impl {
       out.point[k] = TrackedPoint{base[k]->u + d->first.u, base[k]->v + d->first.v, d->second};
     }
     return out;
+  }
+
+  // A position (x, y) of the current reference carried back to the first reference: x - U(X)
+  // with U the total displacement of the original grid point X whose current position lies
+  // nearest (two fixed-point rounds).
+  std::pair<double, double> to_first_reference(double x, double y) const {
+    if (reference_frame == 0) return {x, y};
+    double X = x, Y = y;
+    for (int round = 0; round < 2; ++round) {
+      const int i0 = static_cast<int>(std::lround(X / grid.spacing_px));
+      const int j0 = static_cast<int>(std::lround(Y / grid.spacing_px));
+      double best = 1e300;
+      std::optional<Displacement> u;
+      for (int j = j0 - 2; j <= j0 + 2; ++j) {
+        for (int i = i0 - 2; i <= i0 + 2; ++i) {
+          const auto q = grid.point_at(i, j);
+          if (!q || !base[*q]) continue;
+          const double d2 = std::pow(grid.x_px[*q] + base[*q]->u - x, 2) +
+                            std::pow(grid.y_px[*q] + base[*q]->v - y, 2);
+          if (d2 < best) {
+            best = d2;
+            u = base[*q];
+          }
+        }
+      }
+      if (!u) break;
+      X = x - u->u;
+      Y = y - u->v;
+    }
+    return {X, Y};
   }
 
   // ROI of the new reference: the first ROI carried by the displacements of the last output.
@@ -181,6 +214,13 @@ FrameOutput SequenceAnalysis::add(const cv::Mat& frame) {
     if (out.point[k]) d[k] = Displacement{out.point[k]->u, out.point[k]->v};
   }
   out.strains = compute_strains(m.grid, d, m.options.strain);
+  out.crack_sites = r.crack_sites;
+  for (CrackSite& site : out.crack_sites) {
+    std::tie(site.x_px, site.y_px) = m.to_first_reference(site.x_px, site.y_px);
+    site.point = -1;  // a point of the current reference's grid, not of the original one
+  }
+  out.cracks = measure_cracks(m.grid, d, out.crack_sites, m.options.correlation.subset_radius_px,
+                              m.options.cracks);
   m.previous_frame = frame.clone();
   m.previous_field = std::move(r.field);
   m.previous_output = out;

@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "dic_crack_record.h"
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
 #include "kolsky/data/xdmf.h"
@@ -67,7 +68,7 @@ std::string frame_name(int f) {
 // Filled contours of the displacement magnitude, 12 levels with lines between them, drawn over
 // the reference image (the fields are Lagrangian: at the points' reference positions).
 void write_png(const fs::path& path, const cv::Mat& frame, const dic::Grid& grid,
-               const dic::FrameOutput& out) {
+               const dic::FrameOutput& out, const DicCrackRecord& cracks) {
   cv::Mat grey8;
   double lo = 0, hi = 0;
   cv::minMaxLoc(frame, &lo, &hi);
@@ -120,6 +121,7 @@ void write_png(const fs::path& path, const cv::Mat& frame, const dic::Grid& grid
     cv::putText(picture, label.str(), cv::Point(10, 24), cv::FONT_HERSHEY_SIMPLEX, 0.6,
                 cv::Scalar(255, 255, 255), 2);
   }
+  cracks.draw(picture, out.frame);
   if (!cv::imwrite(path.string(), picture)) {
     throw data::InputError(path.string(), 0, "", "cannot write PNG");
   }
@@ -228,10 +230,12 @@ void run(const DicArgs& a) {
   const auto nf = static_cast<Eigen::Index>(frames.size());
   data::RowMatrixXd u(nf, n), v(nf, n), exx(nf, n), eyy(nf, n), exy(nf, n), cc(nf, n);
   data::RowMatrixXd axx(nf, n), ayy(nf, n), axy(nf, n);
-  data::RowMatrixXi valid(nf, n);
+  data::RowMatrixXi valid(nf, n), status(nf, n);
   std::vector<std::int64_t> reference_frame(frames.size());
   const std::set<int> png(a.png_frames.begin(), a.png_frames.end());
   if (!a.csv_dir.empty()) fs::create_directories(a.csv_dir);
+  DicCrackRecord cracks(grid, o.subset_radius_px, so.cracks,
+                        scenario ? std::optional<data::Camera>(scenario->camera) : std::nullopt);
   // Ctrl-C is checked between frames: the frames done so far are written to /dic, marked
   // termination = "interrupted", and the command exits with status 130.
   const InterruptGuard interrupt;
@@ -261,6 +265,7 @@ void run(const DicArgs& a) {
       const auto& gl = out.strains.green_lagrange[static_cast<std::size_t>(k)];
       const auto& ea = out.strains.eulerian_almansi[static_cast<std::size_t>(k)];
       valid(r, k) = p ? 1 : 0;
+      status(r, k) = static_cast<int>(out.status[static_cast<std::size_t>(k)]);
       u(r, k) = p ? p->u : kNaN;
       v(r, k) = p ? p->v : kNaN;
       cc(r, k) = p ? p->zncc : kNaN;
@@ -272,6 +277,8 @@ void run(const DicArgs& a) {
       axy(r, k) = ea ? ea->xy : kNaN;
     }
     reference_frame[f] = out.reference_frame;
+    cracks.add(static_cast<int>(f) + 1,
+               times.empty() ? std::numeric_limits<double>::quiet_NaN() : times[f + 1], out.cracks);
     done = f + 1;
     std::ostringstream tracked;
     tracked << std::fixed << std::setprecision(1)
@@ -293,7 +300,7 @@ void run(const DicArgs& a) {
     if (png.count(number)) {
       const fs::path p = fs::path(a.out).parent_path() /
                          (fs::path(a.out).stem().string() + ".dic_" + frame_name(number) + ".png");
-      write_png(p, reference, grid, out);
+      write_png(p, reference, grid, out, cracks);
       std::cout << "  picture: " << p.string() << "\n";
     }
   }
@@ -308,6 +315,7 @@ void run(const DicArgs& a) {
     m->conservativeResize(nd, n);
   }
   valid.conservativeResize(nd, n);
+  status.conservativeResize(nd, n);
   reference_frame.resize(done);
 
   // /dic: grid, per-frame matrices (frames x points; NaN where valid = 0) and per-frame groups
@@ -360,6 +368,15 @@ void run(const DicArgs& a) {
     g.write("exy_eulerian", axy, "1");
     g.write("cc", cc, "1");
     g.write("valid", valid, "1");
+    g.write("status", status, "1");
+    {
+      std::string names;
+      for (int c = 0; c < dic::kPointStatusCount; ++c) {
+        names += (c ? "," : "") + std::string(dic::status_name(static_cast<dic::PointStatus>(c)));
+      }
+      g.set_attribute("status_names", names);
+    }
+    cracks.write(g);
     data::GroupWriter fg = g.subgroup("frames");
     for (Eigen::Index f = 0; f < nd; ++f) {
       data::GroupWriter one = fg.subgroup(frame_name(static_cast<int>(f) + 1));
@@ -392,6 +409,8 @@ void run(const DicArgs& a) {
          {"cc", base + "/cc", data::XdmfCenter::node, static_cast<int>(n), 1},
          {"valid", base + "/valid", data::XdmfCenter::node, static_cast<int>(n), 1}});
   }
+  if (!a.csv_dir.empty()) cracks.write_csv(a.csv_dir);
+  std::cout << "  cracks: " << cracks.summary() << "\n";
   const fs::path out_path(a.out);
   const fs::path xdmf = out_path.parent_path() / (out_path.stem().string() + ".dic.xdmf");
   data::write_xdmf(xdmf, out_path.filename().string(), series);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "kolsky/dic/correlate.h"
+#include "kolsky/dic/cracks.h"
 #include "kolsky/dic/speckle.h"
 #include "kolsky/dic/strain.h"
 
@@ -19,6 +20,7 @@ namespace kolsky::dic {
 struct SequenceOptions {
   Options correlation;
   StrainOptions strain;
+  CrackOptions cracks;
   // Update the reference when the valid fraction falls below this times the valid fraction of
   // the first frame correlated against the current reference, or when any seed fails.
   double update_below_valid_ratio = 0.9;
@@ -38,6 +40,10 @@ struct FrameOutput {
   std::vector<PointStatus> status;  // on the original grid
   std::vector<std::optional<TrackedPoint>> point;
   StrainField strains;
+  // The discontinuity pass's sites, carried to the first reference, and the cracks measured
+  // from them on this frame's field (cracks.h).
+  std::vector<CrackSite> crack_sites;
+  std::vector<CrackPath> cracks;
   Summary summary;  // of the correlation against the current reference
   std::size_t valid_count() const;
 };
