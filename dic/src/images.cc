@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "kolsky/data/error.h"
+#include "kolsky/dic/camera_files.h"
 
 namespace kolsky::dic {
 
@@ -24,12 +25,6 @@ std::string FrameSource::name() const {
 }
 
 namespace {
-
-bool is_svf(const fs::path& p) {
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
-  return e == ".svf";
-}
 
 void require_file(const fs::path& p) {
   std::error_code ec;
@@ -50,16 +45,6 @@ cv::Mat to_grey(cv::Mat image, const std::string& name, std::vector<std::string>
   cv::Mat grey;
   cv::cvtColor(image, grey, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
   return grey;
-}
-
-std::string xml_value(const std::string& xml, const std::vector<std::string>& tags) {
-  for (const auto& tag : tags) {
-    const std::regex re("<" + tag + "(\\s[^>]*)?>\\s*([^<]*?)\\s*</" + tag + ">",
-                        std::regex::icase);
-    std::smatch m;
-    if (std::regex_search(xml, m, re)) return m[2].str();
-  }
-  return {};
 }
 
 // A JPEG file ends with its EOI marker: walks the marker segments from SOI (APPn segments by
@@ -94,7 +79,7 @@ std::string jpeg_truncation(const fs::path& path) {
 }  // namespace
 
 int frame_count(const fs::path& path) {
-  if (is_svf(path)) return read_svf_info(path).frames;
+  if (is_camera_container(path)) return read_container_info(path).frame_count;
   std::string e = path.extension().string();
   std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
   if (e == ".tif" || e == ".tiff") {
@@ -106,10 +91,19 @@ int frame_count(const fs::path& path) {
   return 1;
 }
 
+std::optional<double> container_frame_time(const FrameSource& source) {
+  if (!is_camera_container(source.path)) return std::nullopt;
+  const ContainerInfo info = read_container_info(source.path);
+  if (source.page < 0 || static_cast<std::size_t>(source.page) >= info.frame_time_s.size())
+    return std::nullopt;
+  return info.frame_time_s[static_cast<std::size_t>(source.page)];
+}
+
 cv::Mat read_frame(const FrameSource& source, std::vector<std::string>* warnings) {
   const std::string name = source.path.string();
   require_file(source.path);
-  if (is_svf(source.path)) return read_svf_frame(source.path, source.page);
+  if (is_camera_container(source.path))
+    return read_container_frame(source.path, source.page, warnings);
   if (const std::string why = jpeg_truncation(source.path); !why.empty())
     throw InputError(name, 0, "", "unreadable JPEG frame: " + why);
   const int flags = cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR;
@@ -235,109 +229,6 @@ std::vector<double> read_frame_times(const fs::path& file, int count) {
   }
   t.resize(static_cast<std::size_t>(count));
   return t;
-}
-
-SvfInfo read_svf_info(const fs::path& path) {
-  require_file(path);
-  const std::string name = path.string();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(name, 0, "", "cannot open");
-  const std::uint64_t size = fs::file_size(path);
-  std::string head(static_cast<std::size_t>(std::min<std::uint64_t>(size, 1 << 20)), '\0');
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  const auto start = head.find("<?xml");
-  if (start == std::string::npos) throw InputError(name, 0, "", "SVF: no XML setup block");
-  const std::regex root("<([A-Za-z_][\\w.-]*)[\\s>]");
-  std::smatch m;
-  const std::string after = head.substr(head.find("?>", start) + 2);
-  if (!std::regex_search(after, m, root)) throw InputError(name, 0, "", "SVF: empty XML block");
-  const std::string close = "</" + m[1].str() + ">";
-  const auto end = head.find(close, start);
-  if (end == std::string::npos) throw InputError(name, 0, "", "SVF: unterminated XML block");
-  SvfInfo info;
-  info.xml = head.substr(start, end + close.size() - start);
-  auto integer = [&](const std::vector<std::string>& tags, bool required, int fallback) {
-    const std::string v = xml_value(info.xml, tags);
-    if (v.empty()) {
-      if (required) throw InputError(name, 0, tags.front(), "SVF: missing in the XML block");
-      return fallback;
-    }
-    try {
-      return std::stoi(v);
-    } catch (const std::exception&) {
-      throw InputError(name, 0, tags.front(), "SVF: not an integer: '" + v + "'");
-    }
-  };
-  info.width = integer({"Width", "ImageWidth"}, true, 0);
-  info.height = integer({"Height", "ImageHeight"}, true, 0);
-  info.frames = integer({"NumberOfFrames", "FrameCount", "Frames"}, true, 0);
-  info.bit_depth = integer({"BitDepth", "BitsPerPixel"}, false, 16);
-  const std::string rate = xml_value(info.xml, {"FrameRate", "FPS"});
-  if (!rate.empty()) info.frame_rate_Hz = std::atof(rate.c_str());
-  if (info.width <= 0 || info.height <= 0 || info.frames <= 0) {
-    throw InputError(name, 0, "", "SVF: non-positive width, height or frame count");
-  }
-  const std::uint64_t data = 2ULL * info.width * info.height * info.frames;
-  const std::uint64_t xml_end = end + close.size();
-  if (size < xml_end + data) {
-    throw InputError(name, 0, "",
-                     "SVF: file too short for " + std::to_string(info.frames) + " frames of " +
-                         std::to_string(info.width) + "x" + std::to_string(info.height));
-  }
-  info.data_offset = size - data;
-  return info;
-}
-
-cv::Mat read_svf_frame(const fs::path& path, int index) {
-  const SvfInfo info = read_svf_info(path);
-  if (index < 0 || index >= info.frames) {
-    throw InputError(path.string(), 0, "", "SVF: no frame " + std::to_string(index));
-  }
-  std::ifstream in(path, std::ios::binary);
-  const std::uint64_t bytes = 2ULL * info.width * info.height;
-  in.seekg(static_cast<std::streamoff>(info.data_offset + bytes * index));
-  std::vector<unsigned char> raw(bytes);
-  in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(bytes));
-  if (!in) throw InputError(path.string(), 0, "", "SVF: short read");
-  cv::Mat frame(info.height, info.width, CV_16U);
-  for (int r = 0; r < info.height; ++r) {
-    auto* row = frame.ptr<std::uint16_t>(r);
-    for (int c = 0; c < info.width; ++c) {
-      const std::size_t k = 2 * (static_cast<std::size_t>(r) * info.width + c);
-      row[c] = static_cast<std::uint16_t>(raw[k] | (raw[k + 1] << 8));
-    }
-  }
-  return frame;
-}
-
-void write_svf(const fs::path& path, const std::vector<cv::Mat>& frames, double frame_rate_Hz,
-               int bit_depth) {
-  if (frames.empty()) throw std::invalid_argument("write_svf: no frames");
-  const int w = frames[0].cols, h = frames[0].rows;
-  std::ostringstream xml;
-  xml << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<Setup>\n  <Camera>Kirana (assumed layout)"
-      << "</Camera>\n  <Width>" << w << "</Width>\n  <Height>" << h << "</Height>\n"
-      << "  <NumberOfFrames>" << frames.size() << "</NumberOfFrames>\n  <FrameRate>"
-      << frame_rate_Hz << "</FrameRate>\n  <BitDepth>" << bit_depth << "</BitDepth>\n</Setup>\n";
-  std::ofstream out(path, std::ios::binary);
-  std::string header(64, '\0');
-  header.replace(0, 8, "SVF-TEST");
-  out.write(header.data(), static_cast<std::streamsize>(header.size()));
-  const std::string x = xml.str();
-  out.write(x.data(), static_cast<std::streamsize>(x.size()));
-  for (const auto& f : frames) {
-    if (f.type() != CV_16U || f.cols != w || f.rows != h) {
-      throw std::invalid_argument("write_svf: frames must be CV_16U of one size");
-    }
-    for (int r = 0; r < h; ++r) {
-      const auto* row = f.ptr<std::uint16_t>(r);
-      for (int c = 0; c < w; ++c) {
-        const char b[2] = {static_cast<char>(row[c] & 0xff), static_cast<char>(row[c] >> 8)};
-        out.write(b, 2);
-      }
-    }
-  }
-  if (!out) throw data::InputError(path.string(), 0, "", "cannot write SVF");
 }
 
 }  // namespace kolsky::dic

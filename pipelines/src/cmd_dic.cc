@@ -414,7 +414,7 @@ void add_dic_command(CLI::App& app) {
   c->add_option("--reference", a->reference, "Reference image (first configuration)")->required();
   c->add_option("--frames", a->frames,
                 "Frames: files, globs (frame_*.tif), numbered patterns (frame_%04d.tif), "
-                "multi-page TIFF or .svf")
+                "multi-page TIFF or a camera container (.svf)")
       ->required();
   auto* roi = c->add_option("--roi", a->roi, "ROI mask image (non-zero inside)");
   c->add_option("--case", a->case_file,

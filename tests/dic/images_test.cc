@@ -1,5 +1,6 @@
-// Frames: bit depths kept, colour converted with a warning, multi-page TIFF, the assumed SVF
-// layout, sequences (list, glob, numbered pattern), frame times, and every bad input named.
+// Frames: bit depths kept, colour converted with a warning, multi-page TIFF, sequences (list,
+// glob, numbered pattern), frame times, and every bad input named. Camera containers have their
+// own tests (svf_test.cc, ...).
 #include "kolsky/dic/images.h"
 
 #include <gmock/gmock.h>
@@ -88,30 +89,6 @@ TEST_F(Images, MultiPageTiffIsASequence) {
   ASSERT_EQ(seq.size(), 3u);
   for (int p = 0; p < 3; ++p) EXPECT_TRUE(same(read_frame(seq[p], nullptr), pages[p])) << p;
   EXPECT_EQ(seq[2].name(), (dir_ / "m.tif").string() + "[2]");
-}
-
-TEST_F(Images, SvfAssumedLayoutRoundTrips) {
-  const std::vector<cv::Mat> frames = {ramp(CV_16U, 1023), ramp(CV_16U, 511)};
-  write_svf(dir_ / "k.svf", frames, 5e5, 10);
-  const SvfInfo info = read_svf_info(dir_ / "k.svf");
-  EXPECT_EQ(info.width, 32);
-  EXPECT_EQ(info.height, 24);
-  EXPECT_EQ(info.frames, 2);
-  EXPECT_EQ(info.bit_depth, 10);
-  EXPECT_DOUBLE_EQ(info.frame_rate_Hz, 5e5);
-  const auto seq = expand_sequence({(dir_ / "k.svf").string()});
-  ASSERT_EQ(seq.size(), 2u);
-  EXPECT_TRUE(same(read_frame(seq[1], nullptr), frames[1]));
-  // Truncated file: named, and the reason given.
-  const auto size = fs::file_size(dir_ / "k.svf");
-  fs::resize_file(dir_ / "k.svf", size - 10);
-  try {
-    read_svf_info(dir_ / "k.svf");
-    FAIL() << "no error for a truncated SVF";
-  } catch (const data::InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("k.svf"));
-    EXPECT_THAT(e.what(), HasSubstr("too short"));
-  }
 }
 
 TEST_F(Images, SequencesFromGlobAndPattern) {
