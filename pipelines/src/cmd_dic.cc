@@ -53,8 +53,11 @@ struct DicArgs {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// Prints each warning once per run (a container's warning comes with each of its frames).
 void print_warnings(std::vector<std::string>* w) {
-  for (const auto& s : *w) std::cerr << "kolsky dic: warning: " << s << "\n";
+  static std::set<std::string> said;
+  for (const auto& s : *w)
+    if (said.insert(s).second) std::cerr << "kolsky dic: warning: " << s << "\n";
   w->clear();
 }
 
@@ -147,6 +150,18 @@ void write_csv(const fs::path& path, const dic::Grid& grid, const dic::FrameOutp
   if (!csv) throw data::InputError(path.string(), 0, "", "write failed");
 }
 
+// Reference then frames, when every one has a time in its container; else nullopt.
+std::optional<std::vector<double>> container_times(const dic::FrameSource& reference,
+                                                   const std::vector<dic::FrameSource>& frames) {
+  std::vector<double> t;
+  for (std::size_t k = 0; k <= frames.size(); ++k) {
+    const auto time = dic::container_frame_time(k == 0 ? reference : frames[k - 1]);
+    if (!time) return std::nullopt;
+    t.push_back(*time);
+  }
+  return t;
+}
+
 void run(const DicArgs& a) {
   std::vector<std::string> warnings;
   const dic::FrameSource ref_source{a.reference, 0};
@@ -194,6 +209,16 @@ void run(const DicArgs& a) {
   std::vector<double> times;
   if (!a.frame_times.empty()) {
     times = dic::read_frame_times(a.frame_times, static_cast<int>(frames.size()) + 1);
+  } else if (auto from_containers = container_times(ref_source, frames);
+             a.frame_rate_Hz <= 0 && from_containers) {
+    // The camera's own times (camera_files.h), when the reference and every frame come from
+    // containers that give them; an explicit --frame-rate-Hz or --frame-times wins.
+    times = std::move(*from_containers);
+    std::cout << "kolsky dic: frame times from the camera file(s)";
+    if (scenario && scenario->camera.frame_rate_Hz > 0)
+      std::cout << " (not from the case's camera rate, " << scenario->camera.frame_rate_Hz
+                << " Hz)";
+    std::cout << "\n";
   } else {
     const double rate = a.frame_rate_Hz > 0 ? a.frame_rate_Hz
                         : scenario          ? scenario->camera.frame_rate_Hz
@@ -414,7 +439,7 @@ void add_dic_command(CLI::App& app) {
   c->add_option("--reference", a->reference, "Reference image (first configuration)")->required();
   c->add_option("--frames", a->frames,
                 "Frames: files, globs (frame_*.tif), numbered patterns (frame_%04d.tif), "
-                "multi-page TIFF or a camera container (.svf)")
+                "multi-page TIFF or camera files (.svf; frame times from the file)")
       ->required();
   auto* roi = c->add_option("--roi", a->roi, "ROI mask image (non-zero inside)");
   c->add_option("--case", a->case_file,
@@ -431,7 +456,8 @@ void add_dic_command(CLI::App& app) {
   c->add_option("--threads", a->threads, "OpenMP threads (default 2)");
   c->add_option("--min-cc", a->min_correlation, "ZNCC cutoff of a valid point (default 0.9)");
   c->add_option("--seed", a->seed_px, "Seed pixel x y (repeatable pairs)")->expected(0, -1);
-  c->add_option("--frame-rate-Hz", a->frame_rate_Hz, "Frame rate (default: the case's camera)");
+  c->add_option("--frame-rate-Hz", a->frame_rate_Hz,
+                "Frame rate (default: the camera file's times, else the case's camera)");
   c->add_option("--frame-times", a->frame_times,
                 "Text file of frame times in s, reference first (overrides the frame rate)");
   c->add_option("--out", a->out, "Case file (HDF5) to write /dic into (created if absent)")

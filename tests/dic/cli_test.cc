@@ -1,6 +1,6 @@
 // `kolsky dic` end to end on generated frames: the CSV contract (columns, invalid points with
-// empty fields), the case file and sidecar, PNG pictures, and bad input named with a non-zero
-// exit.
+// empty fields), the case file and sidecar, PNG pictures, frames and times from a camera file,
+// and bad input named with a non-zero exit.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -14,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "container_bytes.h"
 #include "dic_test_util.h"
 #include "kolsky/data/case_file.h"
 
@@ -139,6 +140,44 @@ TEST_F(Cli, BadInputNamedWithNonZeroExit) {
                 d + "/c.h5"),
             0);
   EXPECT_THAT(slurp(dir_ / "err.txt"), HasSubstr("spacing"));
+}
+
+TEST_F(Cli, FramesAndTimesFromACameraFile) {
+  // The reference and the two frames in one Kirana SVF (published layout, 2 MHz in its setup
+  // XML): `--reference shot.svf` is its frame 0, `--frames shot.svf` all three.
+  std::vector<cv::Mat> frames = {cv::imread((dir_ / "ref.tif").string(), cv::IMREAD_ANYDEPTH)};
+  for (int f = 1; f <= 2; ++f)
+    frames.push_back(
+        cv::imread((dir_ / cv::format("frame_%04d.tif", f)).string(), cv::IMREAD_ANYDEPTH));
+  testing::svf::published_svf("<?xml version=\"1.0\"?><Setup><FrameRate>2 MHz</FrameRate></Setup>",
+                              frames)
+      .b.write(dir_ / "shot.svf");
+  const std::string d = dir_.string();
+  ASSERT_EQ(run("--reference " + d + "/shot.svf --frames " + d +
+                "/shot.svf --subset-radius 10 --spacing 8 --interp bicubic --out " + d + "/svf.h5"),
+            0)
+      << slurp(dir_ / "err.txt");
+  EXPECT_THAT(slurp(dir_ / "out.txt"), HasSubstr("frame times from the camera file"));
+  const data::CaseReader reader(dir_ / "svf.h5");
+  const auto t = reader.read_vector("/dic/frame_time_s");
+  ASSERT_EQ(t.size(), 3u);
+  constexpr double kTimeTolerance_s = 1e-15;  // computed from the rate, not measured
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(t[k], k * 0.5e-6, kTimeTolerance_s);
+  // The same pixels as the TIFF files: the same fields, bit for bit.
+  ASSERT_EQ(run("--reference " + d + "/ref.tif --frames " + d + "/ref.tif '" + d +
+                "/frame_%04d.tif' --subset-radius 10 --spacing 8 --interp bicubic --out " + d +
+                "/tif.h5"),
+            0)
+      << slurp(dir_ / "err.txt");
+  const data::CaseReader tif(dir_ / "tif.h5");
+  for (const char* field : {"/dic/u_px", "/dic/v_px", "/dic/valid"}) {
+    const auto a = reader.read_matrix(field), b = tif.read_matrix(field);
+    ASSERT_EQ(a.rows(), 3);
+    ASSERT_EQ(a.cols(), b.cols());
+    EXPECT_TRUE(((a.array() == b.array()) || (a.array().isNaN() && b.array().isNaN())).all())
+        << field;
+  }
+  EXPECT_GT(reader.read_matrix("/dic/valid").row(2).sum(), 50);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 namespace kolsky::dic::testing {
 
@@ -61,5 +62,64 @@ inline cv::Mat test_frame16(int width, int height, int seed, int max_value = 655
 inline bool same_image(const cv::Mat& a, const cv::Mat& b) {
   return a.size() == b.size() && a.type() == b.type() && cv::countNonZero(a != b) == 0;
 }
+
+namespace svf {
+
+constexpr int kWidth = 12, kHeight = 9, kFrames = 3;
+
+// Offsets of the blocks in the test file; frames deliberately out of order, with gaps.
+constexpr std::size_t kXmlAt = 100, kMetaAt = 700, kInfoAt = 800, kSeqAt = 900;
+constexpr std::size_t kFrameAt[kFrames] = {2600, 1000, 1700};
+
+struct SvfFile {
+  Bytes b;
+  std::vector<cv::Mat> frames;
+};
+
+// A Kirana SVF by the published layout (docs/dic.md), kFrames frames of kWidth x kHeight at
+// kFrameAt (out of order, garbage between them), or `frames` when given (any size, one each).
+inline SvfFile published_svf(const std::string& xml, std::vector<cv::Mat> frames = {}) {
+  SvfFile f;
+  Bytes& b = f.b;
+  const bool given = !frames.empty();
+  if (!given)
+    for (int k = 0; k < kFrames; ++k) frames.push_back(test_frame16(kWidth, kHeight, k + 1, 1023));
+  const int n = static_cast<int>(frames.size());
+  const int w = frames[0].cols, h = frames[0].rows;
+  const std::size_t frame_size = 2ull * w * h;
+  b.text(0, std::string("FVS\0", 4));
+  b.u32(4, 60);  // header size
+  b.u32(8, 1);   // version
+  b.u32(12, xml.size());
+  b.u64(16, kXmlAt);
+  b.u32(24, 32);  // metadata: content not interpreted
+  b.u64(28, kMetaAt);
+  b.u32(36, 18);
+  b.u64(40, kInfoAt);
+  b.u32(48, 8 * n);
+  b.u64(52, kSeqAt);
+  b.text(kXmlAt, xml);
+  b.fill(kMetaAt, 32, 0x5a);
+  b.u32(kInfoAt, n);
+  b.u32(kInfoAt + 4, w);
+  b.u32(kInfoAt + 8, h);
+  b.u16(kInfoAt + 12, 10);  // the field the public reader reads before the bytes per pixel
+  b.u16(kInfoAt + 14, 2);   // bytes per pixel
+  b.u16(kInfoAt + 16, 0);   // compression type
+  for (int k = 0; k < n; ++k) {
+    // Given frames: last frame first, 40 bytes of garbage before each.
+    const std::size_t at =
+        given ? kSeqAt + 8 * n + 40 + (n - 1 - k) * (frame_size + 40) : kFrameAt[k];
+    b.u32(kSeqAt + 8 * k, frame_size);
+    b.u32(kSeqAt + 8 * k + 4, at);
+    b.fill(at - 40, 40, 0xee);
+    b.pixels16(at, frames[k]);
+  }
+  b.fill(b.size(), 64, 0xee);  // and a trailer
+  f.frames = std::move(frames);
+  return f;
+}
+
+}  // namespace svf
 
 }  // namespace kolsky::dic::testing

@@ -21,50 +21,15 @@ using ::testing::HasSubstr;
 using testing::same_image;
 using testing::test_frame16;
 
-constexpr int kWidth = 12, kHeight = 9, kFrames = 3;
+using testing::svf::kFrameAt;
+using testing::svf::kFrames;
+using testing::svf::kHeight;
+using testing::svf::kInfoAt;
+using testing::svf::kSeqAt;
+using testing::svf::kWidth;
+using testing::svf::published_svf;
+using testing::svf::SvfFile;
 constexpr double kTimeTolerance_s = 1e-15;  // times are computed, not measured
-
-// Offsets of the blocks in the test file; frames deliberately out of order, with gaps.
-constexpr std::size_t kXmlAt = 100, kMetaAt = 700, kInfoAt = 800, kSeqAt = 900;
-constexpr std::size_t kFrameAt[kFrames] = {2600, 1000, 1700};
-
-struct SvfFile {
-  Bytes b;
-  std::vector<cv::Mat> frames;
-};
-
-SvfFile published_svf(const std::string& xml) {
-  SvfFile f;
-  Bytes& b = f.b;
-  b.text(0, std::string("FVS\0", 4));
-  b.u32(4, 60);  // header size
-  b.u32(8, 1);   // version
-  b.u32(12, xml.size());
-  b.u64(16, kXmlAt);
-  b.u32(24, 32);  // metadata: content not interpreted
-  b.u64(28, kMetaAt);
-  b.u32(36, 18);
-  b.u64(40, kInfoAt);
-  b.u32(48, 8 * kFrames);
-  b.u64(52, kSeqAt);
-  b.text(kXmlAt, xml);
-  b.fill(kMetaAt, 32, 0x5a);
-  b.u32(kInfoAt, kFrames);
-  b.u32(kInfoAt + 4, kWidth);
-  b.u32(kInfoAt + 8, kHeight);
-  b.u16(kInfoAt + 12, 10);  // the field the public reader reads before the bytes per pixel
-  b.u16(kInfoAt + 14, 2);   // bytes per pixel
-  b.u16(kInfoAt + 16, 0);   // compression type
-  for (int k = 0; k < kFrames; ++k) {
-    f.frames.push_back(test_frame16(kWidth, kHeight, k + 1, 1023));
-    b.u32(kSeqAt + 8 * k, 2 * kWidth * kHeight);
-    b.u32(kSeqAt + 8 * k + 4, kFrameAt[k]);
-    b.fill(kFrameAt[k] - 40, 40, 0xee);  // garbage just before each frame
-    b.pixels16(kFrameAt[k], f.frames.back());
-  }
-  b.fill(b.size(), 64, 0xee);  // and a trailer
-  return f;
-}
 
 const std::string kSetupXml =
     "<?xml version=\"1.0\"?>\n<Setup><Camera>Kirana</Camera><Acquisition>"
