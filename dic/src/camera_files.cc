@@ -20,17 +20,25 @@ std::string extension(const fs::path& p) {
 
 bool is_camera_container(const fs::path& path) {
   const std::string e = extension(path);
-  return e == ".svf";
+  return e == ".svf" || e == ".mraw" || e == ".cih" || e == ".cihx" || e == ".cine";
 }
 
-ContainerInfo read_container_info(const fs::path& path) { return detail::svf_info(path); }
+ContainerInfo read_container_info(const fs::path& path) {
+  const std::string e = extension(path);
+  if (e == ".svf") return detail::svf_info(path);
+  if (e == ".cine") return detail::cine_info(path);
+  return detail::mraw_info(path);
+}
 
 cv::Mat read_container_frame(const fs::path& path, int index, std::vector<std::string>* warnings) {
   if (warnings) {
     const ContainerInfo info = read_container_info(path);
     warnings->insert(warnings->end(), info.warnings.begin(), info.warnings.end());
   }
-  return detail::svf_frame(path, index);
+  const std::string e = extension(path);
+  if (e == ".svf") return detail::svf_frame(path, index);
+  if (e == ".cine") return detail::cine_frame(path, index);
+  return detail::mraw_frame(path, index);
 }
 
 namespace detail {

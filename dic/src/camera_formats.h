@@ -20,6 +20,14 @@ bool has_svf_signature(const std::filesystem::path& path);
 ContainerInfo svf_guessed_info(const std::filesystem::path& path);
 cv::Mat svf_guessed_frame(const std::filesystem::path& path, int index);
 
+// Photron: `path` is the .cih, .cihx or .mraw; the other half is found beside it.
+ContainerInfo mraw_info(const std::filesystem::path& path);
+cv::Mat mraw_frame(const std::filesystem::path& path, int index);
+
+// Phantom .cine.
+ContainerInfo cine_info(const std::filesystem::path& path);
+cv::Mat cine_frame(const std::filesystem::path& path, int index);
+
 // Frame times first_s + (first_number + k) / rate for k < count.
 std::vector<double> times_at_rate(int count, double rate_Hz, double first_s, long first_number);
 std::string format_number(double v);

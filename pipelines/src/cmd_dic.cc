@@ -437,9 +437,10 @@ void add_dic_command(CLI::App& app) {
       "dic",
       "Digital image correlation of a frame sequence (Ncorr method) into /dic of a case file");
   c->add_option("--reference", a->reference, "Reference image (first configuration)")->required();
-  c->add_option("--frames", a->frames,
-                "Frames: files, globs (frame_*.tif), numbered patterns (frame_%04d.tif), "
-                "multi-page TIFF or camera files (.svf; frame times from the file)")
+  c->add_option(
+       "--frames", a->frames,
+       "Frames: files, globs (frame_*.tif), numbered patterns (frame_%04d.tif), "
+       "multi-page TIFF or camera files (.svf, .cih/.cihx/.mraw, .cine; frame times from the file)")
       ->required();
   auto* roi = c->add_option("--roi", a->roi, "ROI mask image (non-zero inside)");
   c->add_option("--case", a->case_file,

@@ -180,7 +180,9 @@ void add_frames_command(CLI::App& app) {
   auto* c = app.add_subcommand(
       "frames",
       "List what a camera file holds (size, count, depth, rate, times); --to exports 16-bit TIFF");
-  c->add_option("file", a->file, "A camera container (.svf) or any frame file kolsky dic reads")
+  c->add_option(
+       "file", a->file,
+       "A camera file (.svf, .cih, .cihx, .mraw, .cine) or any frame file kolsky dic reads")
       ->required();
   c->add_option("--to", a->to,
                 "Directory for STEM_NNNN.tif frames (16-bit, values as stored) and "

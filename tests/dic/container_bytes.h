@@ -1,6 +1,7 @@
 #pragma once
 // Test files assembled byte by byte from a format's published description (never by a
 // Kolsky writer): little-endian fields put at absolute offsets, the file grown as needed.
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -18,7 +19,7 @@ class Bytes {
   void u64(std::size_t at, std::uint64_t v) { put(at, v, 8); }
   void text(std::size_t at, const std::string& s) {
     grow(at + s.size());
-    data_.replace(at, s.size(), s);
+    std::copy(s.begin(), s.end(), data_.begin() + static_cast<std::ptrdiff_t>(at));
   }
   // Fills [at, at + n) with `value` (garbage between blocks, so that misplaced reads show).
   void fill(std::size_t at, std::size_t n, unsigned char value) {
@@ -61,6 +62,45 @@ inline cv::Mat test_frame16(int width, int height, int seed, int max_value = 655
 
 inline bool same_image(const cv::Mat& a, const cv::Mat& b) {
   return a.size() == b.size() && a.type() == b.type() && cv::countNonZero(a != b) == 0;
+}
+
+// Pixels packed most significant bit first, `bits` each, row by row: for 12 bits two pixels
+// a, b in three bytes a[11:4], a[3:0]b[11:8], b[7:0] (Photron MRAW, Phantom P12L).
+inline std::string packed_msb_first(const cv::Mat& m, int bits) {
+  std::string out;
+  unsigned long long acc = 0;
+  int held = 0;
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c) {
+      acc = acc << bits | m.at<std::uint16_t>(r, c);
+      held += bits;
+      while (held >= 8) {
+        held -= 8;
+        out.push_back(static_cast<char>((acc >> held) & 0xff));
+      }
+    }
+  if (held > 0) out.push_back(static_cast<char>((acc << (8 - held)) & 0xff));
+  return out;
+}
+
+// 8-bit pixels (values < 256 of a CV_16U image), one byte each, row by row.
+inline std::string bytes8(const cv::Mat& m) {
+  std::string out;
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c) out.push_back(static_cast<char>(m.at<std::uint16_t>(r, c)));
+  return out;
+}
+
+// Little-endian uint16 pixels, row by row.
+inline std::string bytes16(const cv::Mat& m) {
+  std::string out;
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c) {
+      const auto v = m.at<std::uint16_t>(r, c);
+      out.push_back(static_cast<char>(v & 0xff));
+      out.push_back(static_cast<char>(v >> 8));
+    }
+  return out;
 }
 
 namespace svf {

@@ -54,6 +54,32 @@ TEST(Frames, ListsAndExportsSixteenBitTiff) {
   EXPECT_THAT(t.output, HasSubstr("1 of 12 x 9 px, 16-bit container"));
 }
 
+TEST(Frames, PhotronTwelveBitRoundTripsThroughTiff) {
+  ScratchDir dir("frames_mraw");
+  std::vector<cv::Mat> frames;
+  std::string packed;
+  for (int k = 0; k < 2; ++k) {
+    frames.push_back(dic::testing::test_frame16(10, 4, k, 4095));
+    packed += dic::testing::packed_msb_first(frames.back(), 12);
+  }
+  kolsky::testing::write_text_file(dir / "rec.mraw", packed);
+  kolsky::testing::write_text_file(dir / "rec.cih",
+                                   "Record Rate(fps) : 50000\nStart Frame : 0\nImage Width : 10\n"
+                                   "Image Height : 4\nTotal Frame : 2\nColor Type : Mono\n"
+                                   "Color Bit : 12\nFile Format : MRaw\n");
+  const auto r =
+      run_kolsky("frames " + (dir / "rec.cih").string() + " --to " + (dir / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("Photron MRAW (.cih) (pixels in"));
+  EXPECT_THAT(r.output, HasSubstr("12-bit packed"));
+  EXPECT_THAT(r.output, HasSubstr("frame times (s, from the trigger): 0 2e-05"));
+  for (int k = 0; k < 2; ++k) {
+    const cv::Mat back =
+        cv::imread((dir / "out" / cv::format("rec_%04d.tif", k)).string(), cv::IMREAD_ANYDEPTH);
+    EXPECT_TRUE(dic::testing::same_image(back, frames[k])) << k;
+  }
+}
+
 TEST(Frames, EightBitFramesExportWithTheirValues) {
   ScratchDir dir("frames_8bit");
   cv::Mat m(6, 5, CV_8U);

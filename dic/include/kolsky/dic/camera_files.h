@@ -33,7 +33,7 @@ struct ContainerInfo {
   std::vector<std::string> warnings;
 };
 
-// True for the extensions of the containers read (.svf; any case).
+// True for the extensions of the containers above (.svf, .mraw, .cih, .cihx, .cine; any case).
 bool is_camera_container(const std::filesystem::path& path);
 // Header fields only; checks that every frame lies inside the file.
 ContainerInfo read_container_info(const std::filesystem::path& path);
