@@ -173,7 +173,8 @@ Recording read_recording(const fs::path& path) {
   if (width <= 0 || height <= 0 || width > 65536 || height > 65536)
     throw InputError(name, 0, "Image Width",
                      "CIH: frame size " + std::to_string(width) + " x " + std::to_string(height));
-  if (frames <= 0) throw InputError(name, 0, "Total Frame", "CIH: " + std::to_string(frames));
+  if (frames <= 0 || frames > (1L << 26))
+    throw InputError(name, 0, "Total Frame", "CIH: " + std::to_string(frames) + " frames");
   if (r.bits == 24 || r.bits == 36 || r.bits == 48)
     throw InputError(name, 0, "Color Bit",
                      "CIH: Color Bit " + std::to_string(r.bits) +
