@@ -145,6 +145,94 @@ BENCHMARK(BM_Tradeoff)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// The discontinuity pass's cost (issue 22, point 6): the same 924 x 768 pair, intact or with
+// three cracks (a 0.8 px opening across the frame, a closed 1.2 px slide at 60 degrees, a
+// 1 px mixed crack whose jump tapers to a tip mid-frame), biquintic R 15, spacing 5, 2 threads,
+// with the pass off (0) and on (1). Valid points per second of wall time, CPU per point.
+const Pair& cracked_pair() {
+  static const Pair p = [] {
+    const Pair& intact = pair();
+    auto jump = [](double x0, double y0, double angle, double opening, double sliding, bool tip,
+                   double tip_along) {
+      const double tx = std::cos(angle), ty = std::sin(angle), nx = -ty, ny = tx;
+      return [=](double x, double y) {
+        const double s = (x - x0) * tx + (y - y0) * ty, d = (x - x0) * nx + (y - y0) * ny;
+        if (d <= 0.0) return Displacement{};
+        double f = 1.0;
+        if (tip) {
+          const double t = std::clamp((tip_along - s) / 100.0, 0.0, 1.0);
+          f = t * t * (3.0 - 2.0 * t);
+        }
+        return Displacement{f * (opening * nx + sliding * tx), f * (opening * ny + sliding * ty)};
+      };
+    };
+    Pair out;
+    out.field = fields::sum(
+        intact.field,
+        fields::sum(jump(0.0, 200.3, 0.0, 0.8, 0.0, false, 0.0),
+                    fields::sum(jump(600.0, 500.0, 60.0 * M_PI / 180.0, 0.0, 1.2, false, 0.0),
+                                jump(150.0, 600.0, -0.3, 0.7, 0.7, true, 250.0))));
+    SpeckleOptions s;
+    s.x_min_px = s.y_min_px = -64;
+    s.x_max_px = kWidth + 64;
+    s.y_max_px = kHeight + 64;
+    s.spot_sigma_px = 0.9;
+    s.spots_per_px2 = 0.15;
+    s.background = 0.1;
+    s.contrast = 0.8;
+    const SpecklePattern pattern(s);
+    RenderOptions r;
+    r.width_px = kWidth;
+    r.height_px = kHeight;
+    r.supersampling = 3;
+    r.noise_std = 0.01;
+    r.bit_depth = 10;
+    out.reference = intact.reference;
+    r.noise_seed = 3;
+    out.deformed = render_speckle(pattern, r, out.field, 2);
+    return out;
+  }();
+  return p;
+}
+
+void discontinuity_pass(benchmark::State& state, const Pair& p) {
+  Options o;
+  o.subset_radius_px = 15;
+  o.spacing_px = 5;
+  o.num_threads = 2;
+  o.resolve_discontinuities = state.range(0) != 0;
+  const Correlator c(p.reference, whole_frame_roi(kWidth, kHeight), o);
+  double valid = 0, cpu_seconds = 0;
+  int iterations = 0;
+  Summary summary;
+  for (auto _ : state) {
+    const double cpu0 = process_cpu_s();
+    const FrameResult r = c.correlate(p.deformed);
+    cpu_seconds += process_cpu_s() - cpu0;
+    ++iterations;
+    valid = static_cast<double>(r.field.valid_count());
+    summary = r.summary;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["points"] = valid;
+  state.counters["points_per_s"] =
+      benchmark::Counter(valid, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["cpu_us_per_point"] =
+      iterations && valid > 0 ? 1e6 * cpu_seconds / iterations / valid : 0.0;
+  state.counters["split"] = summary.points_split;
+  state.counters["invalidated"] = summary.points_invalidated;
+  state.counters["discontinuity"] =
+      summary.status_counts[static_cast<int>(PointStatus::discontinuity)];
+}
+void BM_DiscontinuityPassIntact(benchmark::State& s) { discontinuity_pass(s, pair()); }
+void BM_DiscontinuityPassCracked(benchmark::State& s) { discontinuity_pass(s, cracked_pair()); }
+BENCHMARK(BM_DiscontinuityPassIntact)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DiscontinuityPassCracked)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -20,6 +20,10 @@ namespace {
 // Neighbours' displacements carried to the point that differ by less than this show no jump a
 // compromise fit could be wrong by more than the silent-error bound of 0.1 px.
 constexpr double kMinJumpPx = 0.1;
+// Clean points are checked for neighbours straddling a jump only above this fraction of the
+// frame's noise level (squared): a subset that straddles even a faint jump fits a little worse
+// than the noise (1.9 on the sweep's tips), while most of an intact field lies below.
+constexpr double kSpreadCheckRatio = 1.2;
 // A suspect with one-sided neighbours stays valid when it agrees with them within this.
 constexpr double kAgreePx = 0.1;
 // The jump measured across a split agrees with the neighbours' within this fraction of the
@@ -116,22 +120,32 @@ class Pass {
         field_(field),
         clean_(clean),
         noise2_(noise2) {
+    neighbour_step_ = std::max(1, o.subset_radius_px / (2 * grid.spacing_px));
     margin_ = o.discontinuity_margin_px > 0.0
                   ? o.discontinuity_margin_px
                   : (o.interpolation == Interpolation::bicubic ? 2.0 : 3.0);
   }
 
-  // The spread (largest extent in u or v) of the clean neighbours' displacements carried to
-  // point k: above kMinJumpPx the neighbours straddle a jump.
-  double spread(int k) const {
-    double lo_u = 1e300, hi_u = -1e300, lo_v = 1e300, hi_v = -1e300;
+  // The spread of the clean neighbours' displacements carried to point k: the larger over u
+  // and v of the range between their 10th and 90th percentiles (robust to the odd outlier,
+  // which a smooth field's carried predictions have). Above kMinJumpPx the neighbours straddle
+  // a jump that at least a tenth of them see from each side.
+  double spread(int k, std::vector<double>& us, std::vector<double>& vs) const {
+    us.clear();
+    vs.clear();
     for_each_neighbour(k, [&](int, double, const ShapeParameters& p) {
-      lo_u = std::min(lo_u, p.u);
-      hi_u = std::max(hi_u, p.u);
-      lo_v = std::min(lo_v, p.v);
-      hi_v = std::max(hi_v, p.v);
+      us.push_back(p.u);
+      vs.push_back(p.v);
     });
-    return hi_u < lo_u ? 0.0 : std::max(hi_u - lo_u, hi_v - lo_v);
+    if (us.size() < 2) return 0.0;
+    auto range = [](std::vector<double>& x) {
+      const std::size_t lo = x.size() / 10, hi = x.size() - 1 - x.size() / 10;
+      std::nth_element(x.begin(), x.begin() + lo, x.end());
+      const double low = x[lo];
+      std::nth_element(x.begin(), x.begin() + hi, x.end());
+      return x[hi] - low;
+    };
+    return std::max(range(us), range(vs));
   }
 
   Decision decide(int k, Workspace& ws) const {
@@ -144,21 +158,29 @@ class Pass {
       }
       return d;
     }
-    // The farthest pair of predictions; below kMinJumpPx the neighbours see one side only.
+    // The extent of the predictions along u and v; below kMinJumpPx the neighbours see one
+    // side only.
     std::size_t ia = 0, ib = 0;
     double widest = 0.0;
-    for (std::size_t a = 0; a < around.size(); ++a) {
-      for (std::size_t b = a + 1; b < around.size(); ++b) {
-        const double g = gap(around[a].p, around[b].p);
-        if (g > widest) {
-          widest = g;
-          ia = a;
-          ib = b;
-        }
+    for (int axis = 0; axis < 2; ++axis) {
+      std::size_t lo = 0, hi = 0;
+      auto at = [&](std::size_t a) { return axis == 0 ? around[a].p.u : around[a].p.v; };
+      for (std::size_t a = 1; a < around.size(); ++a) {
+        if (at(a) < at(lo)) lo = a;
+        if (at(a) > at(hi)) hi = a;
+      }
+      if (at(hi) - at(lo) > widest) {
+        widest = at(hi) - at(lo);
+        ia = lo;
+        ib = hi;
       }
     }
     if (widest < kMinJumpPx) return one_sided(k, around, ws);
-    // Two sides by 2-means on the predicted displacement, started from the farthest pair; each
+    {
+      std::vector<double> us, vs;
+      if (spread(k, us, vs) < kMinJumpPx) return one_sided(k, around, ws);
+    }
+    // Two sides by 2-means on the predicted displacement, started from the extreme pair; each
     // side is represented by its member nearest the candidate.
     double cu[2] = {around[ia].p.u, around[ib].p.u}, cv[2] = {around[ia].p.v, around[ib].p.v};
     std::vector<int> side(around.size(), 0);
@@ -227,22 +249,25 @@ class Pass {
   }
 
  private:
-  // Calls visit(q, distance, carried solution) for every clean neighbour q of k in its region
-  // within 2 R + spacing.
+  // Calls visit(q, distance, carried solution) for the clean neighbours q of k in its region
+  // within 2 R + spacing, sampled every `neighbour_step_` lattice steps (about R / 2 apart: a
+  // side of a crack is seen by several of them, and the work per point does not grow as the
+  // grid is made finer).
   template <class Visit>
   void for_each_neighbour(int k, Visit&& visit) const {
     const double reach = 2.0 * o_.subset_radius_px + grid_.spacing_px;
-    const int w = static_cast<int>(std::ceil(reach / grid_.spacing_px));
+    const int step = neighbour_step_;
+    const int w = static_cast<int>(std::ceil(reach / grid_.spacing_px)) / step * step;
     const int i0 = grid_.lattice_i[k], j0 = grid_.lattice_j[k];
     const double xc = grid_.x_px[k], yc = grid_.y_px[k];
-    for (int dj = -w; dj <= w; ++dj) {
-      for (int di = -w; di <= w; ++di) {
+    for (int dj = -w; dj <= w; dj += step) {
+      for (int di = -w; di <= w; di += step) {
         const auto q = grid_.point_at(i0 + di, j0 + dj);
         if (!q || *q == k || !clean_[*q] || grid_.region[*q] != grid_.region[k]) continue;
         const double dx = xc - grid_.x_px[*q], dy = yc - grid_.y_px[*q];
-        const double distance = std::hypot(dx, dy);
-        if (distance > reach) continue;
-        visit(*q, distance, carried(field_.solution[*q]->p, dx, dy));
+        const double d2 = dx * dx + dy * dy;
+        if (d2 > reach * reach) continue;
+        visit(*q, std::sqrt(d2), carried(field_.solution[*q]->p, dx, dy));
       }
     }
   }
@@ -520,6 +545,7 @@ class Pass {
   const std::vector<unsigned char>& clean_;
   double noise2_;
   double margin_ = 3.0;
+  int neighbour_step_ = 1;
 };
 
 }  // namespace
@@ -553,9 +579,16 @@ DiscontinuityPass resolve_discontinuities(const ReferenceData& ref, const BSplin
   {
     std::vector<unsigned char> straddles(n, 0);
     const int points = static_cast<int>(n);
-#pragma omp parallel for schedule(static, 64) num_threads(o.num_threads)
-    for (int k = 0; k < points; ++k) {
-      if (clean[k]) straddles[k] = pass.spread(k) > kMinJumpPx;
+#pragma omp parallel num_threads(o.num_threads)
+    {
+      std::vector<double> us, vs;
+#pragma omp for schedule(static, 64)
+      for (int k = 0; k < points; ++k) {
+        const auto& p = field.solution[k];
+        if (clean[k] && p->residual_grey * p->residual_grey > kSpreadCheckRatio * noise2) {
+          straddles[k] = pass.spread(k, us, vs) > kMinJumpPx;
+        }
+      }
     }
     for (std::size_t k = 0; k < n; ++k) {
       if (straddles[k]) candidates.push_back(static_cast<int>(k));
