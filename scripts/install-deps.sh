@@ -6,7 +6,7 @@ packages=(build-essential cmake ninja-build pkg-config
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev
   libfreexl-dev libzip-dev libexpat1-dev libxlsxwriter-dev
-  chromium hdf5-tools)
+  chromium hdf5-tools ccache)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
