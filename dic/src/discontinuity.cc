@@ -32,6 +32,8 @@ constexpr double kJumpConsistency = 0.5;
 // Each side of a split is fitted on at least this fraction of the full circle to measure the
 // jump (the centre's side needs Options::min_subset_fraction to count as a result).
 constexpr double kMinSideFraction = 0.1;
+// ... or within this many RMS scatters of the neighbours' motions within a side, when that is
+// the larger (strong strain gradients carry a neighbour's motion less exactly).
 constexpr double kScatterAgree = 2.0;
 // Two sides of the neighbours' motions are real when their means lie this many within-side
 // RMS scatters apart.
