@@ -1,5 +1,6 @@
 #include "kolsky/dic/sequence.h"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -39,10 +40,54 @@ struct SequenceAnalysis::Impl {
   std::optional<Field> previous_field;  // against the current reference
   std::optional<FrameOutput> previous_output;
 
-  // Displacement from the current reference's field at position (x, y) of that reference.
-  std::optional<std::pair<Displacement, double>> sample(const Field& f, double x, double y) const {
+  // The crack sites of the current reference in square cells of side `cell`, to find those
+  // near a point.
+  struct SiteIndex {
+    const std::vector<CrackSite>* sites = nullptr;
+    double cell = 1.0;
+    int nx = 0, ny = 0;
+    std::vector<std::vector<int>> bucket;
+    SiteIndex(const std::vector<CrackSite>& s, double cell_px, int width, int height)
+        : sites(&s), cell(cell_px) {
+      nx = static_cast<int>(width / cell) + 1;
+      ny = static_cast<int>(height / cell) + 1;
+      bucket.resize(static_cast<std::size_t>(nx) * ny);
+      for (std::size_t k = 0; k < s.size(); ++k) {
+        const int i = std::clamp(static_cast<int>(s[k].x_px / cell), 0, nx - 1);
+        const int j = std::clamp(static_cast<int>(s[k].y_px / cell), 0, ny - 1);
+        bucket[static_cast<std::size_t>(j) * nx + i].push_back(static_cast<int>(k));
+      }
+    }
+    // True when the segment from (x, y) to (qx, qy) crosses the line of a site within `reach`
+    // of both ends along the line (reach <= cell).
+    bool crosses(double x, double y, double qx, double qy, double reach) const {
+      const int i0 = static_cast<int>(x / cell), j0 = static_cast<int>(y / cell);
+      for (int j = std::max(0, j0 - 1); j <= std::min(ny - 1, j0 + 1); ++j) {
+        for (int i = std::max(0, i0 - 1); i <= std::min(nx - 1, i0 + 1); ++i) {
+          for (int k : bucket[static_cast<std::size_t>(j) * nx + i]) {
+            const CrackSite& c = (*sites)[k];
+            const double sp = c.normal_x * (x - c.x_px) + c.normal_y * (y - c.y_px);
+            const double sq = c.normal_x * (qx - c.x_px) + c.normal_y * (qy - c.y_px);
+            if ((sp > 0.0) == (sq > 0.0)) continue;
+            const double tx = -c.normal_y, ty = c.normal_x;
+            const double ap = tx * (x - c.x_px) + ty * (y - c.y_px);
+            const double aq = tx * (qx - c.x_px) + ty * (qy - c.y_px);
+            if (std::abs(ap) <= reach && std::abs(aq) <= reach) return true;
+          }
+        }
+      }
+      return false;
+    }
+  };
+
+  // Displacement from the current reference's field at position (x, y) of that reference: the
+  // nearest of the four surrounding valid grid points, carried by its shape function, never
+  // one across a crack the current reference's discontinuity pass found.
+  std::optional<std::pair<Displacement, double>> sample(const Field& f, const SiteIndex& sites,
+                                                        double x, double y) const {
     const Grid& g = correlator->grid();
     const double s = g.spacing_px;
+    const double reach = std::min(sites.cell, 0.5 * options.correlation.subset_radius_px + s);
     const int i0 = static_cast<int>(std::floor(x / s)), j0 = static_cast<int>(std::floor(y / s));
     double best = 1e300;
     std::optional<std::pair<Displacement, double>> out;
@@ -53,6 +98,7 @@ struct SequenceAnalysis::Impl {
         const double dx = x - g.x_px[*q], dy = y - g.y_px[*q];
         const double d2 = dx * dx + dy * dy;
         if (d2 >= best) continue;
+        if (sites.crosses(x, y, g.x_px[*q], g.y_px[*q], reach)) continue;
         best = d2;
         const ShapeParameters& p = f.solution[*q]->p;
         out = std::make_pair(Displacement{p.u + p.ux * dx + p.uy * dy, p.v + p.vx * dx + p.vy * dy},
@@ -68,6 +114,9 @@ struct SequenceAnalysis::Impl {
     out.status.assign(n, PointStatus::not_reached);
     out.point.assign(n, std::nullopt);
     const bool identity = reference_frame == 0;
+    const SiteIndex sites(r.crack_sites,
+                          0.5 * options.correlation.subset_radius_px + grid.spacing_px,
+                          first_roi.mask.cols, first_roi.mask.rows);
     for (std::size_t k = 0; k < n; ++k) {
       if (identity) {
         out.status[k] = r.field.status[k];
@@ -79,7 +128,7 @@ struct SequenceAnalysis::Impl {
       }
       if (!base[k]) continue;
       const double x = grid.x_px[k] + base[k]->u, y = grid.y_px[k] + base[k]->v;
-      const auto d = sample(r.field, x, y);
+      const auto d = sample(r.field, sites, x, y);
       if (!d) continue;
       out.status[k] = PointStatus::valid;
       out.point[k] = TrackedPoint{base[k]->u + d->first.u, base[k]->v + d->first.v, d->second};
