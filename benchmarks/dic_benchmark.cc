@@ -31,9 +31,10 @@ struct Pair {
   DisplacementField field;
 };
 
-// Sub-pixel translation plus 0.5 % stretch, 1 % noise, 10-bit (the Kirana's depth).
-const Pair& pair() {
-  static const Pair p = [] {
+// The benchmark's speckle (about 3 px spots) over the frame with margin, and its rendering:
+// 3 x 3 supersampling, 1 % noise, 10-bit (the Kirana's depth).
+const SpecklePattern& benchmark_speckle() {
+  static const SpecklePattern pattern = [] {
     SpeckleOptions s;
     s.x_min_px = s.y_min_px = -64;
     s.x_max_px = kWidth + 64;
@@ -42,13 +43,26 @@ const Pair& pair() {
     s.spots_per_px2 = 0.15;
     s.background = 0.1;
     s.contrast = 0.8;
-    const SpecklePattern pattern(s);
-    RenderOptions r;
-    r.width_px = kWidth;
-    r.height_px = kHeight;
-    r.supersampling = 3;
-    r.noise_std = 0.01;
-    r.bit_depth = 10;
+    return SpecklePattern(s);
+  }();
+  return pattern;
+}
+
+RenderOptions benchmark_rendering() {
+  RenderOptions r;
+  r.width_px = kWidth;
+  r.height_px = kHeight;
+  r.supersampling = 3;
+  r.noise_std = 0.01;
+  r.bit_depth = 10;
+  return r;
+}
+
+// Sub-pixel translation plus 0.5 % stretch.
+const Pair& pair() {
+  static const Pair p = [] {
+    const SpecklePattern& pattern = benchmark_speckle();
+    RenderOptions r = benchmark_rendering();
     Pair out;
     out.field = fields::sum(fields::translation(2.35, -1.4),
                             fields::homogeneous_strain(0.005, -0.002, 0.0, 462, 384));
@@ -172,21 +186,8 @@ const Pair& cracked_pair() {
         fields::sum(jump(0.0, 200.3, 0.0, 0.8, 0.0, false, 0.0),
                     fields::sum(jump(600.0, 500.0, 60.0 * M_PI / 180.0, 0.0, 1.2, false, 0.0),
                                 jump(150.0, 600.0, -0.3, 0.7, 0.7, true, 250.0))));
-    SpeckleOptions s;
-    s.x_min_px = s.y_min_px = -64;
-    s.x_max_px = kWidth + 64;
-    s.y_max_px = kHeight + 64;
-    s.spot_sigma_px = 0.9;
-    s.spots_per_px2 = 0.15;
-    s.background = 0.1;
-    s.contrast = 0.8;
-    const SpecklePattern pattern(s);
-    RenderOptions r;
-    r.width_px = kWidth;
-    r.height_px = kHeight;
-    r.supersampling = 3;
-    r.noise_std = 0.01;
-    r.bit_depth = 10;
+    const SpecklePattern& pattern = benchmark_speckle();
+    RenderOptions r = benchmark_rendering();
     out.reference = intact.reference;
     r.noise_seed = 3;
     out.deformed = render_speckle(pattern, r, out.field, 2);

@@ -72,6 +72,20 @@ struct CrackCase {
   }
 };
 
+// A full-length crack through (131.3, 126.6): off the grid lines and off the image centre, so
+// the line passes between grid points at varying distances.
+inline CrackCase crack_through_frame(const std::string& name, double angle_deg, double opening_px,
+                                     double sliding_px) {
+  CrackCase c;
+  c.name = name;
+  c.angle_rad = angle_deg * 3.14159265358979323846 / 180.0;
+  c.opening_px = opening_px;
+  c.sliding_px = sliding_px;
+  c.x0_px = 131.3;
+  c.y0_px = 126.6;
+  return c;
+}
+
 struct CrackImages {
   cv::Mat reference, deformed;
 };

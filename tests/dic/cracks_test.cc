@@ -15,7 +15,6 @@ namespace {
 
 using testing::CrackCase;
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 // Issue 22, point 5: paths within 0.5 mm of the truth; here in px at the test's scale, the
 // path within 1 px of the line on average and 2 px at worst.
 constexpr double kMeanPathErrorPx = 1.0;
@@ -85,14 +84,7 @@ void expect_jumps(const CrackCase& c, const CrackPath& path) {
 }
 
 CrackCase line_case(const std::string& name, double angle_deg, double opening, double sliding) {
-  CrackCase c;
-  c.name = name;
-  c.angle_rad = angle_deg * kDeg;
-  c.opening_px = opening;
-  c.sliding_px = sliding;
-  c.x0_px = 131.3;
-  c.y0_px = 126.6;
-  return c;
+  return testing::crack_through_frame(name, angle_deg, opening, sliding);
 }
 
 TEST(Cracks, StraightCracksOnePathOnTheLineWithTheirJumps) {

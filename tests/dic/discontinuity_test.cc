@@ -19,19 +19,9 @@ namespace {
 using testing::CrackCase;
 
 constexpr double kMinRecoveredFraction = 0.8;  // issue 22, point 2
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 CrackCase make(const std::string& name, double angle_deg, double opening, double sliding) {
-  CrackCase c;
-  c.name = name;
-  c.angle_rad = angle_deg * kDeg;
-  c.opening_px = opening;
-  c.sliding_px = sliding;
-  // Off the grid lines and off the image centre, so the line passes between grid points at
-  // varying distances.
-  c.x0_px = 131.3;
-  c.y0_px = 126.6;
-  return c;
+  return testing::crack_through_frame(name, angle_deg, opening, sliding);
 }
 
 struct Outcome {
