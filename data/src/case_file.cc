@@ -20,8 +20,8 @@ struct GroupHandle {
 
 namespace {
 constexpr const char* kSchemaAttribute = "kolsky_schema_version";
-constexpr std::array<const char*, 5> kStageGroups = {"/setup", "/experiment", "/dic", "/simulation",
-                                                     "/calibration"};
+constexpr std::array<const char*, 6> kStageGroups = {"/setup",      "/experiment",  "/dic",
+                                                     "/simulation", "/calibration", "/comparison"};
 
 struct QuietHdf5 {
   QuietHdf5() { H5::Exception::dontPrint(); }
@@ -69,8 +69,9 @@ void check_stage_path(const std::string& group_path) {
     const std::string s(stage);
     if (group_path == s || group_path.rfind(s + "/", 0) == 0) return;
   }
-  throw CaseFileError("case-file group '" + group_path +
-                      "' is not inside /setup, /experiment, /dic, /simulation or /calibration");
+  throw CaseFileError(
+      "case-file group '" + group_path +
+      "' is not inside /setup, /experiment, /dic, /simulation, /calibration or /comparison");
 }
 
 std::string temporary_path(const std::filesystem::path& path) {

@@ -3,6 +3,9 @@
 #include <memory>
 
 #include "commands.h"
+#include "fracture_caveat.h"
+#include "interface_choices.h"
+#include "kolsky/data/error.h"
 #include "kolsky/data/scenario.h"
 #include "kolsky/pipelines/progress.h"
 #include "kolsky/pipelines/synthetic_experiment.h"
@@ -13,6 +16,8 @@ void add_synth_command(CLI::App& app) {
   struct Args {
     std::string scenario, out, frames, truth;
     double element_size_mm = 0.0, end_time_us = 0.0, gauge_noise_microstrain = 2.0;
+    bool no_face_contact = false;
+    InterfaceChoices interfaces;  // [mesh] choices replaced from the command line
     SynthOptions options;
   };
   auto a = std::make_shared<Args>();
@@ -38,13 +43,29 @@ void add_synth_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--seed", a->options.seed, "Seed of speckle and noise")->capture_default_str();
   cmd->add_option("--threads", a->options.num_threads, "Threads")->capture_default_str();
+  cmd->add_flag("--fracture", a->options.fracture,
+                "The truth breaks interfaces by the material's tensile and shear strength, "
+                "softening with its fracture energies, with broken-pair and face contact (as "
+                "kolsky simulate --fracture); its cracks are gaps in the frames and its crack "
+                "record is in --truth");
+  cmd->add_flag("--no-face-contact", a->no_face_contact,
+                "With --fracture: contact of broken pairs only, no node-to-face contact");
+  a->interfaces.add_options(cmd, "the scenario's");
   cmd->callback([a] {
+    if (a->no_face_contact && !a->options.fracture) {
+      throw data::InputError("", 0, "--no-face-contact", "applies only with --fracture");
+    }
+    a->options.face_contact = !a->no_face_contact;
     std::vector<data::ScenarioOverride> overrides;
     if (a->element_size_mm > 0.0)
       overrides.push_back({"mesh.max_element_size_mm", a->element_size_mm});
     if (a->end_time_us > 0.0) overrides.push_back({"output.end_time_us", a->end_time_us});
+    a->interfaces.append_overrides(&overrides);
     data::Scenario s = data::load_scenario(a->scenario);
     if (!overrides.empty()) s = data::override_scenario(s, overrides);
+    if (a->options.fracture) {
+      if (const auto note = springs_fracture_caveat(s)) std::cerr << "synth: " << *note << "\n";
+    }
     a->options.case_path = a->out;
     a->options.frames_dir = a->frames;
     a->options.truth_case_path = a->truth;

@@ -16,6 +16,7 @@ void add_pulses_command(CLI::App& app);
 void add_mesh_command(CLI::App& app);
 void add_simulate_command(CLI::App& app);
 void add_synth_command(CLI::App& app);
+void add_compare_cracks_command(CLI::App& app);
 void add_report_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
 void add_study_command(CLI::App& app);

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   kolsky::pipelines::add_mesh_command(app);
   kolsky::pipelines::add_simulate_command(app);
   kolsky::pipelines::add_synth_command(app);
+  kolsky::pipelines::add_compare_cracks_command(app);
   kolsky::pipelines::add_report_command(app);
   kolsky::pipelines::add_demo_command(app);
   kolsky::pipelines::add_study_command(app);

@@ -65,6 +65,12 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
   }
   run.num_threads = o.num_threads;
   run.interrupt = o.interrupt;
+  if (o.fracture) {
+    // As `kolsky simulate --fracture` (cmd_simulate.cc): breaking by the scenario's strengths,
+    // softening with its fracture energies, broken-pair and (unless told not to) face contact.
+    run.fracture = scenario.material;
+    run.contact.faces = o.face_contact;
+  }
   if (o.phase_progress) {
     run.progress_interval_steps = 200;
     run.progress = [&](double t, double end) { o.phase_progress("simulation", t, end); };
@@ -86,7 +92,19 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
     solver::write_simulation_xdmf(o.truth_case_path, model, result);
   }
 
-  // Frames: the speckle painted on the reference configuration, in image pixels.
+  if (o.fracture) {
+    summary.broken_semi_springs = static_cast<int>(result.cracks.size());
+    for (const float w : result.spring_weight) summary.open_semi_springs += w > 0.0f ? 0 : 1;
+  }
+
+  // Frames: the speckle painted on the reference configuration, in image pixels. Each block is
+  // drawn from its own three node copies (Frame::ux, uy hold one displacement per copy), so a
+  // crack is exactly the blocks' separation. In the springs mode every block owns its copies;
+  // in the shared-nodes mode the copies joined by intact interfaces form one group and move
+  // bit-identically (docs/solver.md "Shared nodes"), and a broken edge splits the groups at its
+  // vertices, so what shows as a gap is the separation the solver computed, no more: an edge
+  // that broke alone inside intact material (its vertices still joined around the ring) shows
+  // none, a cohesive (softening) interface shows its opening while it still carries traction.
   const auto& cam = scenario.camera;
   dic::SpeckleOptions speckle;
   speckle.x_min_px = -32;
@@ -201,6 +219,10 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
   std::ostringstream msg;
   msg << summary.frames_written << " frames and " << time.size() << " gauge samples from "
       << model.num_blocks << " blocks";
+  if (o.fracture) {
+    msg << "; the truth broke " << summary.broken_semi_springs << " of " << model.num_springs()
+        << " semi-springs, " << summary.open_semi_springs << " fully open at the end";
+  }
   summary.message = msg.str();
   return summary;
 }

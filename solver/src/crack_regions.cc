@@ -204,13 +204,17 @@ OpenEdge open_edge(const CrackRegionGeometry& geometry, const Model& model,
           static_cast<std::uint8_t>(reach.bits(p0) | reach.bits(p1))};
 }
 
+int vertex_count(const Model& model) {
+  int n = 0;
+  for (const int v : model.vertex) n = std::max(n, v + 1);
+  return n;
+}
+
 // Union-find over the mesh vertices: open edges joined at shared vertices are one crack.
 class VertexSets {
  public:
-  explicit VertexSets(const Model& model) {
-    int n = 0;
-    for (const int v : model.vertex) n = std::max(n, v + 1);
-    parent_.resize(n);
+  explicit VertexSets(const Model& model) : VertexSets(vertex_count(model)) {}
+  explicit VertexSets(int n) : parent_(static_cast<std::size_t>(n)) {
     std::iota(parent_.begin(), parent_.end(), 0);
   }
   int size() const { return static_cast<int>(parent_.size()); }
@@ -381,6 +385,65 @@ OpenCrackLinkTimes open_crack_link_times(const CrackRegionGeometry& geometry, co
         *link_s[k] = t;
       }
     }
+  }
+  return out;
+}
+
+std::vector<OpenCrackChain> open_crack_chains(const std::vector<std::array<int, 2>>& edge_vertices,
+                                              const std::vector<double>& edge_length_m,
+                                              const std::vector<double>& open_time_s, double time_s,
+                                              double min_length_m) {
+  const std::size_t edges = edge_vertices.size();
+  if (edge_length_m.size() != edges || open_time_s.size() != 2 * edges) {
+    throw std::invalid_argument("open_crack_chains: " + std::to_string(edges) + " edges, " +
+                                std::to_string(edge_length_m.size()) + " lengths and " +
+                                std::to_string(open_time_s.size()) +
+                                " open times (two per edge expected)");
+  }
+  check_lengths("open_crack_chains", min_length_m, 0.0);
+  int vertices = 0;
+  for (const auto& ev : edge_vertices) {
+    if (ev[0] < 0 || ev[1] < 0) throw std::invalid_argument("open_crack_chains: negative vertex");
+    vertices = std::max({vertices, ev[0] + 1, ev[1] + 1});
+  }
+  // Grown edge by edge in the order they opened (as open_crack_link_times()): per root vertex
+  // the length so far and when it first reached min_length_m.
+  std::vector<std::pair<double, int>> order;
+  for (std::size_t e = 0; e < edges; ++e) {
+    const double t = std::max(open_time_s[2 * e], open_time_s[2 * e + 1]);
+    if (t <= time_s) order.emplace_back(t, static_cast<int>(e));
+  }
+  std::sort(order.begin(), order.end());
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  VertexSets sets(vertices);
+  std::vector<double> length(static_cast<std::size_t>(vertices), 0.0);
+  std::vector<double> formed(static_cast<std::size_t>(vertices), inf);
+  for (const auto& [t, e] : order) {
+    const auto& ev = edge_vertices[static_cast<std::size_t>(e)];
+    int absorbed;
+    const auto root = static_cast<std::size_t>(sets.join(ev[0], ev[1], &absorbed));
+    if (absorbed >= 0) {
+      length[root] += length[static_cast<std::size_t>(absorbed)];
+      formed[root] = std::min(formed[root], formed[static_cast<std::size_t>(absorbed)]);
+    }
+    length[root] += edge_length_m[static_cast<std::size_t>(e)];
+    if (length[root] >= min_length_m) formed[root] = std::min(formed[root], t);
+  }
+  std::vector<int> chain_of(static_cast<std::size_t>(vertices), -1);
+  std::vector<OpenCrackChain> out;
+  std::vector<int> by_edge;
+  for (const auto& [t, e] : order) by_edge.push_back(e);
+  std::sort(by_edge.begin(), by_edge.end());
+  for (const int e : by_edge) {
+    const auto root =
+        static_cast<std::size_t>(sets.find(edge_vertices[static_cast<std::size_t>(e)][0]));
+    if (length[root] < min_length_m) continue;
+    int& id = chain_of[root];
+    if (id < 0) {
+      id = static_cast<int>(out.size());
+      out.push_back({{}, length[root], formed[root]});
+    }
+    out[static_cast<std::size_t>(id)].edges.push_back(e);
   }
   return out;
 }

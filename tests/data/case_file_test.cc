@@ -63,7 +63,8 @@ TEST(CaseFile, EveryDatasetCarriesAUnit) {
     EXPECT_FALSE(r.unit(object).empty()) << object;
   }
   EXPECT_GE(datasets, 8);
-  for (const char* group : {"/setup", "/experiment", "/dic", "/simulation", "/calibration"}) {
+  for (const char* group :
+       {"/setup", "/experiment", "/dic", "/simulation", "/calibration", "/comparison"}) {
     EXPECT_TRUE(r.exists(group)) << group;
   }
 }

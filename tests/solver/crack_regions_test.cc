@@ -3,10 +3,12 @@
 // lengths per region against the interior edge length of the mesh's triangles.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <set>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -386,6 +388,79 @@ TEST(CrackRegions, OpenTimesGiveWhenLinksFormAndTheCracksAtAnyTime) {
   EXPECT_THROW(open_crack_link_times(g, model, open_s, 2e-3, 1e-3), std::invalid_argument);
   open_s.push_back(std::numeric_limits<double>::infinity());
   EXPECT_THROW(open_crack_link_times(g, model, open_s, 2e-3, -1.0), std::invalid_argument);
+}
+
+// The model's edges as mesh tables, as the case file holds them (/simulation/mesh, /springs).
+std::vector<std::array<int, 2>> edge_vertex_table(const Model& m) {
+  std::vector<std::array<int, 2>> out;
+  for (int e = 0; e < m.num_edges; ++e) {
+    const int a = 3 * m.edge_block_a[e] + m.edge_local_a[e];
+    const int b = 3 * m.edge_block_a[e] + (m.edge_local_a[e] + 1) % 3;
+    out.push_back({m.vertex[a], m.vertex[b]});
+  }
+  return out;
+}
+
+TEST(CrackRegions, OpenCrackChainsAreTheCountedCracksWithTheirEdgesAndFormingTimes) {
+  // The cracks of OpenTimesGiveWhenLinksFormAndTheCracksAtAnyTime, opening edge by edge.
+  const CrackRegionGeometry g = crack_region_geometry(study_specimen("specimen-III-100MPa.toml"));
+  const Model model = disc_grid_model();
+  std::vector<double> open_s(model.num_springs(), std::numeric_limits<double>::infinity());
+  // 12 edges from the hole toward the flaw, 1 us apart from 0 us: two edges at 1 us.
+  ASSERT_EQ(open_line_at(
+                model, 0.0, -17.0, -5.0, [](double x) { return -5.5 - x; }, &open_s),
+            12);
+  // Two halves that join at 30 us: 5 edges each, from 25 us at the ends; two edges at 26 us.
+  ASSERT_EQ(
+      open_line_at(
+          model, -1.0, 5.0, 16.0, [](double x) { return 30.0 - std::abs(x - 10.5); }, &open_s),
+      11);
+  // One isolated edge (damage, not a crack of two edges), and a half-open edge (one semi-spring).
+  ASSERT_EQ(open_line_at(
+                model, -10.0, -15.0, -14.0, [](double) { return 3.0; }, &open_s),
+            1);
+  int half = -1;
+  for_line_edges(model, 10.0, -15.0, -14.0, false, [&](int e, double) { half = e; });
+  ASSERT_GE(half, 0);
+  open_s[2 * half] = 2e-6;
+  const auto table = edge_vertex_table(model);
+  // Two edges (the grid's edges are 1 mm to rounding, either side of it).
+  constexpr double kMin = 1.5e-3;
+  const std::vector<double> length(model.edge_length.begin(), model.edge_length.end());
+
+  const auto at_end = open_crack_chains(table, length, open_s, 1.0, kMin);
+  ASSERT_EQ(at_end.size(), 2u);
+  EXPECT_EQ(at_end[0].edges.size() + at_end[1].edges.size(), 23u);
+  for (const auto& c : at_end) {
+    EXPECT_TRUE(std::is_sorted(c.edges.begin(), c.edges.end()));
+    EXPECT_NEAR(c.length_m, 1e-3 * static_cast<double>(c.edges.size()), 1e-9);
+    // 12 edges: two at 1 us; 11 edges: each half two at 26 us.
+    EXPECT_NEAR(c.formed_s, c.edges.size() == 12 ? 1e-6 : 26e-6, 1e-12);
+  }
+  // At 27 us the first crack is whole and the two halves are two cracks of three edges.
+  const auto at_27 = open_crack_chains(table, length, open_s, 27e-6, kMin);
+  ASSERT_EQ(at_27.size(), 3u);
+  std::multiset<std::size_t> sizes;
+  for (const auto& c : at_27) sizes.insert(c.edges.size());
+  EXPECT_EQ(sizes, (std::multiset<std::size_t>{3, 3, 12}));
+  // The counts agree with open_cracks() at the end (the final weights from the open times).
+  std::vector<float> weight(model.num_springs(), 1.0f);
+  for (int sp = 0; sp < model.num_springs(); ++sp) {
+    if (std::isfinite(open_s[sp])) weight[sp] = 0.0f;
+  }
+  const OpenCracks counted = open_cracks(g, model, weight, 2e-3, 1e-3);
+  int total = 0;
+  for (const int n : counted.count) total += n;
+  EXPECT_EQ(total, 2);
+  // Without a minimum the isolated edge is a crack too, formed when it opened.
+  const auto all = open_crack_chains(table, length, open_s, 1.0, 0.0);
+  ASSERT_EQ(all.size(), 3u);
+  bool isolated = false;
+  for (const auto& c : all) isolated |= c.edges.size() == 1 && std::abs(c.formed_s - 3e-6) < 1e-12;
+  EXPECT_TRUE(isolated);
+  // Bad tables.
+  EXPECT_THROW(open_crack_chains(table, length, {0.0}, 1.0, kMin), std::invalid_argument);
+  EXPECT_THROW(open_crack_chains(table, length, open_s, 1.0, -1.0), std::invalid_argument);
 }
 
 }  // namespace

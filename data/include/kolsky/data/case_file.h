@@ -48,7 +48,7 @@ class GroupWriter {
 };
 
 // Replaces `group_path` (e.g. "/simulation" or "/experiment/pulses"; it must lie in one of the
-// five stage groups) with what `write` puts in it. Creates the file if absent.
+// six stage groups: /setup, /experiment, /dic, /simulation, /calibration, /comparison) with what `write` puts in it. Creates the file if absent.
 void update_case_file(const std::filesystem::path& path, const std::string& group_path,
                       const std::function<void(GroupWriter&)>& write);
 

@@ -18,7 +18,15 @@ struct SynthOptions {
   std::filesystem::path case_path;        // /setup and /experiment/synthetic are written here
   std::filesystem::path frames_dir;       // frame_NNNN.tif, frame_times.txt, gauges.csv
   std::filesystem::path truth_case_path;  // when set: the truth simulation's /simulation
-  int frame_step = 1;                     // render every frame_step-th camera frame
+  // The truth runs with fracture (as `kolsky simulate --fracture`): interfaces break by the
+  // scenario's strengths and soften with its fracture energies, with broken-pair contact and,
+  // with face_contact, node-to-face contact. The frames are rendered from every block's own
+  // corners, so the truth's separated interfaces are gaps in the image; the truth case file
+  // then holds /simulation/cracks and /simulation/springs (weight, open_time) as its crack
+  // record (docs/case-file.md).
+  bool fracture = false;
+  bool face_contact = true;
+  int frame_step = 1;  // render every frame_step-th camera frame
   int supersampling = 3;
   double gauge_noise_strain = 2e-6;   // Gaussian noise std on each gauge record
   double gauge_offset_strain = 5e-6;  // constant offset (a bridge never balances exactly)
@@ -40,6 +48,8 @@ struct SynthOptions {
 
 struct SynthSummary {
   int blocks = 0;
+  int broken_semi_springs = 0;  // with fracture: broken by the end of the truth run
+  int open_semi_springs = 0;    // with fracture: of those, fully open (weight 0) at the end
   int frames_written = 0;
   double simulated_time_s = 0.0;
   double time_step_s = 0.0;

@@ -142,4 +142,26 @@ OpenCrackLinkTimes open_crack_link_times(const CrackRegionGeometry& geometry, co
                                          const std::vector<double>& open_time_s,
                                          double min_length_m, double link_reach_m);
 
+// The open cracks themselves, as open_cracks() and open_crack_history() chain them, for code that
+// has the mesh as tables rather than a Model (the case file's /simulation/mesh and /springs, e.g.
+// the comparison with DIC's cracks): edge e joins mesh vertices edge_vertices[e] and is
+// reference-long edge_length_m[e]; its semi-springs 2 e and 2 e + 1 opened at open_time_s (as
+// SimulationResult::spring_open_time_s: +infinity for never). At `time_s` the open edges are
+// those whose two semi-springs both opened at or before it; they are joined at shared vertices
+// (a branched crack is one chain), and only chains at least `min_length_m` long are kept, in
+// the order of their smallest edge. `formed_s` is when the chain first held a connected part
+// of open edges at least `min_length_m` long (the edges' open times, as
+// open_crack_link_times() grows cracks): its initiation as a crack, at or before `time_s`.
+struct OpenCrackChain {
+  std::vector<int> edges;  // ascending
+  double length_m = 0.0;
+  double formed_s = 0.0;
+};
+// Throws std::invalid_argument when the table sizes disagree (one length and two open times per
+// edge), a vertex is negative, or `min_length_m` is negative or not finite.
+std::vector<OpenCrackChain> open_crack_chains(const std::vector<std::array<int, 2>>& edge_vertices,
+                                              const std::vector<double>& edge_length_m,
+                                              const std::vector<double>& open_time_s, double time_s,
+                                              double min_length_m);
+
 }  // namespace kolsky::solver
