@@ -64,9 +64,11 @@ void add_compare_cracks_command(CLI::App& app) {
                 << " vertices)\n";
     }
     for (const UnmatchedDicCrack& u : c.unmatched_dic) {
-      std::cout << "  DIC crack " << u.id << " (frame " << u.frame
-                << ") unmatched: nearest simulated crack " << u.nearest_mean_m * 1e3
-                << " mm on average\n";
+      std::cout << "  DIC crack " << u.id << " (frame " << u.frame << ") "
+                << (u.at_boundary ? "along a flaw or the outline, not compared"
+                                  : "unmatched: nearest simulated crack " +
+                                        std::to_string(u.nearest_mean_m * 1e3) + " mm on average")
+                << "\n";
     }
     for (const int id : c.unmatched_sim) {
       const SimulatedCrack& s = c.simulated[static_cast<std::size_t>(id - 1)];

@@ -7,6 +7,7 @@
 
 #include "crack_tables.h"
 #include "kolsky/data/error.h"
+#include "kolsky/data/geometry.h"
 #include "kolsky/solver/crack_regions.h"
 
 namespace kolsky::pipelines {
@@ -68,6 +69,7 @@ bool CrackComparisonOptions::validate(std::string* error) const {
     return bad("the opening tolerances must not be negative");
   if (initiation_tolerance_frames < 0) return bad("the initiation tolerance must not be negative");
   if (!(detectable_opening_px >= 0.0)) return bad("the detectable opening must not be negative");
+  if (!(boundary_margin_m >= 0.0)) return bad("the boundary margin must not be negative");
   return true;
 }
 
@@ -180,6 +182,25 @@ CrackComparison compare_cracks(const data::CaseReader& dic_case, const data::Cas
     out.simulated.push_back(std::move(sc));
   }
 
+  // The specimen's own edges in image px: the flaws' boundaries and the outline.
+  std::vector<std::array<double, 4>> edges_px;
+  auto add_polygon = [&](const std::vector<data::Point2>& poly) {
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const auto a = to_px(poly[i].x, poly[i].y);
+      const auto b = to_px(poly[(i + 1) % poly.size()].x, poly[(i + 1) % poly.size()].y);
+      edges_px.push_back({a[0], a[1], b[0], b[1]});
+    }
+  };
+  add_polygon(data::outline_polygon(scenario.specimen.outline, 0.01 * ps));
+  for (const auto& flaw : scenario.specimen.flaws) add_polygon(data::flaw_polygon(flaw, 0.01 * ps));
+  auto at_boundary = [&](const detail::DicCrack& d) {
+    std::size_t near = 0;
+    for (const auto& v : d.path) {
+      near += nearest_on_segments(edges_px, v.x_px, v.y_px).distance * ps <= o.boundary_margin_m;
+    }
+    return 2 * near >= d.path.size();
+  };
+
   // Candidate pairs: each DIC crack against the simulated cracks at its own frame.
   struct Candidate {
     double mean_px;
@@ -214,8 +235,12 @@ CrackComparison compare_cracks(const data::CaseReader& dic_case, const data::Cas
   for (const Candidate& c : candidates) {
     const detail::DicCrack& d = dic[c.dic];
     SimulatedCrack* sim = c.sim > 0 ? &out.simulated[static_cast<std::size_t>(c.sim - 1)] : nullptr;
+    if (at_boundary(d)) {
+      out.unmatched_dic.push_back({d.id, d.frame, c.mean_px * ps, true});
+      continue;
+    }
     if (!sim || sim->matched || c.mean_px * ps > o.match_distance_m) {
-      out.unmatched_dic.push_back({d.id, d.frame, c.mean_px * ps});
+      out.unmatched_dic.push_back({d.id, d.frame, c.mean_px * ps, false});
       note("DIC crack " + std::to_string(d.id) + " matches no simulated crack");
       continue;
     }

@@ -115,11 +115,12 @@ void write_crack_comparison(const std::filesystem::path& case_path, const CrackC
     g.write("sim_segment_y0_px", sy0, "px");
     g.write("sim_segment_x1_px", sx1, "px");
     g.write("sim_segment_y1_px", sy1, "px");
-    std::vector<std::int64_t> ud_id, ud_frame;
+    std::vector<std::int64_t> ud_id, ud_frame, ud_boundary;
     std::vector<double> ud_near;
     for (const UnmatchedDicCrack& u : c.unmatched_dic) {
       ud_id.push_back(u.id);
       ud_frame.push_back(u.frame);
+      ud_boundary.push_back(u.at_boundary ? 1 : 0);
       // NaN: there was no simulated crack at its frame to measure to.
       ud_near.push_back(std::isfinite(u.nearest_mean_m) ? u.nearest_mean_m
                                                         : std::numeric_limits<double>::quiet_NaN());
@@ -127,6 +128,8 @@ void write_crack_comparison(const std::filesystem::path& case_path, const CrackC
     g.write("unmatched_dic_crack", ud_id, "1");
     g.write("unmatched_dic_frame", ud_frame, "1");
     g.write("unmatched_dic_nearest_mean_m", ud_near, "m");
+    g.write("unmatched_dic_at_boundary", ud_boundary, "1");
+    g.set_attribute("boundary_margin_m", o.boundary_margin_m);
   });
 }
 

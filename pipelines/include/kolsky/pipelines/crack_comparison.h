@@ -47,6 +47,12 @@ struct CrackComparisonOptions {
   // opened this much at the last frame (the DIC cannot see what is below its noise; 3 x its
   // smallest initiation jump, docs/dic.md 9c).
   double detectable_opening_px = 0.3;
+  // A DIC crack with at least half of its vertices this close to a flaw's boundary or to the
+  // outline is a discontinuity of the specimen's own edges (a slot's faces moving apart or
+  // together, the subsets at the outline), not a crack: listed apart, not matched. Measured on
+  // the coarse fracture twin (tests/pipelines/crack_comparison_test.cc): such paths lie along the
+  // perpendicular and inclined flaws and the loaded ends, within 0.6 mm of them.
+  double boundary_margin_m = 1.0e-3;
 
   bool validate(std::string* error) const;
 };
@@ -87,6 +93,7 @@ struct UnmatchedDicCrack {
   int id = 0;
   int frame = 0;
   double nearest_mean_m = 0.0;  // mean distance to the nearest simulated crack (inf: none)
+  bool at_boundary = false;     // along a flaw or the outline (boundary_margin_m): not a crack
 };
 
 struct CrackComparison {
