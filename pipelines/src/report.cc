@@ -116,6 +116,7 @@ ReportSummary write_report(const std::filesystem::path& case_path,
   detail::report_pulses(reader, out);
   detail::report_fields(reader, options.frames, out);
   detail::report_cracks(reader, out);
+  detail::report_crack_comparison(reader, out);
   detail::report_stress_paths(reader, out);
   detail::report_calibration(reader, out);
 

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "kolsky/data/case_file.h"
 #include "kolsky/pipelines/svg_plot.h"
 
@@ -54,6 +56,16 @@ void report_calibration(const data::CaseReader& reader, ReportBuilder& out);
 void report_cracks(const data::CaseReader& reader, ReportBuilder& out);
 void report_stress_paths(const data::CaseReader& reader, ReportBuilder& out);
 
+void report_crack_comparison(const data::CaseReader& reader, ReportBuilder& out);
+
 std::string format_number(double value, int precision = 4);
+
+// The camera frame to draw over (report_cracks.cc): the last synthetic frame beside the DIC
+// reference image, else the DIC reference image, else the specimen in the camera's pixels.
+struct Background {
+  cv::Mat grey;  // 8-bit, camera size
+  std::string what;
+};
+Background camera_background(const data::CaseReader& reader, const data::Scenario& s);
 
 }  // namespace kolsky::pipelines::detail

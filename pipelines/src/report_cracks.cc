@@ -30,10 +30,7 @@ cv::Mat to_grey8(const cv::Mat& image) {
   return out;
 }
 
-struct Background {
-  cv::Mat grey;  // 8-bit, camera size
-  std::string what;
-};
+}  // namespace
 
 Background camera_background(const data::CaseReader& reader, const data::Scenario& s) {
   namespace fs = std::filesystem;
@@ -60,8 +57,6 @@ Background camera_background(const data::CaseReader& reader, const data::Scenari
   grey.setTo(cv::Scalar(170), mask);
   return {grey, "the specimen (outline minus flaws) in the camera's pixels; no frame file found"};
 }
-
-}  // namespace
 
 void report_cracks(const data::CaseReader& reader, ReportBuilder& out) {
   out.section("cracks", "Crack pattern: simulation over the camera frame");
