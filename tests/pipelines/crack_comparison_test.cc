@@ -110,6 +110,19 @@ TEST(CrackComparison, FractureTwinDicCracksAgainstTheTruthsOpenCracks) {
             << " vertices (" << fraction << "); simulated opening positive at " << opened << "\n";
   EXPECT_GE(fraction, kMinOpeningWithinFraction);
   EXPECT_GT(opened, static_cast<int>(0.9 * static_cast<double>(within.size())));
+  // Every path written under /comparison is documented in docs/case-file.md, and each one
+  // documented there is written (as case_file_doc_test.cc checks the other stages).
+  const std::string doc = testing::read_text_file(testing::source_dir() / "docs" / "case-file.md");
+  EXPECT_GT(r.list("/comparison").size(), 40u);
+  for (const auto& p : r.list("/comparison")) {
+    EXPECT_NE(doc.find("| `" + p + "` |"), std::string::npos) << p << " is not documented";
+  }
+  for (std::size_t at = doc.find("| `/comparison"); at != std::string::npos;
+       at = doc.find("| `/comparison", at + 1)) {
+    const std::size_t end = doc.find('`', at + 3);
+    const std::string p = doc.substr(at + 3, end - at - 3);
+    EXPECT_TRUE(r.exists(p)) << p << " is documented but not written";
+  }
   // The comparison says whether the targets were met: here not all (see above), and it names why.
   EXPECT_EQ(r.attribute_int("/comparison/cracks", "agree") != 0, all);
   EXPECT_EQ(cmp.output.find(all ? "disagree" : "compare-cracks: agree"), std::string::npos);
