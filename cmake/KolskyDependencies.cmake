@@ -35,6 +35,15 @@ target_link_libraries(kolsky_gmsh INTERFACE ${KOLSKY_GMSH_LIBRARY})
 add_library(kolsky::gmsh ALIAS kolsky_gmsh)
 message(STATUS "gmsh: ${KOLSKY_GMSH_LIBRARY}")
 
+# cpp-httplib (libcpp-httplib-dev): the loopback page of `kolsky roi`. Debian builds it as a
+# shared library with the header; it ships a pkg-config file but no CMake config.
+find_path(KOLSKY_HTTPLIB_INCLUDE_DIR httplib.h REQUIRED)
+find_library(KOLSKY_HTTPLIB_LIBRARY cpp-httplib REQUIRED)
+add_library(kolsky_httplib INTERFACE)
+target_include_directories(kolsky_httplib SYSTEM INTERFACE ${KOLSKY_HTTPLIB_INCLUDE_DIR})
+target_link_libraries(kolsky_httplib INTERFACE ${KOLSKY_HTTPLIB_LIBRARY})
+add_library(kolsky::httplib ALIAS kolsky_httplib)
+
 add_library(kolsky_hdf5 INTERFACE)
 target_include_directories(kolsky_hdf5 SYSTEM INTERFACE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(kolsky_hdf5 INTERFACE ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})

@@ -5,7 +5,7 @@ packages=(build-essential cmake ninja-build pkg-config
   libeigen3-dev libceres-dev libhdf5-dev libgmsh-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev
-  libfreexl-dev libzip-dev libexpat1-dev libxlsxwriter-dev
+  libfreexl-dev libzip-dev libexpat1-dev libxlsxwriter-dev libcpp-httplib-dev
   chromium hdf5-tools ccache)
 missing=()
 for p in "${packages[@]}"; do

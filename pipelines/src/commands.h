@@ -10,6 +10,7 @@ void add_scenario_command(CLI::App& app);
 // Subcommands: one declaration per line below this marker, in the order of `kolsky --help`.
 // [commands]
 void add_dic_command(CLI::App& app);
+void add_roi_command(CLI::App& app);
 void add_frames_command(CLI::App& app);
 void add_calibrate_command(CLI::App& app);
 void add_pulses_command(CLI::App& app);

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   // Subcommand registrations, one per line below this marker.
   // [register]
   kolsky::pipelines::add_dic_command(app);
+  kolsky::pipelines::add_roi_command(app);
   kolsky::pipelines::add_frames_command(app);
   kolsky::pipelines::add_calibrate_command(app);
   kolsky::pipelines::add_pulses_command(app);
