@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
+#include "kolsky/data/atomic_file.h"
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
 
@@ -162,8 +162,7 @@ std::vector<std::string> pulses_csv_columns(const PulseHistories& h) {
 }
 
 void write_pulses_csv(const std::filesystem::path& path, const PulseHistories& h) {
-  std::ofstream out(path);
-  if (!out) throw data::InputError(path.string(), 0, "csv", "cannot write " + path.string());
+  std::ostringstream out;
   const auto names = pulses_csv_columns(h);
   const auto cols = csv_data(h);
   for (std::size_t c = 0; c < names.size(); ++c) out << (c ? "," : "") << names[c];
@@ -173,7 +172,7 @@ void write_pulses_csv(const std::filesystem::path& path, const PulseHistories& h
     for (std::size_t c = 0; c < cols.size(); ++c) out << (c ? "," : "") << (*cols[c])[k];
     out << "\n";
   }
-  if (!out) throw data::InputError(path.string(), 0, "csv", "failed writing " + path.string());
+  data::write_file_atomically(path, out.str());
 }
 
 std::string pulses_svg(const PulseResult& r, const std::string& title) {
@@ -201,9 +200,7 @@ std::string pulses_svg(const PulseResult& r, const std::string& title) {
 
 void write_pulses_svg(const std::filesystem::path& path, const PulseResult& r,
                       const std::string& title) {
-  std::ofstream out(path);
-  if (!out) throw data::InputError(path.string(), 0, "plot", "cannot write " + path.string());
-  out << pulses_svg(r, title);
+  data::write_file_atomically(path, pulses_svg(r, title));
 }
 
 namespace {
@@ -216,12 +213,28 @@ std::vector<std::string> warning_lines(const std::vector<Warning>& w) {
 
 void write_pulses_case(const std::filesystem::path& case_path, const GaugeRecordInfo& g,
                        const PulseResult& r, const SpecimenSection& specimen) {
-  write_gauges_group(case_path, g);
-  write_pulses_group(case_path, r, specimen, "/experiment/gauges");
+  // The record and its analysis land together (one transaction).
+  data::CaseTransaction transaction(case_path);
+  write_gauges_group(transaction, g);
+  write_pulses_group(transaction, r, specimen, "/experiment/gauges");
+  transaction.commit();
 }
 
 void write_gauges_group(const std::filesystem::path& case_path, const GaugeRecordInfo& g) {
-  data::update_case_file(case_path, "/experiment/gauges", [&](data::GroupWriter& w) {
+  data::CaseTransaction transaction(case_path);
+  write_gauges_group(transaction, g);
+  transaction.commit();
+}
+
+void write_pulses_group(const std::filesystem::path& case_path, const PulseResult& r,
+                        const SpecimenSection& specimen, const std::string& gauges_group) {
+  data::CaseTransaction transaction(case_path);
+  write_pulses_group(transaction, r, specimen, gauges_group);
+  transaction.commit();
+}
+
+void write_gauges_group(data::CaseTransaction& transaction, const GaugeRecordInfo& g) {
+  transaction.replace("/experiment/gauges", [&](data::GroupWriter& w) {
     w.write("time_s", g.time_s, "s");
     w.write("incident_signal", g.incident_signal, g.signal_unit);
     w.write("transmitted_signal", g.transmitted_signal, g.signal_unit);
@@ -240,9 +253,9 @@ void write_gauges_group(const std::filesystem::path& case_path, const GaugeRecor
   });
 }
 
-void write_pulses_group(const std::filesystem::path& case_path, const PulseResult& r,
+void write_pulses_group(data::CaseTransaction& transaction, const PulseResult& r,
                         const SpecimenSection& specimen, const std::string& gauges_group) {
-  data::update_case_file(case_path, "/experiment/pulses", [&](data::GroupWriter& w) {
+  transaction.replace("/experiment/pulses", [&](data::GroupWriter& w) {
     const auto& h = r.histories;
     const auto names = pulses_csv_columns(h);
     const auto cols = csv_data(h);

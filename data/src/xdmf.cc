@@ -1,8 +1,8 @@
 #include "kolsky/data/xdmf.h"
 
-#include <fstream>
 #include <sstream>
 
+#include "kolsky/data/atomic_file.h"
 #include "kolsky/data/error.h"
 
 namespace kolsky::data {
@@ -56,14 +56,11 @@ void write_xdmf(const std::filesystem::path& xdmf_path, const std::string& h5_fi
   }
   out << "  </Grid>\n </Domain>\n</Xdmf>\n";
 
-  const std::filesystem::path tmp = xdmf_path.string() + ".tmp";
-  {
-    std::ofstream file(tmp, std::ios::binary | std::ios::trunc);
-    if (!file) throw CaseFileError(xdmf_path.string() + ": cannot write the XDMF sidecar");
-    file << out.str();
-    if (!file) throw CaseFileError(xdmf_path.string() + ": writing the XDMF sidecar failed");
+  try {
+    write_file_atomically(xdmf_path, out.str());
+  } catch (const OutputError& e) {
+    throw CaseFileError(std::string(e.what()) + " (the XDMF sidecar)");
   }
-  std::filesystem::rename(tmp, xdmf_path);
 }
 
 }  // namespace kolsky::data

@@ -24,6 +24,7 @@
 #include <utility>
 
 #include "commands.h"
+#include "kolsky/data/atomic_file.h"
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
 #include "kolsky/pipelines/embedded_scenarios.h"
@@ -170,9 +171,7 @@ void demo(const fs::path& out, bool quick, int threads) {
   const DemoPlan& plan = quick ? kQuick : kFull;
   fs::create_directories(out / "scenario");
   for (const auto& file : embedded_scenarios()) {
-    std::ofstream f(out / "scenario" / file.name, std::ios::binary | std::ios::trunc);
-    f << file.text;
-    if (!f) throw data::CaseFileError("cannot write " + (out / "scenario" / file.name).string());
+    data::write_file_atomically(out / "scenario" / file.name, file.text);
   }
   // specimen-III.toml: Specimen III at 100 MPa with the default intact interfaces (springs);
   // the study's specimen-III-100MPa.toml, the same scene, selects shared nodes (docs/study.md).
@@ -256,9 +255,10 @@ void demo(const fs::path& out, bool quick, int threads) {
       if (free[i] != 0 && !key.empty()) overrides.push_back({key, values[i] * scale});
     }
     s = data::override_scenario(s, overrides);
-    std::ofstream f(out / "scenario" / "calibrated.toml", std::ios::trunc);
-    f << "# Specimen III at 100 MPa with the demo's calibrated constants (kolsky demo)\n"
-      << s.resolved_toml;
+    data::write_file_atomically(
+        out / "scenario" / "calibrated.toml",
+        "# Specimen III at 100 MPa with the demo's calibrated constants (kolsky demo)\n" +
+            s.resolved_toml);
   }
   stages.run("5/6 simulation with the calibrated constants",
              {"simulate", (out / "scenario" / "calibrated.toml").string(), "--out",

@@ -17,13 +17,17 @@
 #include <sstream>
 
 #include "commands.h"
+#include "dic_flags.h"
+#include "kolsky/data/atomic_file.h"
 #include "kolsky/data/case_file.h"
+#include "kolsky/data/case_transaction.h"
 #include "kolsky/data/error.h"
 #include "kolsky/data/xdmf.h"
 #include "kolsky/dic/images.h"
 #include "kolsky/dic/roi.h"
 #include "kolsky/dic/sequence.h"
 #include "kolsky/pipelines/progress.h"
+#include "output_checks.h"
 
 namespace kolsky::pipelines {
 namespace {
@@ -120,14 +124,15 @@ void write_png(const fs::path& path, const cv::Mat& frame, const dic::Grid& grid
     cv::putText(picture, label.str(), cv::Point(10, 24), cv::FONT_HERSHEY_SIMPLEX, 0.6,
                 cv::Scalar(255, 255, 255), 2);
   }
-  if (!cv::imwrite(path.string(), picture)) {
-    throw data::InputError(path.string(), 0, "", "cannot write PNG");
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", picture, png)) {
+    throw data::OutputError(path.string() + ": cannot encode the PNG");
   }
+  data::write_file_atomically(path, std::string(png.begin(), png.end()));
 }
 
 void write_csv(const fs::path& path, const dic::Grid& grid, const dic::FrameOutput& out) {
-  std::ofstream csv(path);
-  if (!csv) throw data::InputError(path.string(), 0, "", "cannot write CSV");
+  std::ostringstream csv;
   csv << "x_px,y_px,u_px,v_px,exx,eyy,exy,cc,valid\n" << std::setprecision(9);
   for (std::size_t k = 0; k < grid.size(); ++k) {
     csv << grid.x_px[k] << ',' << grid.y_px[k] << ',';
@@ -144,10 +149,15 @@ void write_csv(const fs::path& path, const dic::Grid& grid, const dic::FrameOutp
       csv << ",,,,,,0\n";
     }
   }
-  if (!csv) throw data::InputError(path.string(), 0, "", "write failed");
+  data::write_file_atomically(path, csv.str());
 }
 
 void run(const DicArgs& a) {
+  // Outputs first: a missing or read-only folder is found before any frame is read.
+  data::check_output_path(a.out, "--out");
+  data::check_not_an_input(a.out, "--out",
+                           {{a.reference, "the reference image"}, {a.roi, "the ROI mask"}});
+  if (!a.csv_dir.empty()) data::check_output_folder(a.csv_dir, "--csv");
   std::vector<std::string> warnings;
   const dic::FrameSource ref_source{a.reference, 0};
   const cv::Mat reference = dic::read_frame(ref_source, &warnings);
@@ -204,6 +214,8 @@ void run(const DicArgs& a) {
                 : std::vector<double>();
   }
 
+  check_dic_request({reference.cols, reference.rows, frames.size(), a.seed_px, a.png_frames, times,
+                     a.frame_times.empty() ? "--frame-rate-Hz" : "--frame-times"});
   const auto& o = so.correlation;
   std::cout << "kolsky dic: reference " << a.reference << " (" << reference.cols << " x "
             << reference.rows << " px, " << (reference.depth() == CV_16U ? 16 : 8)
@@ -329,7 +341,9 @@ void run(const DicArgs& a) {
   }
   std::vector<std::int64_t> camera_frame(done);
   for (std::size_t f = 0; f < done; ++f) camera_frame[f] = static_cast<std::int64_t>(f) + 1;
-  data::update_case_file(a.out, "/dic", [&](data::GroupWriter& g) {
+  // One transaction; an interrupted run never replaces a finished /dic (it goes beside it).
+  data::CaseTransaction transaction(a.out, case_write_options(interrupted));
+  transaction.replace("/dic", [&](data::GroupWriter& g) {
     g.set_attribute("method", std::string("Ncorr (IC-GN, first-order, ZNSSD, RG-DIC)"));
     g.set_attribute("reference_image", a.reference);
     g.set_attribute("subset_radius_px", static_cast<std::int64_t>(o.subset_radius_px));
@@ -378,6 +392,8 @@ void run(const DicArgs& a) {
       one.write("valid", vd, "1");
     }
   });
+  const data::CommitResult written = transaction.commit();
+  report_commit(written);
   data::XdmfSeries series;
   series.name = "dic";
   series.geometry_path = "/dic/grid_xy_px";
@@ -392,14 +408,14 @@ void run(const DicArgs& a) {
          {"cc", base + "/cc", data::XdmfCenter::node, static_cast<int>(n), 1},
          {"valid", base + "/valid", data::XdmfCenter::node, static_cast<int>(n), 1}});
   }
-  const fs::path out_path(a.out);
+  const fs::path out_path(written.written_to);
   const fs::path xdmf = out_path.parent_path() / (out_path.stem().string() + ".dic.xdmf");
   data::write_xdmf(xdmf, out_path.filename().string(), series);
-  std::cout << "  wrote /dic of " << a.out << " and " << xdmf.string()
+  std::cout << "  wrote /dic of " << out_path.string() << " and " << xdmf.string()
             << (a.csv_dir.empty() ? "" : ", CSV in " + a.csv_dir) << "; reference updates "
             << seq.reference_updates() << "\n";
   if (interrupted) {
-    exit_interrupted(a.out + " /dic holds the " + std::to_string(done) + " of " +
+    exit_interrupted(out_path.string() + " /dic holds the " + std::to_string(done) + " of " +
                      std::to_string(frames.size()) + " frames analysed before Ctrl-C");
   }
 }
@@ -439,8 +455,9 @@ void add_dic_command(CLI::App& app) {
   c->add_option("--csv", a->csv_dir, "Directory for frame_NNNN.csv files");
   c->add_option("--png-frames", a->png_frames, "Frame numbers (1-based) to draw as PNG contours")
       ->delimiter(',');
-  c->callback([a] {
+  c->callback([a, c] {
     if (a->seed_px.size() % 2) throw data::InputError("--seed: give x y pairs");
+    if (c->count("--frame-rate-Hz") > 0) check_frame_rate(a->frame_rate_Hz);
     run(*a);
   });
 }

@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "kolsky/data/case_file.h"
+#include "kolsky/data/case_transaction.h"
 #include "kolsky/data/error.h"
 #include "kolsky/data/scenario.h"
 #include "kolsky/solver/case_output.h"
@@ -34,8 +35,10 @@ void run_mesh(const MeshArgs& a) {
   mo.msh_file = a.msh;
   const solver::Mesh mesh = solver::mesh_specimen(s.specimen, s.mesh, mo);
   const solver::Model model = solver::build_model(mesh, s.material, s.mesh, s.specimen.thickness_m);
-  data::write_setup(a.out, s);
-  solver::write_mesh_case(a.out, mesh, model);
+  data::CaseTransaction transaction(a.out);  // /setup with /simulation
+  data::write_setup(transaction, s);
+  solver::write_mesh_case(transaction, mesh, model);
+  transaction.commit();
   std::cout << "mesh: " << mesh.triangles.size() << " triangles (blocks), " << mesh.vertices.size()
             << " vertices, " << model.num_edges << " shared edges (" << model.num_springs()
             << " semi-springs), edge length " << mesh.min_edge_length() * 1e3 << " to "

@@ -20,6 +20,7 @@
 #include "kolsky/bar/pulse_analysis.h"
 #include "kolsky/bar/pulse_output.h"
 #include "kolsky/bar/sources.h"
+#include "kolsky/data/atomic_file.h"
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
 #include "kolsky/data/scenario.h"
@@ -196,6 +197,22 @@ void run(const PulsesArgs& a) {
     throw data::InputError("", 0, "--signal",
                            "records in a case file are strains; --signal volts does not apply");
   const std::string out_path = from_case ? a.case_in : a.out;
+  // Outputs are checked before the analysis; none may name an input (a gauge record, the
+  // scenario, the parameter file, or the case file read).
+  {
+    std::vector<data::NamedInput> inputs;
+    for (const auto& g : a.gauges) inputs.push_back({g, "the gauge file"});
+    inputs.push_back({a.scenario, "the scenario"});
+    inputs.push_back({a.params, "the parameter file"});
+    data::check_output_path(out_path, from_case ? "--case" : "--out");
+    if (!from_case) data::check_not_an_input(out_path, "--out", inputs);
+    inputs.push_back({out_path, "the case file"});
+    for (const auto& [path, flag] : {std::pair{a.csv, "--csv"}, std::pair{a.plot, "--plot"}}) {
+      if (path.empty()) continue;
+      data::check_output_path(path, flag);
+      data::check_not_an_input(path, flag, inputs);
+    }
+  }
   std::optional<bar::CaseGaugeRecord> case_record;
   std::unique_ptr<data::CaseReader> reader;
   if (from_case) {

@@ -30,7 +30,9 @@
 #include "commands.h"
 #include "fracture_caveat.h"
 #include "interface_choices.h"
+#include "kolsky/data/atomic_file.h"
 #include "kolsky/data/case_file.h"
+#include "kolsky/data/case_transaction.h"
 #include "kolsky/data/error.h"
 #include "kolsky/data/scenario.h"
 #include "kolsky/pipelines/progress.h"
@@ -40,6 +42,7 @@
 #include "kolsky/solver/model.h"
 #include "kolsky/solver/simulate.h"
 #include "kolsky/solver/stress_paths.h"
+#include "output_checks.h"
 
 namespace kolsky::pipelines {
 namespace {
@@ -174,7 +177,8 @@ void write_open_crack_history(const fs::path& path, const solver::CrackRegionGeo
   const OpenCrackScale scale = open_crack_scale(s);
   const auto history = solver::open_crack_history(regions, model, r.spring_open_time_s, times_s,
                                                   scale.min_length_m, scale.link_reach_m);
-  std::ofstream out(path);
+  const fs::path out_path = path;
+  std::ostringstream out;
   out << "time_us";
   for (const char* what : {"_open_cracks", "_open_mm"}) {
     for (int k = 0; k < solver::kNumCrackRegions; ++k) {
@@ -194,7 +198,7 @@ void write_open_crack_history(const fs::path& path, const solver::CrackRegionGeo
     out << ',' << hole_link(c.links.perpendicular_hole) << ',' << hole_link(c.links.hole_inclined)
         << ',' << c.links.perpendicular_inclined << '\n';
   }
-  if (!out) throw std::runtime_error("cannot write " + path.string());
+  data::write_file_atomically(out_path, out.str());
 }
 
 // The scene as run: its file read and validated, the command's overrides applied. Throws
@@ -286,21 +290,25 @@ SceneRow run_scene(const StudyArgs& a, const std::string& scene,
   const fs::path dir = fs::path(a.out) / scene;
   fs::create_directories(dir);
   solver::write_stress_paths_csv(dir / "stress_paths", series);
-  std::ofstream cracks(dir / "cracks.csv");
+  const fs::path cracks_path = dir / "cracks.csv";
+  std::ostringstream cracks;
   cracks << "time_us,x_mm,y_mm,mode,region\n" << std::setprecision(8);
   for (const auto& c : r.cracks) {
     cracks << c.time_s * 1e6 << ',' << c.x_m * 1e3 << ',' << c.y_m * 1e3 << ','
            << (c.mode == solver::FractureMode::shear ? "shear" : "tension") << ','
            << solver::crack_region_name(solver::crack_region(regions, {c.x_m, c.y_m})) << '\n';
   }
-  if (!cracks) throw std::runtime_error("cannot write " + (dir / "cracks.csv").string());
+  data::write_file_atomically(cracks_path, cracks.str());
   if (row.open_cracks) write_open_crack_history(dir / "open_cracks.csv", regions, model, r, s, row);
   if (a.case_files) {
     const fs::path case_path = fs::path(a.out) / (scene + ".h5");
-    data::write_setup(case_path, s);
-    solver::write_simulation_case(case_path, mesh, model, r);
-    solver::write_simulation_xdmf(case_path, model, r);
-    solver::write_stress_paths_case(case_path, series);
+    data::CaseTransaction transaction(case_path, case_write_options(!r.ok()));
+    data::write_setup(transaction, s);
+    solver::write_simulation_case(transaction, mesh, model, r);
+    solver::write_stress_paths_case(transaction, series);
+    const data::CommitResult written = transaction.commit();
+    report_commit(written);
+    solver::write_simulation_xdmf(written.written_to, model, r);
   }
   return row;
 }
@@ -426,17 +434,19 @@ std::vector<Column> summary_columns(const std::vector<SceneRow>& rows) {
 
 void write_summaries(const fs::path& out, const std::vector<SceneRow>& rows) {
   const auto cols = summary_columns(rows);
-  std::ofstream csv(out / "summary.csv");
+  const fs::path csv_path = out / "summary.csv";
+  std::ostringstream csv;
   for (std::size_t c = 0; c < cols.size(); ++c) csv << (c ? "," : "") << cols[c].name;
   csv << '\n';
   for (std::size_t r = 0; r < rows.size(); ++r) {
     for (std::size_t c = 0; c < cols.size(); ++c) csv << (c ? "," : "") << cols[c].values[r];
     csv << '\n';
   }
-  if (!csv) throw std::runtime_error("cannot write " + (out / "summary.csv").string());
+  data::write_file_atomically(csv_path, csv.str());
 
   // Markdown and HTML: one column per scene (the rows are the quantities), as docs/study.md.
-  std::ofstream md(out / "summary.md");
+  const fs::path md_path = out / "summary.md";
+  std::ostringstream md;
   md << "| quantity |";
   for (const auto& r : rows) md << ' ' << r.scene << " |";
   md << "\n|---|";
@@ -450,9 +460,10 @@ void write_summaries(const fs::path& out, const std::vector<SceneRow>& rows) {
   for (const auto& r : rows) {
     if (!r.message.empty()) md << "\n" << r.scene << ": " << r.message << "\n";
   }
-  if (!md) throw std::runtime_error("cannot write " + (out / "summary.md").string());
+  data::write_file_atomically(md_path, md.str());
 
-  std::ofstream html(out / "summary.html");
+  const fs::path html_path = out / "summary.html";
+  std::ostringstream html;
   html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Kolsky study</title>"
           "<style>body{font-family:sans-serif}table{border-collapse:collapse}"
           "td,th{border:1px solid #999;padding:2px 6px;text-align:right}"
@@ -471,7 +482,7 @@ void write_summaries(const fs::path& out, const std::vector<SceneRow>& rows) {
     if (!r.message.empty()) html << "<p>" << r.scene << ": " << r.message << "</p>\n";
   }
   html << "</body></html>\n";
-  if (!html) throw std::runtime_error("cannot write " + (out / "summary.html").string());
+  data::write_file_atomically(html_path, html.str());
 }
 
 void run_study(const StudyArgs& a) {

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "kolsky/data/atomic_file.h"
 #include "kolsky/data/error.h"
 #include "kolsky/data/scenario.h"
 #include "kolsky/pipelines/embedded_scenarios.h"
@@ -30,9 +31,7 @@ void run(const TradeoffArgs& a) {
     // The demo's embedded Specimen III at 100 MPa, written out so the input is visible.
     fs::create_directories(out / "scenario");
     for (const auto& file : embedded_scenarios()) {
-      std::ofstream f(out / "scenario" / file.name, std::ios::binary | std::ios::trunc);
-      f << file.text;
-      if (!f) throw data::CaseFileError("cannot write " + (out / "scenario" / file.name).string());
+      data::write_file_atomically(out / "scenario" / file.name, file.text);
     }
     // specimen-III.toml: springs, as the demo (specimen-III-100MPa.toml selects shared nodes).
     scenario_path = out / "scenario" / "specimen-III.toml";

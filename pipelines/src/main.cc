@@ -4,6 +4,8 @@
 #include <iostream>
 
 #include "commands.h"
+#include "kolsky/data/atomic_file.h"
+#include "kolsky/data/case_transaction.h"
 #include "kolsky/data/error.h"
 
 int main(int argc, char** argv) {
@@ -12,6 +14,10 @@ int main(int argc, char** argv) {
       "for brittle specimens."};
   app.set_version_flag("--version", std::string("kolsky ") + KOLSKY_VERSION);
   app.require_subcommand(1);
+  // A case-file writer that waits for another's lock, or removes a stale temporary, says so.
+  kolsky::data::default_case_write_options().notice = [](const std::string& line) {
+    std::cerr << "kolsky: " << line << std::endl;
+  };
   kolsky::pipelines::add_scenario_command(app);
   // Subcommand registrations, one per line below this marker.
   // [register]

@@ -6,6 +6,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "kolsky/data/atomic_file.h"
 #include "kolsky/data/error.h"
 #include "report_builder.h"
 
@@ -45,9 +46,7 @@ void ReportBuilder::table(const std::vector<std::string>& header,
 
 namespace {
 void write_file(const std::filesystem::path& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << bytes;
-  if (!out) throw data::CaseFileError("cannot write figure " + path.string());
+  data::write_file_atomically(path, bytes);
 }
 }  // namespace
 

@@ -1,13 +1,14 @@
 #include "kolsky/pipelines/synthetic_experiment.h"
 
 #include <cmath>
-#include <fstream>
 #include <iomanip>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <sstream>
 
+#include "kolsky/data/atomic_file.h"
 #include "kolsky/data/case_file.h"
+#include "kolsky/data/case_transaction.h"
 #include "kolsky/data/error.h"
 #include "kolsky/pipelines/synthetic_frames.h"
 #include "kolsky/solver/case_output.h"
@@ -81,8 +82,10 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
   }
   if (!result.ok()) throw std::runtime_error("the truth simulation failed: " + result.message);
   if (!o.truth_case_path.empty()) {
-    data::write_setup(o.truth_case_path, scenario);
-    solver::write_simulation_case(o.truth_case_path, mesh, model, result);
+    data::CaseTransaction truth(o.truth_case_path);  // /setup with /simulation
+    data::write_setup(truth, scenario);
+    solver::write_simulation_case(truth, mesh, model, result);
+    truth.commit();
     solver::write_simulation_xdmf(o.truth_case_path, model, result);
   }
 
@@ -111,8 +114,12 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
   summary.simulated_time_s = result.end_time_s;
   summary.time_step_s = result.time_step_s;
   // One time per rendered frame, in file order (the format `kolsky dic --frame-times` reads).
-  std::ofstream times(o.frames_dir / "frame_times.txt");
+  // Written whole after the last frame, or after the frames done when interrupted.
+  std::ostringstream times;
   times << "time_s\n" << std::setprecision(12);
+  const auto write_times = [&] {
+    data::write_file_atomically(o.frames_dir / "frame_times.txt", times.str());
+  };
   for (std::size_t f = 0; f < result.frames.size(); ++f) {
     if (o.interrupt && o.interrupt->load()) {
       summary.interrupted = true;
@@ -122,6 +129,7 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
           (o.truth_case_path.empty() ? std::string()
                                      : ", the truth " + o.truth_case_path.string() + " was");
       summary.frames_written = static_cast<int>(f);
+      write_times();
       return summary;
     }
     const auto& frame = result.frames[f];
@@ -140,9 +148,11 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
     image_options.noise_seed = o.seed + 1000 + static_cast<std::uint64_t>(frame_index[f]);
     const cv::Mat image = render_body_image(pattern, corners, image_options);
     const auto path = o.frames_dir / frame_file_name(frame_index[f]);
-    if (!cv::imwrite(path.string(), image)) {
-      throw data::CaseFileError("cannot write frame " + path.string());
+    std::vector<unsigned char> encoded;
+    if (!cv::imencode(path.extension().string(), image, encoded)) {
+      throw data::OutputError("cannot encode frame " + path.string());
     }
+    data::write_file_atomically(path, std::string(encoded.begin(), encoded.end()));
     summary.frame_files.push_back(path);
     times << cam.frame_time_s(frame_index[f]) << "\n";
     if (o.phase_progress) {
@@ -151,6 +161,7 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
     }
   }
   summary.frames_written = static_cast<int>(result.frames.size());
+  write_times();
 
   // Gauges in the gauge's own sense (tension positive), with a quiet pre-trigger record,
   // an offset and Gaussian noise.
@@ -170,16 +181,18 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
   }
   summary.gauges_csv = o.frames_dir / "gauges.csv";
   {
-    std::ofstream csv(summary.gauges_csv);
+    std::ostringstream csv;
     csv << "time_s,incident_strain,transmitted_strain\n" << std::setprecision(10);
     for (std::size_t k = 0; k < time.size(); ++k) {
       csv << time[k] << "," << incident[k] << "," << transmitted[k] << "\n";
     }
-    if (!csv) throw data::CaseFileError("cannot write " + summary.gauges_csv.string());
+    data::write_file_atomically(summary.gauges_csv, csv.str());
   }
 
-  data::write_setup(o.case_path, scenario);
-  data::update_case_file(o.case_path, "/experiment/synthetic", [&](data::GroupWriter& w) {
+  // /setup with /experiment/synthetic: one transaction.
+  data::CaseTransaction transaction(o.case_path);
+  data::write_setup(transaction, scenario);
+  transaction.replace("/experiment/synthetic", [&](data::GroupWriter& w) {
     w.set_attribute("description",
                     std::string("synthetic experiment made by kolsky synth from a CDEM run"));
     w.set_attribute("seed", static_cast<std::int64_t>(o.seed));
@@ -198,6 +211,7 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
     for (const auto& p : summary.frame_files) files.push_back(p.filename().string());
     w.write_strings("frame_file", files);
   });
+  transaction.commit();
   std::ostringstream msg;
   msg << summary.frames_written << " frames and " << time.size() << " gauge samples from "
       << model.num_blocks << " blocks";

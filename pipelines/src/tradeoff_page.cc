@@ -7,6 +7,7 @@
 #include <sstream>
 #include <thread>
 
+#include "kolsky/data/atomic_file.h"
 #include "kolsky/data/error.h"
 #include "kolsky/pipelines/svg_plot.h"
 #include "kolsky/pipelines/tradeoff.h"
@@ -16,13 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 
 void write_file(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out) throw data::CaseFileError("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
+  data::write_file_atomically(path, text);
 }
 
 // CSV cell: a number with enough digits, empty for a non-finite value.

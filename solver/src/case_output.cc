@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <string>
 
+#include "kolsky/data/case_transaction.h"
 #include "kolsky/data/xdmf.h"
 
 namespace kolsky::solver {
@@ -160,7 +161,13 @@ SimulationOptions scenario_simulation_options(const data::Scenario& scenario) {
 }
 
 void write_mesh_case(const std::filesystem::path& case_path, const Mesh& mesh, const Model& model) {
-  data::update_case_file(case_path, "/simulation", [&](data::GroupWriter& sim) {
+  data::CaseTransaction transaction(case_path);
+  write_mesh_case(transaction, mesh, model);
+  transaction.commit();
+}
+
+void write_mesh_case(data::CaseTransaction& transaction, const Mesh& mesh, const Model& model) {
+  transaction.replace("/simulation", [&](data::GroupWriter& sim) {
     sim.set_attribute("content", std::string("mesh"));
     write_mesh(sim, mesh, model);
   });
@@ -168,7 +175,14 @@ void write_mesh_case(const std::filesystem::path& case_path, const Mesh& mesh, c
 
 void write_simulation_case(const std::filesystem::path& case_path, const Mesh& mesh,
                            const Model& model, const SimulationResult& r) {
-  data::update_case_file(case_path, "/simulation", [&](data::GroupWriter& sim) {
+  data::CaseTransaction transaction(case_path);
+  write_simulation_case(transaction, mesh, model, r);
+  transaction.commit();
+}
+
+void write_simulation_case(data::CaseTransaction& transaction, const Mesh& mesh, const Model& model,
+                           const SimulationResult& r) {
+  transaction.replace("/simulation", [&](data::GroupWriter& sim) {
     sim.set_attribute("content", std::string("simulation"));
     sim.set_attribute("time_step_s", r.time_step_s);
     sim.set_attribute("stable_limit_s", r.stable.limit_s);

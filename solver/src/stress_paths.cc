@@ -2,13 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <iomanip>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 #include <variant>
 
+#include "kolsky/data/atomic_file.h"
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
 
@@ -219,7 +220,15 @@ double stress_path_flaw_reach_m(const data::StressPathSpec& spec, const data::Sp
 void write_stress_paths_case(const std::filesystem::path& case_path,
                              const std::vector<StressPathSeries>& series) {
   if (series.empty()) return;
-  data::update_case_file(case_path, "/simulation/stress_paths", [&](data::GroupWriter& g) {
+  data::CaseTransaction transaction(case_path);
+  write_stress_paths_case(transaction, series);
+  transaction.commit();
+}
+
+void write_stress_paths_case(data::CaseTransaction& transaction,
+                             const std::vector<StressPathSeries>& series) {
+  if (series.empty()) return;
+  transaction.replace("/simulation/stress_paths", [&](data::GroupWriter& g) {
     g.set_attribute("count", static_cast<std::int64_t>(series.size()));
     g.set_attribute("sign", std::string("tension positive; in-plane sigma_1 and tau_max"));
     for (const auto& s : series) {
@@ -250,8 +259,7 @@ std::vector<std::filesystem::path> write_stress_paths_csv(
   std::vector<std::filesystem::path> written;
   for (const auto& s : series) {
     const std::filesystem::path path = dir / (s.name + ".csv");
-    std::ofstream out(path);
-    if (!out) throw std::runtime_error("cannot write " + path.string());
+    std::ostringstream out;
     out << "time_s,point,x_mm,y_mm,max_principal_MPa,max_shear_MPa\n" << std::setprecision(10);
     for (int f = 0; f < s.num_frames(); ++f) {
       for (int k = 0; k < s.num_points(); ++k) {
@@ -260,7 +268,7 @@ std::vector<std::filesystem::path> write_stress_paths_csv(
             << s.max_shear(f, k) * 1e-6 << '\n';
       }
     }
-    if (!out) throw std::runtime_error("cannot write " + path.string());
+    data::write_file_atomically(path, out.str());
     written.push_back(path);
   }
   return written;

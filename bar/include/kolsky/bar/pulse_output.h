@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "kolsky/bar/pulse_analysis.h"
+#include "kolsky/data/case_transaction.h"
 
 namespace kolsky::bar {
 
@@ -30,8 +31,9 @@ struct GaugeRecordInfo {
   std::vector<Warning> warnings;
 };
 
-// Writes /experiment/gauges and /experiment/pulses (one update_case_file call each); the
-// pulses' attribute `gauges_group` is "/experiment/gauges".
+// Writes /experiment/gauges and /experiment/pulses in one transaction (both land or neither);
+// the pulses' attribute `gauges_group` is "/experiment/gauges". The CSV and SVG are written
+// whole or not at all (data::write_file_atomically).
 void write_pulses_case(const std::filesystem::path& case_path, const GaugeRecordInfo& gauges,
                        const PulseResult& result, const SpecimenSection& specimen);
 
@@ -40,6 +42,9 @@ void write_pulses_case(const std::filesystem::path& case_path, const GaugeRecord
 // (a record read back from a case file is not written again: nothing stored is lost).
 void write_gauges_group(const std::filesystem::path& case_path, const GaugeRecordInfo& gauges);
 void write_pulses_group(const std::filesystem::path& case_path, const PulseResult& result,
+                        const SpecimenSection& specimen, const std::string& gauges_group);
+void write_gauges_group(data::CaseTransaction& transaction, const GaugeRecordInfo& gauges);
+void write_pulses_group(data::CaseTransaction& transaction, const PulseResult& result,
                         const SpecimenSection& specimen, const std::string& gauges_group);
 
 }  // namespace kolsky::bar

@@ -3,9 +3,13 @@
 // /dic, /simulation, /calibration; root attribute kolsky_schema_version; SI units with the
 // unit as attribute "unit" on every dataset ("1" for dimensionless).
 //
-// Writing is atomic: update_case_file() copies the file to a temporary beside it, replaces
-// exactly one group there, and renames it over the original. A failure (exception) anywhere
-// leaves the original untouched. A stage never deletes or rewrites another stage's group.
+// Writing is atomic and locked: update_case_file() is a one-group CaseTransaction
+// (case_transaction.h): under the writer's lock it copies the file to a temporary beside it,
+// replaces exactly one group there, fsyncs and renames it over the original. A failure
+// (exception) anywhere leaves the original untouched. A stage never deletes or rewrites another
+// stage's group; a stage writing several groups uses one CaseTransaction so they land together.
+// Numeric datasets carry HDF5's Fletcher32 checksum; a read that finds a mismatch, a wrong type
+// or a wrong rank throws CaseFileError naming the file and the dataset.
 #include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>

@@ -25,6 +25,7 @@
 #include <filesystem>
 
 #include "kolsky/data/case_file.h"
+#include "kolsky/data/case_transaction.h"
 #include "kolsky/data/scenario.h"
 #include "kolsky/solver/mesh.h"
 #include "kolsky/solver/model.h"
@@ -38,10 +39,14 @@ SimulationOptions scenario_simulation_options(const data::Scenario& scenario);
 
 // Writes /simulation/mesh (and /simulation/springs) only; used by `kolsky mesh`.
 void write_mesh_case(const std::filesystem::path& case_path, const Mesh& mesh, const Model& model);
+void write_mesh_case(data::CaseTransaction& transaction, const Mesh& mesh, const Model& model);
 
-// Writes the whole /simulation group of a run.
+// Writes the whole /simulation group of a run (the path form is a transaction of its own; the
+// transaction form lets /setup and /simulation land together).
 void write_simulation_case(const std::filesystem::path& case_path, const Mesh& mesh,
                            const Model& model, const SimulationResult& result);
+void write_simulation_case(data::CaseTransaction& transaction, const Mesh& mesh, const Model& model,
+                           const SimulationResult& result);
 
 // The XDMF sidecar of /simulation/frames beside the case file: CASE.simulation.xdmf.
 std::filesystem::path simulation_xdmf_path(const std::filesystem::path& case_path);

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "kolsky/data/case_transaction.h"
 #include "kolsky/data/settings.h"
 #include "kolsky/data/specimen.h"
 #include "kolsky/solver/model.h"
@@ -116,6 +117,9 @@ double stress_path_flaw_reach_m(const data::StressPathSpec& spec, const data::Sp
 // max_shear_stress_Pa} (docs/case-file.md) into an existing case file, after
 // write_simulation_case (which replaces /simulation). Nothing is written for no paths.
 void write_stress_paths_case(const std::filesystem::path& case_path,
+                             const std::vector<StressPathSeries>& series);
+// The same inside a transaction, after write_simulation_case(transaction, ...).
+void write_stress_paths_case(data::CaseTransaction& transaction,
                              const std::vector<StressPathSeries>& series);
 
 // One CSV per path, DIR/<name>.csv: time_s, point (1..N), x_mm, y_mm, max_principal_MPa,
