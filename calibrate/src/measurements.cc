@@ -78,6 +78,23 @@ double dic_noise_sd_px(const DicSeries& dic) {
   return d2.size() < 8 ? 0.0 : mad_sd(d2) / std::sqrt(6.0);
 }
 
+namespace {
+// A measured record must hold numbers: a NaN there is the experiment's, and is named as such
+// (otherwise every run's residuals turn non-finite and the calibrator blames the simulation).
+void check_finite_measurement(const data::CaseReader& reader, const std::string& dataset,
+                              const std::vector<double>& values) {
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    if (!std::isfinite(values[k])) {
+      throw data::CaseFileError(reader.path().string() + ": the experiment holds a non-finite " +
+                                "value: " + dataset + "[" + std::to_string(k) +
+                                "] = " + std::to_string(values[k]) +
+                                " (the measured record, not the simulation); rerun `kolsky "
+                                "pulses` or repair the record");
+    }
+  }
+}
+}  // namespace
+
 Measurements read_measurements(const data::CaseReader& reader, const data::Camera& camera,
                                const CaseDataOptions& options) {
   Measurements m;
@@ -114,6 +131,8 @@ Measurements read_measurements(const data::CaseReader& reader, const data::Camer
                                 " and the time base differ in length");
     }
     if (time.empty()) throw data::CaseFileError(reader.path().string() + ": " + path + " is empty");
+    check_finite_measurement(reader, first_existing(reader, pg, {"time_s", "time"}), time);
+    check_finite_measurement(reader, path, s.value);
     const bool whole = !(options.window_end_s > options.window_start_s);
     s.window_start_s = whole ? time.front() : options.window_start_s;
     s.window_end_s = whole ? time.back() : options.window_end_s;
@@ -169,6 +188,16 @@ Measurements read_measurements(const data::CaseReader& reader, const data::Camer
     if (d.valid.rows() != frames || d.valid.cols() != points || d.y_px.size() != d.x_px.size()) {
       throw data::CaseFileError(reader.path().string() +
                                 ": /dic/valid, x_px, y_px do not match u_px");
+    }
+    for (Eigen::Index f = 0; f < frames; ++f) {
+      for (Eigen::Index k = 0; k < points; ++k) {
+        if (d.valid(f, k) != 0 && !(std::isfinite(d.u_px(f, k)) && std::isfinite(d.v_px(f, k)))) {
+          throw data::CaseFileError(
+              reader.path().string() + ": the experiment's DIC holds a non-finite displacement " +
+              "marked valid: /dic/u_px or /dic/v_px at frame row " + std::to_string(f) +
+              ", point " + std::to_string(k) + " (the measured data, not the simulation)");
+        }
+      }
     }
     d.centre_px = camera.specimen_centre_px;
     d.pixel_size_m = camera.pixel_size_m;

@@ -503,6 +503,12 @@ std::string CaseReader::attribute_string(const std::string& object_path,
   }
 }
 
+std::vector<std::uint64_t> CaseReader::shape(const std::string& dataset_path) const {
+  const detail::Hdf5Guard guard;
+  const auto dims = dims_of(open_dataset(impl_->file, path_, dataset_path));
+  return std::vector<std::uint64_t>(dims.begin(), dims.end());
+}
+
 std::string CaseReader::unit(const std::string& dataset_path) const {
   return attribute_string(dataset_path, "unit");
 }

@@ -10,6 +10,7 @@
 
 #include "kolsky/data/error.h"
 #include "kolsky/data/geometry.h"
+#include "kolsky/data/physical_ranges.h"
 #include "kolsky/data/units.h"
 #include "toml_reader.h"
 
@@ -42,7 +43,20 @@ toml::table parse_toml(const std::string& text, const std::string& source) {
   }
 }
 
+// Why `path` cannot be a scenario file (a folder, a device such as /dev/zero, a pipe), or empty.
+std::string not_a_scenario_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return "is a folder, not a scenario file";
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
+    return "is not a regular file (a device or a pipe); a scenario is a TOML file";
+  }
+  return "";
+}
+
 std::string read_file(const std::filesystem::path& path) {
+  if (const std::string why = not_a_scenario_file(path); !why.empty()) {
+    throw InputError(path.string(), 0, "", why);
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), 0, "", "cannot open the scenario file");
   std::ostringstream text;
@@ -77,6 +91,10 @@ toml::table resolve_bases(toml::table table, const std::string& source,
   if (!std::filesystem::exists(base_path)) {
     throw InputError(source, static_cast<int>(base_node->source().begin.line), "base",
                      "base scenario '" + base_path.string() + "' does not exist");
+  }
+  if (const std::string why = not_a_scenario_file(base_path); !why.empty()) {
+    throw InputError(source, static_cast<int>(base_node->source().begin.line), "base",
+                     "base scenario '" + base_path.string() + "' " + why);
   }
   if (!chain.insert(key).second) {
     throw InputError(source, static_cast<int>(base_node->source().begin.line), "base",
@@ -443,6 +461,7 @@ Scenario parse_scenario(const std::string& toml_text, const std::string& source_
   }
   validate_geometry(s, source_name);
   check_camera_view(s, source_name);
+  check_physical_ranges(s, source_name);
   std::ostringstream out;
   out << merged;
   s.resolved_toml = out.str();

@@ -431,6 +431,29 @@ const Grid& Correlator::grid() const { return impl_->grid; }
 const Options& Correlator::options() const { return impl_->options; }
 const Roi& Correlator::roi() const { return impl_->roi; }
 
+namespace {
+// True when the reference subset at a grid point is flat by IC-GN's own test (zero-mean norm at
+// most 1e-9 per pixel, icgn.cc): such a point has no texture to correlate, whether or not a
+// seed or a neighbour reached it.
+bool flat_reference_subset(const detail::ReferenceData& ref, double x_px, double y_px) {
+  const int x = static_cast<int>(std::lround(x_px)), y = static_cast<int>(std::lround(y_px));
+  std::vector<double> values;
+  for (std::size_t k = 0; k < ref.circle_dx.size(); ++k) {
+    const int c = x + ref.circle_dx[k], r = y + ref.circle_dy[k];
+    if (c >= 0 && r >= 0 && c < ref.width && r < ref.height)
+      values.push_back(ref.f.at<double>(r, c));
+  }
+  const std::size_t count = values.size();
+  if (count == 0) return false;
+  double mean = 0.0;
+  for (double v : values) mean += v;
+  mean /= static_cast<double>(count);
+  double ss = 0.0;
+  for (double v : values) ss += (v - mean) * (v - mean);
+  return !(std::sqrt(ss) > 1e-9 * static_cast<double>(count));
+}
+}  // namespace
+
 FrameResult Correlator::correlate(const cv::Mat& deformed, const Field* previous) const {
   const auto start = std::chrono::steady_clock::now();
   const Impl& m = *impl_;
@@ -529,6 +552,12 @@ FrameResult Correlator::correlate(const cv::Mat& deformed, const Field* previous
           }
         }
       }
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    if (field.status[k] == PointStatus::not_reached &&
+        flat_reference_subset(m.ref, m.grid.x_px[k], m.grid.y_px[k])) {
+      field.status[k] = PointStatus::no_texture;
     }
   }
   Summary& s = result.summary;

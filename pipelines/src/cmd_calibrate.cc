@@ -14,6 +14,7 @@
 #include "kolsky/calibrate/calibration_io.h"
 #include "kolsky/calibrate/calibrator.h"
 #include "kolsky/calibrate/cdem_forward_model.h"
+#include "kolsky/data/atomic_file.h"
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
 #include "kolsky/pipelines/progress.h"
@@ -65,6 +66,8 @@ void run(const CalibrateArgs& a) {
   const std::filesystem::path in = a.case_file;
   const std::filesystem::path out = a.out.empty() ? in : std::filesystem::path(a.out);
   if (!std::filesystem::exists(in)) throw data::InputError(a.case_file + ": no such case file");
+  data::check_output_path(out, a.out.empty() ? "CASE" : "--out");
+  if (!a.from.empty()) data::check_not_an_input(out, "--out", {{a.from, "the --from file"}});
 
   cal::CalibrationConfig cfg;
   if (!a.from.empty()) cfg = cal::read_calibration_config(a.from);

@@ -5,13 +5,16 @@
 #include <string>
 
 #include "commands.h"
+#include "kolsky/data/atomic_file.h"
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/case_transaction.h"
 #include "kolsky/data/error.h"
+#include "kolsky/data/physical_ranges.h"
 #include "kolsky/data/scenario.h"
 #include "kolsky/solver/case_output.h"
 #include "kolsky/solver/mesh.h"
 #include "kolsky/solver/model.h"
+#include "output_checks.h"
 
 namespace kolsky::pipelines {
 namespace {
@@ -26,10 +29,19 @@ struct MeshArgs {
 
 void run_mesh(const MeshArgs& a) {
   data::Scenario s = data::load_scenario(a.scenario);
+  check_finite_flag(a.element_size_mm, "--element-size-mm");
+  data::check_output_path(a.out, "--out");
+  data::check_not_an_input(a.out, "--out", {{a.scenario, "the scenario"}});
+  if (!a.msh.empty()) {
+    data::check_output_path(a.msh, "--msh");
+    data::check_not_an_input(a.msh, "--msh", {{a.scenario, "the scenario"}, {a.out, "--out"}});
+  }
   if (a.element_size_mm < 0.0) {
     throw data::InputError("", 0, "--element-size-mm", "must be positive");
   }
   if (a.element_size_mm > 0.0) s.mesh.max_element_size_m = a.element_size_mm * 1e-3;
+  data::check_mesh_budget(s.specimen, s.mesh,
+                          a.element_size_mm > 0.0 ? "--element-size-mm" : a.scenario);
   solver::MeshOptions mo;
   mo.verbose = a.verbose;
   mo.msh_file = a.msh;

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "kolsky/data/atomic_file.h"
 #include "kolsky/pipelines/report.h"
 
 namespace kolsky::pipelines {
@@ -21,6 +22,7 @@ void add_report_command(CLI::App& app) {
   cmd->add_option("--out", a->out, "Folder for report.html and figures/")->required();
   cmd->add_option("--frames", a->frames, "Camera frames for the field comparisons")->delimiter(',');
   cmd->callback([a] {
+    data::check_output_folder(a->out, "--out");
     const ReportSummary s = write_report(a->case_path, a->out, ReportOptions{a->frames});
     std::cout << "report: " << s.sections.size() << " sections, " << s.figures.size()
               << " figures, " << s.missing.size() << " items missing\n";

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "kolsky/data/physical_ranges.h"
 #include "kolsky/data/scenario.h"
 
 namespace kolsky::pipelines {
@@ -13,6 +14,7 @@ namespace {
 
 void check(const std::string& file) {
   const data::Scenario s = data::load_scenario(file);
+  for (const auto& w : data::physical_warnings(s)) std::cerr << file << ": warning: " << w << "\n";
   std::size_t assumed = 0;
   for (const auto& r : s.resolved) assumed += r.assumed ? 1 : 0;
   std::cout << file << ": ok (" << s.name << "; " << s.specimen.flaws.size() << " flaws, "

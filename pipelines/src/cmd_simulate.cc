@@ -17,6 +17,7 @@
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/case_transaction.h"
 #include "kolsky/data/error.h"
+#include "kolsky/data/physical_ranges.h"
 #include "kolsky/data/scenario.h"
 #include "kolsky/pipelines/progress.h"
 #include "kolsky/solver/case_output.h"
@@ -101,6 +102,7 @@ void run_simulate(const SimulateArgs& a) {
   a.interfaces.append_overrides(&overrides);
   if (!overrides.empty()) s = data::override_scenario(s, overrides);
 
+  for (const auto& w : data::physical_warnings(s)) std::cerr << "simulate: warning: " << w << "\n";
   report_scenario_change(a.out, s, "/setup and /simulation");
   const solver::Mesh mesh = solver::mesh_specimen(s.specimen, s.mesh);
   const solver::Model model = solver::build_model(mesh, s.material, s.mesh, s.specimen.thickness_m);

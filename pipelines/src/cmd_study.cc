@@ -486,6 +486,9 @@ void write_summaries(const fs::path& out, const std::vector<SceneRow>& rows) {
 }
 
 void run_study(const StudyArgs& a) {
+  check_finite_flag(a.element_size_mm, "--element-size-mm");
+  check_finite_flag(a.end_time_us, "--end-time-us");
+  data::check_output_folder(a.out, "--out");
   if (!(a.element_size_mm > 0.0))
     throw data::InputError("", 0, "--element-size-mm", "must be positive");
   if (!(a.end_time_us > 0.0)) throw data::InputError("", 0, "--end-time-us", "must be positive");

@@ -1,11 +1,15 @@
 // `kolsky synth S.toml --out CASE.h5 --frames DIR`: a synthetic experiment from a simulation.
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "commands.h"
+#include "kolsky/data/atomic_file.h"
+#include "kolsky/data/error.h"
 #include "kolsky/data/scenario.h"
 #include "kolsky/pipelines/progress.h"
 #include "kolsky/pipelines/synthetic_experiment.h"
+#include "output_checks.h"
 
 namespace kolsky::pipelines {
 
@@ -43,8 +47,21 @@ void add_synth_command(CLI::App& app) {
     if (a->element_size_mm > 0.0)
       overrides.push_back({"mesh.max_element_size_mm", a->element_size_mm});
     if (a->end_time_us > 0.0) overrides.push_back({"output.end_time_us", a->end_time_us});
+    check_finite_flag(a->element_size_mm, "--element-size-mm");
+    check_finite_flag(a->end_time_us, "--end-time-us");
     data::Scenario s = data::load_scenario(a->scenario);
     if (!overrides.empty()) s = data::override_scenario(s, overrides);
+    // Outputs checked before the truth run: none may name the scenario or another output.
+    data::check_output_path(a->out, "--out");
+    data::check_not_an_input(a->out, "--out", {{a->scenario, "the scenario"}});
+    data::check_output_folder(a->frames, "--frames");
+    if (!a->truth.empty()) {
+      data::check_output_path(a->truth, "--truth");
+      data::check_not_an_input(a->truth, "--truth", {{a->scenario, "the scenario"}});
+      if (std::filesystem::absolute(a->truth) == std::filesystem::absolute(a->out)) {
+        throw data::InputError("", 0, "--truth", "names the same file as --out");
+      }
+    }
     a->options.case_path = a->out;
     a->options.frames_dir = a->frames;
     a->options.truth_case_path = a->truth;

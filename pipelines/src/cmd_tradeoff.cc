@@ -26,6 +26,7 @@ struct TradeoffArgs {
 void run(const TradeoffArgs& a) {
   if (a.threads < 1) throw data::InputError("", 0, "--threads", "must be at least 1");
   const fs::path out = a.out;
+  data::check_output_folder(out, "--out");
   fs::path scenario_path = a.scenario;
   if (scenario_path.empty()) {
     // The demo's embedded Specimen III at 100 MPa, written out so the input is visible.

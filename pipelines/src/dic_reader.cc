@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
+
+#include "kolsky/data/error.h"
 
 namespace kolsky::pipelines::detail {
 
@@ -25,6 +29,41 @@ std::optional<DicFields> read_dic(const data::CaseReader& r) {
   const auto valid = r.read_matrix("/dic/valid");
   const auto times = r.read_vector("/dic/frame_time_s");
   const auto frames = r.read_int_vector("/dic/camera_frame");
+  // Shapes: u, v and valid are frames x points, with one point per x_px entry and one frame per
+  // frame_time_s and camera_frame entry. A file that disagrees is named, not read past.
+  const auto n = static_cast<Eigen::Index>(d.x_px.size());
+  const auto bad = [&](const std::string& dataset, const std::string& what) {
+    return data::CaseFileError(r.path().string() + ": dataset " + dataset + " " + what);
+  };
+  const auto shape = [](const data::RowMatrixXd& m) {
+    return std::to_string(m.rows()) + " x " + std::to_string(m.cols());
+  };
+  if (n == 0) throw bad("/dic/x_px", "is empty: no DIC grid points");
+  if (d.y_px.size() != d.x_px.size()) {
+    throw bad("/dic/y_px",
+              "has " + std::to_string(d.y_px.size()) + " points, /dic/x_px " + std::to_string(n));
+  }
+  if (u.rows() == 0 || u.cols() == 0) {
+    throw bad("/dic/u_px", "is empty (" + shape(u) + "): no DIC frames to compare");
+  }
+  if (u.cols() != n) {
+    throw bad("/dic/u_px", "is " + shape(u) + " (frames x points), but the grid has " +
+                               std::to_string(n) + " points (transposed or from another grid?)");
+  }
+  for (const auto& [name, m] : {std::pair<std::string, const data::RowMatrixXd*>{"/dic/v_px", &v},
+                                {"/dic/valid", &valid}}) {
+    if (m->rows() != u.rows() || m->cols() != u.cols()) {
+      throw bad(name, "is " + shape(*m) + ", /dic/u_px " + shape(u) + " (frames x points)");
+    }
+  }
+  if (times.size() != static_cast<std::size_t>(u.rows())) {
+    throw bad("/dic/frame_time_s", "has " + std::to_string(times.size()) + " times for the " +
+                                       std::to_string(u.rows()) + " frames of /dic/u_px");
+  }
+  if (frames.size() != static_cast<std::size_t>(u.rows())) {
+    throw bad("/dic/camera_frame", "has " + std::to_string(frames.size()) + " entries for the " +
+                                       std::to_string(u.rows()) + " frames of /dic/u_px");
+  }
   for (Eigen::Index f = 0; f < u.rows(); ++f) {
     DicFrame fr;
     fr.camera_frame = static_cast<int>(frames[static_cast<std::size_t>(f)]);

@@ -1,8 +1,11 @@
 // Report section: the three pulses, stress-strain, strain rate and equilibrium (Eqs. 11-13),
 // measured (/experiment/pulses) against simulated (/simulation/gauges put through the same
 // analysis, bar/pulse_analysis.h).
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <optional>
+#include <string>
 
 #include "kolsky/bar/pulse_analysis.h"
 #include "report_builder.h"
@@ -21,18 +24,58 @@ std::vector<double> scaled(const std::vector<double>& v, double f) {
   return out;
 }
 
-std::optional<Curves> measured(const data::CaseReader& r) {
+// A stored history the plots can use: 1-D, one value per time sample, not all NaN. Otherwise
+// empty, with `why` naming the dataset and what is wrong with it.
+std::optional<std::vector<double>> history(const data::CaseReader& r, const std::string& dataset,
+                                           std::size_t samples, std::string* why) {
+  if (!r.exists(dataset)) {
+    *why = dataset + " is missing";
+    return std::nullopt;
+  }
+  const auto dims = r.shape(dataset);
+  if (dims.size() != 1) {
+    *why = dataset + " is " + std::to_string(dims.size()) + "-D, not one value per sample";
+    return std::nullopt;
+  }
+  auto v = r.read_vector(dataset);
+  if (v.size() != samples) {
+    *why = dataset + " has " + std::to_string(v.size()) + " samples, time_s " +
+           std::to_string(samples);
+    return std::nullopt;
+  }
+  if (std::none_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); })) {
+    *why = dataset + " holds no finite value";
+    return std::nullopt;
+  }
+  return v;
+}
+
+std::optional<Curves> measured(const data::CaseReader& r, std::string* why) {
   const std::string g = "/experiment/pulses/";
-  if (!r.exists(g + "stress_Pa")) return std::nullopt;
+  if (!r.exists(g + "stress_Pa")) {
+    *why = "/experiment/pulses: processed gauge pulses (kolsky pulses)";
+    return std::nullopt;
+  }
+  std::string problem;
+  const auto time = history(
+      r, g + "time_s", r.exists(g + "time_s") ? r.read_vector(g + "time_s").size() : 0, &problem);
   Curves c;
-  c.time_us = scaled(r.read_vector(g + "time_s"), 1e6);
-  c.eps_i = r.read_vector(g + "eps_i");
-  c.eps_r = r.read_vector(g + "eps_r");
-  c.eps_t = r.read_vector(g + "eps_t");
-  c.stress_MPa = scaled(r.read_vector(g + "stress_Pa"), 1e-6);
-  c.strain = r.read_vector(g + "strain");
-  c.rate = r.read_vector(g + "strain_rate_per_s");
-  c.equilibrium = r.read_vector(g + "equilibrium");
+  std::vector<double>* targets[] = {&c.eps_i,  &c.eps_r, &c.eps_t,      &c.stress_MPa,
+                                    &c.strain, &c.rate,  &c.equilibrium};
+  const char* names[] = {"eps_i",      "eps_r", "eps_t", "stress_Pa", "strain", "strain_rate_per_s",
+                         "equilibrium"};
+  if (time) {
+    c.time_us = scaled(*time, 1e6);
+    for (std::size_t k = 0; k < std::size(names) && problem.empty(); ++k) {
+      if (auto h = history(r, g + names[k], time->size(), &problem)) *targets[k] = std::move(*h);
+    }
+  }
+  if (!problem.empty()) {
+    *why =
+        "/experiment/pulses is not usable (" + problem + "); the measured pulses are not plotted";
+    return std::nullopt;
+  }
+  c.stress_MPa = scaled(c.stress_MPa, 1e-6);
   c.peak_stress_Pa = r.attribute_double("/experiment/pulses", "peak_stress_Pa");
   c.strain_at_peak = r.attribute_double("/experiment/pulses", "strain_at_peak");
   c.rate_mean = r.attribute_double("/experiment/pulses", "mean_strain_rate_per_s");
@@ -93,10 +136,10 @@ std::optional<Curves> simulated(const data::CaseReader& r, std::string* why) {
 
 void report_pulses(const data::CaseReader& reader, ReportBuilder& out) {
   out.section("pulses", "Bar pulses, stress and strain (Eqs. 11-13)");
-  const auto m = measured(reader);
-  std::string why;
+  std::string why_measured, why;
+  const auto m = measured(reader, &why_measured);
   const auto s = simulated(reader, &why);
-  if (!m) out.missing("/experiment/pulses: processed gauge pulses (kolsky pulses)");
+  if (!m) out.missing(why_measured);
   if (!s) out.missing(why);
   if (!m && !s) {
     out.paragraph("Neither measured nor simulated pulses are stored.");

@@ -72,6 +72,8 @@ class CaseReader {
   std::vector<std::string> read_strings(const std::string& dataset_path) const;
   std::string read_text(const std::string& dataset_path) const;
   std::string unit(const std::string& dataset_path) const;
+  // The dataset's dimensions (empty for a scalar).
+  std::vector<std::uint64_t> shape(const std::string& dataset_path) const;
   double attribute_double(const std::string& object_path, const std::string& name) const;
   std::int64_t attribute_int(const std::string& object_path, const std::string& name) const;
   std::string attribute_string(const std::string& object_path, const std::string& name) const;
