@@ -1,11 +1,14 @@
 #include "test_support.h"
 
+#include <sys/mount.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
 #include <atomic>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -24,6 +27,24 @@ ScratchDir::ScratchDir(const std::string& tag) {
 ScratchDir::~ScratchDir() {
   std::error_code ignored;
   std::filesystem::remove_all(path_, ignored);
+}
+
+ScratchMount::ScratchMount(const std::string& tag, std::size_t size_bytes) : dir_(tag) {
+  const std::string options = "size=" + std::to_string(size_bytes) + ",mode=0777";
+  if (::mount("tmpfs", dir_.path().c_str(), "tmpfs", 0, options.c_str()) == 0) {
+    mounted_ = true;
+  } else {
+    why_ = std::string("mounting a tmpfs was refused: ") + std::strerror(errno);
+  }
+}
+
+ScratchMount::~ScratchMount() {
+  if (mounted_) ::umount2(dir_.path().c_str(), MNT_DETACH);
+}
+
+bool ScratchMount::make_read_only() {
+  return mounted_ &&
+         ::mount("tmpfs", dir_.path().c_str(), "tmpfs", MS_REMOUNT | MS_RDONLY, nullptr) == 0;
 }
 
 CommandResult run_kolsky(const std::string& arguments) {

@@ -19,6 +19,28 @@ class ScratchDir {
   std::filesystem::path path_;
 };
 
+// A small tmpfs mounted on a fresh folder (a full disk, or with read_only a read-only folder),
+// unmounted when the object dies. Mounting needs root (CI runs as root); when it is refused,
+// mounted() is false and why() says so, and tests fall back or skip.
+class ScratchMount {
+ public:
+  ScratchMount(const std::string& tag, std::size_t size_bytes);
+  ~ScratchMount();
+  ScratchMount(const ScratchMount&) = delete;
+  ScratchMount& operator=(const ScratchMount&) = delete;
+  bool mounted() const { return mounted_; }
+  const std::string& why() const { return why_; }
+  // Remounts read-only (files stay readable); false if refused.
+  bool make_read_only();
+  const std::filesystem::path& path() const { return dir_.path(); }
+  std::filesystem::path operator/(const std::string& name) const { return dir_ / name; }
+
+ private:
+  ScratchDir dir_;
+  bool mounted_ = false;
+  std::string why_;
+};
+
 struct CommandResult {
   int exit_code = 0;
   std::string output;  // stdout and stderr together
