@@ -34,6 +34,8 @@ void report_scenario_change(const std::filesystem::path& case_path, const data::
       if (replaced_groups.find(g) != std::string::npos) continue;
       if (!reader.list(g).empty()) kept.push_back(g);
     }
+    // The same scenario with other values and no other stage's data: nothing to warn about.
+    if (old_name == scenario.name && kept.empty()) return;
     std::string keeps;
     for (const auto& k : kept) keeps += (keeps.empty() ? "" : ", ") + k;
     std::cerr << "kolsky: note: " << case_path.string() << " holds scenario '" << old_name << "'"
