@@ -151,8 +151,13 @@ std::string finished_or_empty(H5::H5File& file, const std::string& group) {
   H5::Group g = file.openGroup(group);
   if (!g.attrExists("termination")) return "";
   std::string value;
-  H5::Attribute a = g.openAttribute("termination");
-  a.read(a.getStrType(), value);
+  try {
+    H5::Attribute a = g.openAttribute("termination");
+    if (a.getTypeClass() != H5T_STRING) return "";
+    a.read(a.getStrType(), value);
+  } catch (const H5::Exception&) {
+    return "";  // not Kolsky's attribute: the group is not a finished result
+  }
   return value;
 }
 }  // namespace
