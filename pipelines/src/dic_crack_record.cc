@@ -1,43 +1,18 @@
 #include "dic_crack_record.h"
 
-#include <unistd.h>
-
 #include <cmath>
-#include <fstream>
 #include <iomanip>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
-#include "kolsky/data/error.h"
+#include "kolsky/data/atomic_file.h"
 
 namespace kolsky::pipelines {
 namespace {
 
 namespace fs = std::filesystem;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// Writes `text` to `path` through a temporary beside it and a rename, so that a reader never
-// sees half a file.
-void write_file(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::error_code ignored;
-      fs::remove(tmp, ignored);
-      throw data::InputError(path.string(), 0, "", "cannot write (disk full or no permission?)");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw data::InputError(path.string(), 0, "", "cannot write: " + ec.message());
-  }
-}
 
 }  // namespace
 
@@ -167,8 +142,8 @@ void DicCrackRecord::write_csv(const fs::path& directory) const {
     t << ',' << track.threshold_px << ',' << last.frame << ',' << last.path.length_px << ','
       << last.path.max_jump_px << '\n';
   }
-  write_file(directory / "cracks.csv", v.str());
-  write_file(directory / "crack_tracks.csv", t.str());
+  data::write_file_atomically(directory / "cracks.csv", v.str());
+  data::write_file_atomically(directory / "crack_tracks.csv", t.str());
 }
 
 void DicCrackRecord::draw(cv::Mat& picture, int frame) const {
