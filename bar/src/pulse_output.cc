@@ -255,7 +255,9 @@ void write_gauges_group(data::CaseTransaction& transaction, const GaugeRecordInf
 
 void write_pulses_group(data::CaseTransaction& transaction, const PulseResult& r,
                         const SpecimenSection& specimen, const std::string& gauges_group) {
-  transaction.replace("/experiment/pulses", [&](data::GroupWriter& w) {
+  // The writer runs at commit(), after this returns: `gauges_group` may be a temporary (a
+  // string literal at the call), so it is copied; `r` and `specimen` are the caller's.
+  transaction.replace("/experiment/pulses", [&, gauges_group](data::GroupWriter& w) {
     const auto& h = r.histories;
     const auto names = pulses_csv_columns(h);
     const auto cols = csv_data(h);
