@@ -34,6 +34,8 @@ struct CrackCase {
   int size_px = 256;
   int bit_depth = 8;
   std::uint64_t speckle_seed = 7;
+  // The speckle: test_speckle()'s (about 3 px spots, dense) unless changed.
+  double spot_sigma_px = 0.9, spots_per_px2 = 0.15;
 
   double nx() const { return -std::sin(angle_rad); }
   double ny() const { return std::cos(angle_rad); }
@@ -91,7 +93,10 @@ struct CrackImages {
 };
 
 inline CrackImages render_crack_case(const CrackCase& c) {
-  const SpecklePattern pattern(test_speckle(c.size_px, c.speckle_seed));
+  SpeckleOptions speckle = test_speckle(c.size_px, c.speckle_seed);
+  speckle.spot_sigma_px = c.spot_sigma_px;
+  speckle.spots_per_px2 = c.spots_per_px2;
+  const SpecklePattern pattern(speckle);
   RenderOptions r;
   r.width_px = r.height_px = c.size_px;
   r.supersampling = 3;

@@ -133,7 +133,7 @@ TEST(Discontinuity, IntactFieldIsUntouched) {
 // 0.5-2 px; 1 or 2 % noise; other speckles), with and without the pass. Run by hand:
 //   build/tests/kolsky_dic_tests --gtest_filter='DiscontinuitySweep.*'
 //   --gtest_also_run_disabled_tests
-TEST(DiscontinuitySweep, DISABLED_Table) {
+void sweep(void (*speckle)(CrackCase&)) {
   std::uint64_t state = 2026;
   auto uniform = [&] {
     state = state * 6364136223846793005ULL + 1442695040888963407ULL;
@@ -166,6 +166,7 @@ TEST(DiscontinuitySweep, DISABLED_Table) {
       c.has_tip = true;
       c.tip_along_px = 30.0 * (uniform() - 0.5);
     }
+    speckle(c);
     if (const char* only = std::getenv("KOLSKY_SWEEP_CASE"); only && std::atoi(only) != n) continue;
     const Outcome r = run_case(c);
     Total& t = totals[kind][tip];
@@ -193,6 +194,20 @@ TEST(DiscontinuitySweep, DISABLED_Table) {
                   100.0 * t.recovered_on / std::max(1, t.near), t.far_lost, t.far);
     }
   }
+}
+
+TEST(DiscontinuitySweep, DISABLED_Table) {
+  sweep([](CrackCase&) {});
+}
+
+// The same cases on a coarser, sparser speckle (spots of sigma 1.6 px at 0.06 per px^2, about
+// 2.5 times the default's size, 12-bit): the pass is weaker there (docs/validation.md).
+TEST(DiscontinuitySweep, DISABLED_TableCoarseSpeckle) {
+  sweep([](CrackCase& c) {
+    c.spot_sigma_px = 1.6;
+    c.spots_per_px2 = 0.06;
+    c.bit_depth = 12;
+  });
 }
 
 }  // namespace
