@@ -195,8 +195,8 @@ TEST(Fault, KillsDuringSimulateLeaveTheOldOrTheNewResult) {
   for (const auto& name : entries(dir.path())) {
     EXPECT_TRUE(name == "c.h5" || name == "c.simulation.xdmf") << name << " left behind";
   }
-  std::cout << "simulate kills: " << kKillTrials << " over a " << run_s << " s run (old result " << old_seen << ", new "
-            << new_seen << ", mixed 0)\n";
+  std::cout << "simulate kills: " << kKillTrials << " over a " << run_s << " s run (old result "
+            << old_seen << ", new " << new_seen << ", mixed 0)\n";
 }
 
 TEST(Fault, SimulateOntoAnotherScenarioSaysWhatItKeeps) {

@@ -52,7 +52,8 @@ class GroupWriter {
 };
 
 // Replaces `group_path` (e.g. "/simulation" or "/experiment/pulses"; it must lie in one of the
-// six stage groups: /setup, /experiment, /dic, /simulation, /calibration, /comparison) with what `write` puts in it. Creates the file if absent.
+// six stage groups: /setup, /experiment, /dic, /simulation, /calibration, /comparison) with what
+// `write` puts in it. Creates the file if absent.
 void update_case_file(const std::filesystem::path& path, const std::string& group_path,
                       const std::function<void(GroupWriter&)>& write);
 
