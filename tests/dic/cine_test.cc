@@ -84,26 +84,12 @@ CineFile cine(int bits, bool top_down = false, std::uint32_t rate = 20000) {
   return f;
 }
 
-class Cine : public ::testing::Test {
+class Cine : public testing::ContainerTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("kolsky_cine_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  Cine() : ContainerTest("kolsky_cine_") {}
   static std::string error_of(const fs::path& file) {
-    try {
-      read_container_info(file);
-      read_container_frame(file, kFrames - 1, nullptr);
-    } catch (const data::InputError& e) {
-      return e.what();
-    }
-    return "";
+    return ContainerTest::error_of(file, kFrames - 1);
   }
-  fs::path dir_;
 };
 
 TEST_F(Cine, EveryDepthBothRowOrders) {

@@ -1,6 +1,8 @@
 #pragma once
 // Test files assembled byte by byte from a format's published description (never by a
 // Kolsky writer): little-endian fields put at absolute offsets, the file grown as needed.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <filesystem>
@@ -9,7 +11,39 @@
 #include <string>
 #include <vector>
 
+#include "kolsky/data/error.h"
+#include "kolsky/dic/camera_files.h"
+
 namespace kolsky::dic::testing {
+
+// A scratch folder per test (NAME_TEST under the temporary directory), and the message a
+// container reader throws for a file.
+class ContainerTest : public ::testing::Test {
+ protected:
+  explicit ContainerTest(std::string prefix) : prefix_(std::move(prefix)) {}
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           (prefix_ + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  // The message of the InputError reading `file` (its info, then frame `last_frame`) throws;
+  // "" when it reads.
+  static std::string error_of(const std::filesystem::path& file, int last_frame) {
+    try {
+      read_container_info(file);
+      read_container_frame(file, last_frame, nullptr);
+    } catch (const data::InputError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  std::filesystem::path dir_;
+
+ private:
+  std::string prefix_;
+};
 
 class Bytes {
  public:

@@ -24,16 +24,9 @@ using testing::test_frame16;
 constexpr int kWidth = 10, kHeight = 6, kFrames = 3;  // 10 x 6 x 10 bits ends on a byte
 constexpr double kTimeTolerance_s = 1e-15;
 
-class Mraw : public ::testing::Test {
+class Mraw : public testing::ContainerTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("kolsky_mraw_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  Mraw() : ContainerTest("kolsky_mraw_") {}
   // Frames at `bits` (values below 2^bits) packed into NAME.mraw; returns them.
   std::vector<cv::Mat> write_mraw(const std::string& name, int bits, int frames = kFrames) {
     std::vector<cv::Mat> out;
@@ -59,16 +52,7 @@ class Mraw : public ::testing::Test {
         << "EffectiveBit Side : Lower\r\n"
         << extra << "\r\n";
   }
-  static std::string error_of(const fs::path& file) {
-    try {
-      read_container_info(file);
-      read_container_frame(file, 0, nullptr);
-    } catch (const data::InputError& e) {
-      return e.what();
-    }
-    return "";
-  }
-  fs::path dir_;
+  static std::string error_of(const fs::path& file) { return ContainerTest::error_of(file, 0); }
 };
 
 TEST_F(Mraw, EveryDepthFromTheCih) {

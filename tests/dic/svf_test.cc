@@ -36,27 +36,12 @@ const std::string kSetupXml =
     "<FrameRate>5000000</FrameRate><BitDepth>10</BitDepth><Exposure unit=\"ns\">100</Exposure>"
     "<TriggerDelay>2 us</TriggerDelay></Acquisition></Setup>";
 
-class Svf : public ::testing::Test {
+class Svf : public testing::ContainerTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("kolsky_svf_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  // The message of the InputError reading `file` throws; "" when it reads.
+  Svf() : ContainerTest("kolsky_svf_") {}
   static std::string error_of(const fs::path& file) {
-    try {
-      read_container_info(file);
-      read_container_frame(file, kFrames - 1, nullptr);
-    } catch (const data::InputError& e) {
-      return e.what();
-    }
-    return "";
+    return ContainerTest::error_of(file, kFrames - 1);
   }
-  fs::path dir_;
 };
 
 TEST_F(Svf, PublishedLayoutFramesAtTheirOwnOffsets) {
