@@ -219,12 +219,16 @@ void run(const DicArgs& a) {
 
   // Frame times.
   std::vector<double> times;
+  // The camera's own times (camera_files.h), when the reference and every frame come from
+  // containers that give them; an explicit --frame-rate-Hz or --frame-times wins.
+  std::optional<std::vector<double>> from_containers;
+  if (a.frame_times.empty() && a.frame_rate_Hz <= 0) {
+    from_containers = container_times(ref_source, frames);
+  }
+  const bool times_from_camera = from_containers.has_value();
   if (!a.frame_times.empty()) {
     times = dic::read_frame_times(a.frame_times, static_cast<int>(frames.size()) + 1);
-  } else if (auto from_containers = container_times(ref_source, frames);
-             a.frame_rate_Hz <= 0 && from_containers) {
-    // The camera's own times (camera_files.h), when the reference and every frame come from
-    // containers that give them; an explicit --frame-rate-Hz or --frame-times wins.
+  } else if (times_from_camera) {
     times = std::move(*from_containers);
     std::cout << "kolsky dic: frame times from the camera file(s)";
     if (scenario && scenario->camera.frame_rate_Hz > 0)
@@ -241,8 +245,6 @@ void run(const DicArgs& a) {
                 : std::vector<double>();
   }
 
-  const bool times_from_camera = a.frame_times.empty() && a.frame_rate_Hz <= 0 &&
-                                 container_times(ref_source, frames).has_value();
   check_dic_request({reference.cols, reference.rows, frames.size(), a.seed_px, a.png_frames, times,
                      !a.frame_times.empty() ? "--frame-times"
                      : times_from_camera    ? "the camera file's frame times"
