@@ -35,6 +35,7 @@ bool Options::validate(std::string* error) const {
   if (!(discontinuity_margin_px >= 0.0 && discontinuity_margin_px < subset_radius_px)) {
     return fail("discontinuity_margin_px must lie in [0, subset radius)");
   }
+  if (!(max_displacement_sd_px >= 0.0)) return fail("max_displacement_sd_px must be >= 0");
   if (num_threads < 1) return fail("num_threads must be at least 1");
   return true;
 }
@@ -67,6 +68,8 @@ const char* status_name(PointStatus status) {
       return "no_texture";
     case PointStatus::discontinuity:
       return "discontinuity";
+    case PointStatus::imprecise:
+      return "imprecise";
   }
   return "unknown";
 }
@@ -457,6 +460,28 @@ bool flat_reference_subset(const detail::ReferenceData& ref, double x_px, double
   for (double v : values) ss += (v - mean) * (v - mean);
   return !(std::sqrt(ss) > 1e-9 * static_cast<double>(count));
 }
+
+// Marks `imprecise` the valid points whose displacement_sd_px exceeds both max_sd_px and twice
+// the frame's median (Options::max_displacement_sd_px); returns that median (0 without valid
+// points). max_sd_px = 0 marks none.
+double flag_imprecise_points(double max_sd_px, Field& field) {
+  std::vector<double> sd;
+  for (const auto& p : field.solution) {
+    if (p) sd.push_back(p->displacement_sd_px);
+  }
+  if (sd.empty()) return 0.0;
+  std::nth_element(sd.begin(), sd.begin() + sd.size() / 2, sd.end());
+  const double median = sd[sd.size() / 2];
+  if (!(max_sd_px > 0.0)) return median;
+  const double bound = std::max(max_sd_px, 2.0 * median);
+  for (std::size_t k = 0; k < field.solution.size(); ++k) {
+    if (field.solution[k] && field.solution[k]->displacement_sd_px > bound) {
+      field.status[k] = PointStatus::imprecise;
+      field.solution[k].reset();
+    }
+  }
+  return median;
+}
 }  // namespace
 
 FrameResult Correlator::correlate(const cv::Mat& deformed, const Field* previous) const {
@@ -575,6 +600,7 @@ FrameResult Correlator::correlate(const cv::Mat& deformed, const Field* previous
     s.points_recovered = pass.recovered;
     s.points_invalidated = pass.invalidated;
   }
+  s.median_displacement_sd_px = flag_imprecise_points(m.options.max_displacement_sd_px, field);
   s.points = static_cast<int>(n);
   s.units = units;
   long long iterations = 0;
@@ -604,6 +630,7 @@ FrameResult Correlator::correlate(const cv::Mat& deformed, const Field* previous
     msg << " (discontinuity pass: " << s.points_split << " split at a crack, " << s.points_recovered
         << " recovered, " << s.points_invalidated << " invalidated)";
   }
+  if (valid > 0) msg << "; median displacement sd " << s.median_displacement_sd_px << " px";
   msg << "; " << s.units_seeded << " of " << units << " propagation units seeded ("
       << s.seeds_accepted << " seeds, " << s.seeds_tried << " tried)";
   s.message = msg.str();

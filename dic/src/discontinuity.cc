@@ -7,6 +7,10 @@
 #include <limits>
 #include <optional>
 
+#include <Eigen/Dense>
+#include <cstdio>
+#include <cstdlib>
+
 namespace kolsky::dic::detail {
 namespace {
 
@@ -23,7 +27,7 @@ constexpr double kMinJumpPx = 0.1;
 // Clean points are checked for neighbours straddling a jump only above this fraction of the
 // frame's noise level (squared): a subset that straddles even a faint jump fits a little worse
 // than the noise (1.9 on the sweep's tips), while most of an intact field lies below.
-constexpr double kSpreadCheckRatio = 1.2;
+constexpr double kSpreadCheckRatio = 0.0;
 // A suspect with one-sided neighbours stays valid when it agrees with them within this.
 constexpr double kAgreePx = 0.1;
 // The jump measured across a split agrees with the neighbours' within this fraction of the
@@ -50,6 +54,10 @@ constexpr double kRecoverAgreePx = 0.1;
 // side's motion.
 constexpr double kSplitAgreeFraction = 0.3;
 constexpr double kSplitAgreeOffsetPx = 0.05;
+// The neighbours' side labels are spatially separated when the discriminant classifies at
+// least this fraction of them; a centre this far from its zero line has a sure side.
+constexpr double kSpatialAgreement = 0.9;
+constexpr double kSpatialSideSurePx = 3.0;
 // A centre closer than this to the line has no side.
 constexpr double kCentreOnLinePx = 1.5;
 // Without clean neighbours a suspect stays valid only below this multiple of the noise level.
@@ -60,7 +68,7 @@ constexpr double kLineBinPx = 0.5;
 // A split must move at least this many pixels to the other side, and lower the residual sum by
 // at least this many noise variances per pixel moved.
 constexpr int kMinSplitPixels = 10;
-constexpr double kMinGainPerPixel = 1.0;
+constexpr double kMinGainPerPixel = 0.25;
 // The line's position is uncertain over the cuts whose cost is within this many noise
 // variances of the best one; the centre must lie outside that band by kCentreOnLinePx, and the
 // kept pixels outside it by the margin.
@@ -95,6 +103,15 @@ struct Decision {
   bool split = false;
   bool has_site = false;
   CrackSite site;
+};
+
+// Where the candidate's centre lies relative to the crack as the neighbours' positions place
+// it: the least-squares linear discriminant of the neighbours' side labels (+1 for side B, -1
+// for A) over their positions, whose zero line estimates the crack.
+struct SpatialSide {
+  bool reliable = false;     // the discriminant separates the two sides' neighbours
+  int side = 0;              // 0: A, 1: B
+  double distance_px = 0.0;  // from the centre to the estimated crack line
 };
 
 struct Line {
@@ -239,7 +256,36 @@ class Pass {
       const Prediction*& r = rep[c];
       if (outer && (!r || around[a].distance < r->distance)) r = &around[a];
     }
-    return split(k, rep[0]->p, rep[1]->p, distinct, within, ws);
+    const SpatialSide where = spatial_side(k, around, side);
+    return split(k, rep[0]->p, rep[1]->p, distinct, within, where, ws);
+  }
+
+  // The linear discriminant of side[] over the positions of `around` relative to k's centre.
+  SpatialSide spatial_side(int k, const std::vector<Prediction>& around,
+                           const std::vector<int>& side) const {
+    SpatialSide out;
+    Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    const double xc = grid_.x_px[k], yc = grid_.y_px[k];
+    for (std::size_t i = 0; i < around.size(); ++i) {
+      const int q = around[i].point;
+      const Eigen::Vector3d row(1.0, grid_.x_px[q] - xc, grid_.y_px[q] - yc);
+      a += row * row.transpose();
+      b += row * (side[i] == 1 ? 1.0 : -1.0);
+    }
+    const Eigen::Vector3d w = a.ldlt().solve(b);
+    const double slope = std::hypot(w[1], w[2]);
+    if (!w.allFinite() || !(slope > 0.0)) return out;
+    int agree = 0;
+    for (std::size_t i = 0; i < around.size(); ++i) {
+      const int q = around[i].point;
+      const double f = w[0] + w[1] * (grid_.x_px[q] - xc) + w[2] * (grid_.y_px[q] - yc);
+      agree += (f > 0.0) == (side[i] == 1);
+    }
+    out.reliable = agree >= kSpatialAgreement * around.size();
+    out.side = w[0] > 0.0 ? 1 : 0;
+    out.distance_px = std::abs(w[0]) / slope;
+    return out;
   }
 
   std::vector<Prediction> predictions(int k) const {
@@ -425,9 +471,23 @@ class Pass {
   // level, kAgreePx above it, or kScatterAgree times the RMS scatter of the neighbours' motions
   // within a side when that is larger: strong strain gradients carry less exactly).
   Decision one_side_of_two(const std::optional<PointSolution>& own, const ShapeParameters& pa,
-                           const ShapeParameters& pb, bool distinct, double scatter) const {
+                           const ShapeParameters& pb, bool distinct, double scatter,
+                           const SpatialSide& where) const {
     Decision d;
     if (!own) return d;
+    // The neighbours' positions put the centre on one side: a fit that follows the other side's
+    // motion, or (for a subset the estimated crack crosses) strays from its own side's by more
+    // than the silent-error bound, is not trusted.
+    if (where.reliable && where.distance_px >= kSpatialSideSurePx) {
+      const ShapeParameters& mine = where.side == 1 ? pb : pa;
+      const ShapeParameters& other = where.side == 1 ? pa : pb;
+      const double to_mine = gap(own->p, mine);
+      if (!(to_mine < gap(own->p, other)) ||
+          (where.distance_px < o_.subset_radius_px && to_mine > kRecoverAgreePx)) {
+        d.kind = Decision::Kind::invalidate;
+        return d;
+      }
+    }
     const double ju = pb.u - pa.u, jv = pb.v - pa.v;
     const double t = ((own->p.u - pa.u) * ju + (own->p.v - pa.v) * jv) / (ju * ju + jv * jv);
     const bool compromise = distinct && std::abs(t - 0.5) < kCompromiseHalfWidth;
@@ -461,7 +521,7 @@ class Pass {
   }
 
   Decision split(int k, const ShapeParameters& pa, const ShapeParameters& pb, bool distinct,
-                 double scatter, Workspace& ws) const {
+                 double scatter, const SpatialSide& where, Workspace& ws) const {
     Decision d;
     const int xc = grid_.x_px[k], yc = grid_.y_px[k];
     const auto& own = field_.solution[k];
@@ -469,11 +529,11 @@ class Pass {
     const std::size_t full = ref_.circle_dx.size();
     std::vector<double> ra, rb;
     if (!residuals(xc, yc, pa, ws, ra) || !residuals(xc, yc, pb, ws, rb)) {
-      return one_side_of_two(own, pa, pb, distinct, scatter);
+      return one_side_of_two(own, pa, pb, distinct, scatter, where);
     }
     const Line line = best_line(ws, ra, rb);
     if (!line.found || line.gain < kMinGainPerPixel * noise2_ * line.moved) {
-      return one_side_of_two(own, pa, pb, distinct, scatter);
+      return one_side_of_two(own, pa, pb, distinct, scatter, where);
     }
     // Fit both sides of the line (side A: s < cut, from A's motion; B from B's), each kept
     // `margin_` clear of the band where the line may be, and measure the jump between their

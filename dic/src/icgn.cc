@@ -294,6 +294,9 @@ struct Fit {
   ShapeParameters p;
   double zncc = 0.0;
   double residual_grey = 0.0;  // sqrt(ZNSSD * sum (f - fm)^2 / n) at the last iteration
+  // sqrt of the (u, u) and (v, v) entries of H^-1: the standard deviation of u and v per grey
+  // level of residual (the Gauss-Newton covariance sigma_r^2 H^-1).
+  double u_sensitivity = 0.0, v_sensitivity = 0.0;
   int iterations = 0;
 };
 
@@ -482,6 +485,9 @@ template <int N, bool kAvx2>
     if (norm < o.convergence_tolerance_px) {
       fit.p = p;
       fit.residual_grey = std::sqrt(std::max(0.0, 2.0 * (1.0 - fit.zncc)) * ss / nd);
+      const Mat6 covariance = llt.solve(Mat6::Identity());
+      fit.u_sensitivity = std::sqrt(std::max(0.0, covariance(0, 0)));
+      fit.v_sensitivity = std::sqrt(std::max(0.0, covariance(3, 3)));
       fit.status = PointStatus::valid;
       return fit;
     }
@@ -721,6 +727,8 @@ SubsetOutcome solve_pixels(const ReferenceData& ref, const BSplineImage& deforme
   out.solution.p = fit.p;
   out.solution.zncc = fit.zncc;
   out.solution.residual_grey = fit.residual_grey;
+  out.solution.displacement_sd_px =
+      fit.residual_grey * std::max(fit.u_sensitivity, fit.v_sensitivity);
   out.solution.iterations = fit.iterations;
   out.solution.pixels = static_cast<int>(ws.dx.size());
   return out;
@@ -804,6 +812,8 @@ SubsetOutcome solve_subset(const ReferenceData& ref, const BSplineImage& deforme
   out.solution.p = fit.p;
   out.solution.zncc = fit.zncc;
   out.solution.residual_grey = fit.residual_grey;
+  out.solution.displacement_sd_px =
+      fit.residual_grey * std::max(fit.u_sensitivity, fit.v_sensitivity);
   out.solution.iterations = fit.iterations;
   out.solution.pixels = static_cast<int>(ws.dx.size());
   out.solution.truncated_at_roi = truncated_at_roi;

@@ -155,8 +155,8 @@ inline CrackScore score_crack_case(const CrackCase& c, const Grid& grid, const F
       if (error > kSilentErrorPx) {
         ++s.silent_wrong;
         if (verbose) {
-          std::printf("  wrong: (%g, %g) distance %.1f error %.3f zncc %.4f pixels %d%s\n", x, y,
-                      distance, error, p->zncc, p->pixels,
+          std::printf("  wrong: (%g, %g) distance %.1f error %.3f zncc %.4f pixels %d sd %.3f%s\n",
+                      x, y, distance, error, p->zncc, p->pixels, p->displacement_sd_px,
                       p->truncated_at_discontinuity ? " (split)" : "");
         }
       }

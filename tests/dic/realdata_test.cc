@@ -17,7 +17,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr double kMinTrackedFraction = 0.8;  // of the grid, in every frame
+// Of the grid, in every frame: points that converged, valid or `imprecise` (half subsets at the
+// ROI's edge on these JPEG frames, whose predicted displacement sd exceeds twice the frame's).
+constexpr double kMinTrackedFraction = 0.8;
+// The imprecise points are the exception, not the field.
+constexpr double kMaxImpreciseFraction = 0.15;
 
 TEST(RealData, SurepulseSet1RunsEndToEnd) {
   const fs::path dir = fs::path(KOLSKY_SHARED_DATA_DIR) / "real/surepulse/dic-set1";
@@ -52,13 +56,15 @@ TEST(RealData, SurepulseSet1RunsEndToEnd) {
         ++ns;
       }
     }
-    const double fraction = static_cast<double>(out.valid_count()) / n;
+    const int imprecise = out.summary.status_counts[static_cast<int>(PointStatus::imprecise)];
+    const double fraction = static_cast<double>(out.valid_count() + imprecise) / n;
     std::printf("%s: %.1f %% tracked, reference frame %d%s, mean u %.2f px, mean Exx %.4f\n",
                 frames[f].path.filename().c_str(), 100.0 * fraction, out.reference_frame,
                 out.reference_updated ? " (updated)" : "",
                 out.valid_count() ? mean_u / out.valid_count() : 0.0, ns ? mean_exx / ns : 0.0);
     std::printf("  %s\n", out.summary.message.c_str());
     EXPECT_GE(fraction, kMinTrackedFraction) << frames[f].name();
+    EXPECT_LE(static_cast<double>(imprecise) / n, kMaxImpreciseFraction) << frames[f].name();
   }
 }
 

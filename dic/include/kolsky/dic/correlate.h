@@ -43,6 +43,13 @@ struct Options {
   bool resolve_discontinuities = true;
   double straddle_residual_ratio = 2.0;
   double discontinuity_margin_px = 0.0;
+  // A converged point is `imprecise` when its predicted displacement standard deviation
+  // (PointSolution::displacement_sd_px) exceeds both this and twice the frame's median: a
+  // subset much less precise than the rest of the field (cut short at the image edge or at a
+  // crack, or over a patch of sparse speckle), whose noise alone could move it by the 0.1 px
+  // of a silent error (4 standard deviations). A uniformly noisy frame keeps its points (the
+  // frame's median is in the Summary). 0 turns the check off.
+  double max_displacement_sd_px = 0.025;
   // Seeds: integer guess by normalised cross-correlation within this radius of the expected
   // position (0: the whole image), then IC-GN.
   int seed_search_radius_px = 0;
@@ -75,9 +82,10 @@ enum class PointStatus {
   too_few_pixels,   // truncated subset smaller than min_subset_fraction
   no_texture,       // Gauss-Newton Hessian singular (flat subset)
   discontinuity,    // the centre lies on the far side of, or on, a detected discontinuity
+  imprecise,        // converged, but the noise leaves its displacement too uncertain
 };
 const char* status_name(PointStatus status);
-inline constexpr int kPointStatusCount = 8;
+inline constexpr int kPointStatusCount = 9;
 
 // First-order shape function parameters: displacement (u, v) of the subset centre and its
 // gradient with respect to reference coordinates.
@@ -93,6 +101,11 @@ struct PointSolution {
   // sqrt(ZNSSD * sum (f - fm)^2 / n): about sqrt(2) times the image noise where the subset
   // follows the shape function, more where it straddles a discontinuity.
   double residual_grey = 0.0;
+  // The standard deviation of the displacement the image noise leaves, the larger over u and v
+  // of the Gauss-Newton covariance residual_grey^2 H^-1 (H the subset's Hessian: Pan et al.
+  // 2008's SSSIG criterion generalised to the first-order shape function). Small subsets, a
+  // sparse or coarse speckle and a cut at a crack raise it.
+  double displacement_sd_px = 0.0;
   int iterations = 0;
   int pixels = 0;  // pixels in the (possibly truncated) subset
   bool truncated_at_roi = false;
@@ -135,6 +148,9 @@ struct Summary {
   // The frame's median of PointSolution::residual_grey over the first pass's valid points
   // (grey levels): the noise level the discontinuity pass compares against.
   double median_residual_grey = 0.0;
+  // The frame's median of PointSolution::displacement_sd_px over the valid points before the
+  // precision check (px).
+  double median_displacement_sd_px = 0.0;
   int points_split = 0;        // valid after a split at a crack
   int points_recovered = 0;    // failed in propagation, valid after the discontinuity pass
   int points_invalidated = 0;  // valid in propagation, `discontinuity` after the pass
