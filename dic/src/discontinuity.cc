@@ -557,9 +557,14 @@ class Pass {
     // With one side too small to fit, the neighbours' jump stands in for the measured one only
     // when their two sides are distinct.
     const bool measured = fit_a && fit_b;
-    if (jump < kMinJumpPx || (!measured && !distinct) ||
-        mismatch > kJumpConsistency * std::hypot(seen_u, seen_v) + 0.05) {
+    if (jump < kMinJumpPx || (!measured && !distinct)) {
       d.kind = Decision::Kind::keep;
+      return d;
+    }
+    // A jump the neighbours' does not explain: the line is not the crack's, and the subset
+    // is judged as one that holds none.
+    if (mismatch > kJumpConsistency * std::hypot(seen_u, seen_v) + 0.05) {
+      d = one_side_of_two(own, pa, pb, distinct, scatter, where);
       return d;
     }
     // Side A is s < cut; the centre (s = 0) is on A's side when cut > 0.
