@@ -9,6 +9,7 @@
 #include "kolsky/data/atomic_file.h"
 #include "kolsky/data/error.h"
 #include "report_builder.h"
+#include "report_interactive.h"
 
 namespace kolsky::pipelines {
 namespace detail {
@@ -114,6 +115,7 @@ ReportSummary write_report(const std::filesystem::path& case_path,
   detail::report_setup(reader, out);
   detail::report_pulses(reader, out);
   detail::report_fields(reader, options.frames, out);
+  detail::report_interactive(reader, out);
   detail::report_cracks(reader, out);
   detail::report_crack_comparison(reader, out);
   detail::report_stress_paths(reader, out);

@@ -9,14 +9,12 @@
 
 #include "kolsky/bar/pulse_analysis.h"
 #include "report_builder.h"
+#include "report_pulse_curves.h"
 
 namespace kolsky::pipelines::detail {
 namespace {
 
-struct Curves {
-  std::vector<double> time_us, eps_i, eps_r, eps_t, stress_MPa, strain, rate, equilibrium;
-  double peak_stress_Pa = NAN, strain_at_peak = NAN, rate_mean = NAN, equilibrium_mean = NAN;
-};
+using Curves = PulseCurves;
 
 std::vector<double> scaled(const std::vector<double>& v, double f) {
   std::vector<double> out(v.size());
@@ -50,7 +48,9 @@ std::optional<std::vector<double>> history(const data::CaseReader& r, const std:
   return v;
 }
 
-std::optional<Curves> measured(const data::CaseReader& r, std::string* why) {
+}  // namespace
+
+std::optional<Curves> measured_pulse_curves(const data::CaseReader& r, std::string* why) {
   const std::string g = "/experiment/pulses/";
   if (!r.exists(g + "stress_Pa")) {
     *why = "/experiment/pulses: processed gauge pulses (kolsky pulses)";
@@ -83,7 +83,7 @@ std::optional<Curves> measured(const data::CaseReader& r, std::string* why) {
   return c;
 }
 
-std::optional<Curves> simulated(const data::CaseReader& r, std::string* why) {
+std::optional<Curves> simulated_pulse_curves(const data::CaseReader& r, std::string* why) {
   if (!r.exists("/simulation/gauges/incident")) {
     *why = "/simulation/gauges: simulated gauge records (kolsky simulate, or kolsky calibrate)";
     return std::nullopt;
@@ -132,13 +132,11 @@ std::optional<Curves> simulated(const data::CaseReader& r, std::string* why) {
   return c;
 }
 
-}  // namespace
-
 void report_pulses(const data::CaseReader& reader, ReportBuilder& out) {
   out.section("pulses", "Bar pulses, stress and strain (Eqs. 11-13)");
   std::string why_measured, why;
-  const auto m = measured(reader, &why_measured);
-  const auto s = simulated(reader, &why);
+  const auto m = measured_pulse_curves(reader, &why_measured);
+  const auto s = simulated_pulse_curves(reader, &why);
   if (!m) out.missing(why_measured);
   if (!s) out.missing(why);
   if (!m && !s) {
