@@ -7,7 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -152,6 +154,92 @@ TEST(ReportViewer, EveryFrameIsEmbeddedAndAStrideKeepsTheFieldsInTheirBudget) {
   EXPECT_EQ(reduced.embedded_points, 60);
   EXPECT_LE(reduced.fields_base64.size(), small.field_chars);
   EXPECT_THAT(reduced.json, HasSubstr("\"stride\":2"));
+}
+
+// 180 frames of the whole 924 x 768 camera on a grid `spacing` px apart (Specimen III's
+// /setup), every point valid, u = 0.01 k + 0.001 x px, v = -0.005 k px, and two blocks over the
+// camera moving by 0.01 k px: the largest /dic a 924 x 768 camera gives at that spacing.
+std::filesystem::path full_camera_case(const testing::ScratchDir& dir, int spacing) {
+  const auto path = dir / ("full-" + std::to_string(spacing) + ".h5");
+  data::write_setup(
+      path, data::load_scenario(testing::scenario_dir() / "study" / "specimen-III-100MPa.toml"));
+  constexpr int frames = 180;
+  data::update_case_file(path, "/dic", [&](data::GroupWriter& g) {
+    std::vector<double> x, y, times;
+    std::vector<std::int64_t> row, col, frame;
+    for (int r = 0; r * spacing < 768; ++r) {
+      for (int c = 0; c * spacing < 924; ++c) {
+        x.push_back(c * spacing);
+        y.push_back(r * spacing);
+        row.push_back(r);
+        col.push_back(c);
+      }
+    }
+    const auto n = static_cast<Eigen::Index>(x.size());
+    data::RowMatrixXd u(frames, n), v(frames, n);
+    for (int k = 0; k < frames; ++k) {
+      times.push_back(2e-6 * k);
+      frame.push_back(k + 1);
+      for (Eigen::Index p = 0; p < n; ++p) {
+        u(k, p) = 0.01 * k + 0.001 * x[static_cast<std::size_t>(p)];
+        v(k, p) = -0.005 * k;
+      }
+    }
+    g.write("x_px", x, "px");
+    g.write("y_px", y, "px");
+    g.write("grid_row", row, "1");
+    g.write("grid_col", col, "1");
+    g.write("u_px", u, "px");
+    g.write("v_px", v, "px");
+    g.write("valid", data::RowMatrixXd(data::RowMatrixXd::Ones(frames, n)), "1");
+    g.write("frame_time_s", times, "s");
+    g.write("camera_frame", frame, "1");
+    g.set_attribute("spacing_px", std::int64_t{spacing});
+  });
+  data::update_case_file(path, "/simulation", [&](data::GroupWriter& sim) {
+    auto mesh = sim.subgroup("mesh");
+    data::RowMatrixXd nodes(6, 2);
+    nodes << -0.05, -0.04, 0.05, -0.04, 0.05, 0.04, -0.05, -0.04, 0.05, 0.04, -0.05, 0.04;
+    mesh.write("nodes", nodes, "m");
+    data::RowMatrixXi triangles(2, 3);
+    triangles << 0, 1, 2, 3, 4, 5;
+    mesh.write("triangles", triangles, "1");
+    auto group = sim.subgroup("frames");
+    std::vector<double> times;
+    for (int k = 0; k < frames; ++k) {
+      times.push_back(2e-6 * k);
+      char name[8];
+      std::snprintf(name, sizeof name, "%04d", k);
+      group.subgroup(name).write(
+          "displacement", data::RowMatrixXd(data::RowMatrixXd::Constant(6, 2, 0.01 * k * 1e-4)),
+          "m");
+    }
+    group.write("time", times, "s");
+  });
+  return path;
+}
+
+// The bound of issue 30: under 25 MB for 180 frames of a 924 x 768 camera. At 8 px (116 x 96
+// points) the four fields would take 21.4 MB of base64: every 2nd row and column is kept.
+TEST(ReportViewer, TheWholeCameraAt8PxFor180FramesGivesAPageUnder25MB) {
+  testing::ScratchDir dir("viewer-size");
+  const auto path = full_camera_case(dir, 8);
+  const auto start = std::chrono::steady_clock::now();
+  const ReportSummary s = write_report(path, dir / "out", ReportOptions{});
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const auto bytes = std::filesystem::file_size(s.html_path);
+  const auto d = detail::viewer_data(data::CaseReader(path), detail::ViewerLimits{});
+  std::printf(
+      "[ measured ] %d frames, %d of %d points (stride %d), fields %zu chars, page %ju "
+      "bytes, report %.1f s\n",
+      d.frames, d.embedded_points, d.grid_points, d.stride, d.fields_base64.size(),
+      static_cast<std::uintmax_t>(bytes), seconds);
+  EXPECT_EQ(d.frames, 180);
+  EXPECT_EQ(d.grid_points, 116 * 96);
+  EXPECT_EQ(d.stride, 2);
+  EXPECT_EQ(d.embedded_points, 58 * 48);
+  EXPECT_LT(bytes, 25'000'000u);
 }
 
 std::string chromium() {
