@@ -82,6 +82,12 @@
     const digits = Math.max(0, -Math.floor(Math.log10(step) + 1e-9));
     return digits > 4 ? v.toExponential(1) : v.toFixed(digits);
   }
+  // [min, max] of an array (no spread or apply: arrays may be longer than the argument limit).
+  function extent(values) {
+    let lo = Infinity, hi = -Infinity;
+    for (const v of values) { if (v < lo) lo = v; if (v > hi) hi = v; }
+    return [lo, hi];
+  }
   function fixed(v, d) { return Number.isFinite(v) ? v.toFixed(d) : "-"; }
 
   function init(root, check) {
@@ -93,8 +99,8 @@
     const hasSim = data.fields.indexOf("u_sim") >= 0;
     const cam = data.camera;
     const grid = data.grid;
-    const cols = np ? Math.max.apply(null, data.points.col) + 1 : 1;
-    const rows = np ? Math.max.apply(null, data.points.row) + 1 : 1;
+    const cols = np ? extent(data.points.col)[1] + 1 : 1;
+    const rows = np ? extent(data.points.row)[1] + 1 : 1;
     const cell = new Int32Array(rows * cols).fill(-1);
     for (let p = 0; p < np; ++p) cell[data.points.row[p] * cols + data.points.col[p]] = p;
 
@@ -137,11 +143,9 @@
 
     // Field panels: the view shows image pixels [x0, x0 + W / k] x [y0, y0 + H / k].
     const half = [Math.abs(grid.dx_px) / 2 || 0.5, Math.abs(grid.dy_px) / 2 || 0.5];
-    const box = np ? {
-      x0: Math.min.apply(null, data.points.x_px) - half[0],
-      y0: Math.min.apply(null, data.points.y_px) - half[1],
-      x1: Math.max.apply(null, data.points.x_px) + half[0],
-      y1: Math.max.apply(null, data.points.y_px) + half[1] } : { x0: 0, y0: 0, x1: 1, y1: 1 };
+    const xs = extent(data.points.x_px), ys = extent(data.points.y_px);
+    const box = np ? { x0: xs[0] - half[0], y0: ys[0] - half[1], x1: xs[1] + half[0], y1: ys[1] + half[1] }
+                   : { x0: 0, y0: 0, x1: 1, y1: 1 };
     const margin = 0.04 * Math.max(box.x1 - box.x0, box.y1 - box.y0);
     box.x0 -= margin; box.y0 -= margin; box.x1 += margin; box.y1 += margin;
     const W = PANEL_CSS_PX;

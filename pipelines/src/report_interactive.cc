@@ -255,11 +255,16 @@ ViewerData viewer_data(const data::CaseReader& reader, const ViewerLimits& limit
     }
     return idx;
   };
+  auto chars = [&](std::size_t n) {
+    return base64_chars(frames * static_cast<std::size_t>(field_count) * n * 2);
+  };
   int stride = 1;
   std::vector<std::size_t> idx = kept(stride);
-  while (idx.size() > 1 && base64_chars(frames * static_cast<std::size_t>(field_count) *
-                                        idx.size() * 2) > limits.field_chars) {
-    idx = kept(++stride);
+  while (idx.size() > 1 && chars(idx.size()) > limits.field_chars) {
+    auto next = kept(stride + 1);
+    if (next.empty()) break;
+    idx = std::move(next);
+    ++stride;
   }
 
   // Grid geometry of the embedded points: x = x0 + col * dx, y = y0 + row * dy.
@@ -414,9 +419,9 @@ void report_interactive(const data::CaseReader& reader, ReportBuilder& out,
                         const ViewerLimits& limits) {
   out.section("viewer", "Interactive viewer: every DIC frame against the simulation");
   const ViewerData d = viewer_data(reader, limits);
+  // What is missing is listed by the static fields section (report_fields.cc).
   if (d.json.empty()) {
-    out.missing("/dic: DIC fields for the interactive viewer (kolsky dic)");
-    out.paragraph("No DIC frames to show.");
+    out.paragraph("No DIC frames to show (/dic).");
     return;
   }
   std::string note = "All " + std::to_string(d.frames) + " DIC frames; ";
@@ -429,7 +434,6 @@ void report_interactive(const data::CaseReader& reader, ReportBuilder& out,
       ", values to 1/65534 of each frame's range. Drag the slider or press play; the mouse wheel "
       "zooms, dragging pans, hovering reads the values. Click a plot to go to the frame nearest "
       "that time.";
-  if (!d.simulated) out.missing("/simulation/frames: simulated fields for the interactive viewer");
   out.paragraph(html_escape(note));
   out.raw(std::string("<style>") + report_viewer_style() + "</style>\n");
   out.raw("<div id=\"kv\" class=\"kv\">viewer: needs JavaScript</div>\n");
