@@ -478,7 +478,7 @@ class Pass {
     // The neighbours' positions put the centre on one side: a fit that follows the other side's
     // motion, or (for a subset the estimated crack crosses) strays from its own side's by more
     // than the silent-error bound, is not trusted.
-    if (where.reliable && where.distance_px >= kSpatialSideSurePx) {
+    if (distinct && where.reliable && where.distance_px >= kSpatialSideSurePx) {
       const ShapeParameters& mine = where.side == 1 ? pb : pa;
       const ShapeParameters& other = where.side == 1 ? pa : pb;
       const double to_mine = gap(own->p, mine);
