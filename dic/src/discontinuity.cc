@@ -140,6 +140,7 @@ class Pass {
         clean_(clean),
         noise2_(noise2) {
     neighbour_step_ = std::max(1, o.subset_radius_px / (2 * grid.spacing_px));
+    spread_step_ = std::max(1, o.subset_radius_px / grid.spacing_px);
     margin_ = o.discontinuity_margin_px > 0.0
                   ? o.discontinuity_margin_px
                   : (o.interpolation == Interpolation::bicubic ? 2.0 : 3.0);
@@ -152,11 +153,19 @@ class Pass {
   double spread(int k, std::vector<double>& us, std::vector<double>& vs) const {
     us.clear();
     vs.clear();
-    for_each_neighbour(k, [&](int, double, const ShapeParameters& p) {
+    double lo_u = std::numeric_limits<double>::infinity(), hi_u = -lo_u, lo_v = lo_u, hi_v = -lo_u;
+    for_each_neighbour(k, spread_step_, [&](int, double, const ShapeParameters& p) {
       us.push_back(p.u);
       vs.push_back(p.v);
+      lo_u = std::min(lo_u, p.u);
+      hi_u = std::max(hi_u, p.u);
+      lo_v = std::min(lo_v, p.v);
+      hi_v = std::max(hi_v, p.v);
     });
     if (us.size() < 2) return 0.0;
+    // The full range bounds the 10-90 % range: a smooth field is done without the selection.
+    const double full_range = std::max(hi_u - lo_u, hi_v - lo_v);
+    if (full_range < kMinJumpPx) return full_range;
     auto range = [](std::vector<double>& x) {
       const std::size_t lo = x.size() / 10, hi = x.size() - 1 - x.size() / 10;
       std::nth_element(x.begin(), x.begin() + lo, x.end());
@@ -300,11 +309,14 @@ class Pass {
   // Calls visit(q, distance, carried solution) for the clean neighbours q of k in its region
   // within 2 R + spacing, sampled every `neighbour_step_` lattice steps (about R / 2 apart: a
   // side of a crack is seen by several of them, and the work per point does not grow as the
-  // grid is made finer).
+  // grid is made finer), or every `step`.
   template <class Visit>
   void for_each_neighbour(int k, Visit&& visit) const {
+    for_each_neighbour(k, neighbour_step_, visit);
+  }
+  template <class Visit>
+  void for_each_neighbour(int k, int step, Visit&& visit) const {
     const double reach = 2.0 * o_.subset_radius_px + grid_.spacing_px;
-    const int step = neighbour_step_;
     const int w = static_cast<int>(std::ceil(reach / grid_.spacing_px)) / step * step;
     const int i0 = grid_.lattice_i[k], j0 = grid_.lattice_j[k];
     const double xc = grid_.x_px[k], yc = grid_.y_px[k];
@@ -613,6 +625,9 @@ class Pass {
   double noise2_;
   double margin_ = 3.0;
   int neighbour_step_ = 1;
+  // The spread check, run at every clean point, samples about R apart (still several
+  // neighbours on each side of a jump within its reach of 2 R + spacing).
+  int spread_step_ = 1;
 };
 
 }  // namespace
