@@ -3,7 +3,7 @@
 file(GLOB KOLSKY_PIPELINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 list(REMOVE_ITEM KOLSKY_PIPELINE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cc)
 kolsky_add_module(pipelines SOURCES ${KOLSKY_PIPELINE_SOURCES}
-                  DEPENDS kolsky::data kolsky::bar kolsky::solver kolsky::dic CLI11::CLI11
+                  DEPENDS kolsky::data kolsky::bar kolsky::solver kolsky::run kolsky::dic CLI11::CLI11
                   PRIVATE_DEPENDS kolsky::httplib)
 if(TARGET kolsky::calibrate)
   target_link_libraries(kolsky_pipelines PUBLIC kolsky::calibrate)

@@ -27,6 +27,6 @@ target_link_libraries(kolsky_test_support PUBLIC kolsky::data GTest::gtest PRIVA
 target_compile_definitions(kolsky_test_support PUBLIC
   KOLSKY_SOURCE_DIR="${PROJECT_SOURCE_DIR}" KOLSKY_BINARY="$<TARGET_FILE:kolsky>")
 
-foreach(module data bar solver dic calibrate pipelines)
+foreach(module data bar solver run dic calibrate pipelines)
   kolsky_module_tests(${module})
 endforeach()

@@ -8,6 +8,7 @@
 #include <variant>
 
 #include "kolsky/data/error.h"
+#include "kolsky/run/scenario_run.h"
 #include "kolsky/solver/simulate.h"
 
 namespace kolsky::calibrate {
@@ -192,8 +193,7 @@ bool CdemOptions::validate(std::string* error) const {
 }
 
 CdemForwardModel::CdemForwardModel(data::Scenario scenario, CdemOptions options)
-    : CdemForwardModel(scenario, solver::mesh_specimen(scenario.specimen, scenario.mesh), options) {
-}
+    : CdemForwardModel(scenario, run::mesh_scenario(scenario), options) {}
 
 CdemForwardModel::CdemForwardModel(data::Scenario scenario, solver::Mesh mesh, CdemOptions options)
     : scenario_(std::move(scenario)),
@@ -212,26 +212,25 @@ CdemForwardModel::CdemForwardModel(data::Scenario scenario, solver::Mesh mesh, C
 
 double CdemForwardModel::stable_time_step_s(const ParameterValues& parameters) const {
   const data::Scenario s = apply_parameters(scenario_, parameters);
-  const solver::Model m =
-      solver::build_model(*mesh_, s.material, s.mesh, s.specimen.thickness_m, options_.model);
-  return solver::stable_time_step(m).limit_s;
+  return solver::stable_time_step(run::scenario_model(s, *mesh_, options_.model)).limit_s;
 }
 
 ForwardResult CdemForwardModel::run(const ParameterValues& parameters) const {
   try {
     const data::Scenario s = apply_parameters(scenario_, parameters);
-    const solver::Model m =
-        solver::build_model(*mesh_, s.material, s.mesh, s.specimen.thickness_m, options_.model);
-    solver::SimulationOptions so;
-    so.end_time_s = options_.end_time_s;
-    so.time_step_s = options_.time_step_s;
-    so.time_step_safety = options_.time_step_safety;
-    so.num_threads = options_.threads_per_run;
-    so.gauge_sample_interval_s = s.output.gauge_sample_interval_s;
-    if (options_.fracture) so.fracture = s.material;  // breaking by the run's strengths
-    const int frames = static_cast<int>(std::floor(so.end_time_s / options_.frame_interval_s));
-    for (int k = 0; k <= frames; ++k) so.output_times_s.push_back(k * options_.frame_interval_s);
-    solver::SimulationResult r = solver::simulate(m, s.bars, s.loading, so);
+    const solver::Model m = run::scenario_model(s, *mesh_, options_.model);
+    run::RunOptions ro;
+    ro.end_time_s = options_.end_time_s;
+    ro.time_step_s = options_.time_step_s;
+    ro.time_step_safety = options_.time_step_safety;
+    ro.num_threads = options_.threads_per_run;
+    ro.fracture = options_.fracture;  // breaking by the run's strengths
+    ro.face_contact = false;          // broken pairs only
+    const int frames =
+        static_cast<int>(std::floor(options_.end_time_s / options_.frame_interval_s));
+    ro.output_times_s.emplace();
+    for (int k = 0; k <= frames; ++k) ro.output_times_s->push_back(k * options_.frame_interval_s);
+    solver::SimulationResult r = run::simulate_scenario(s, m, ro);
     if (!r.ok()) return {ForwardStatus::failed, "CDEM run: " + r.message, nullptr};
     return {ForwardStatus::ok, "", std::make_shared<CdemShot>(m, s, std::move(r))};
   } catch (const std::exception& e) {

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "kolsky/data/error.h"
+#include "kolsky/dic/case_io.h"
 
 namespace kolsky::calibrate {
 namespace {
@@ -23,10 +24,10 @@ double mad_sd(const std::vector<double>& v) {
   return 1.4826 * median(dev);
 }
 
-// Case-file inputs (docs/calibration.md, "Case-file inputs"). The /experiment/pulses and /dic
-// layouts belong to `kolsky pulses` and `kolsky dic`; every path read is in this file.
+// Case-file inputs (docs/calibration.md, "Case-file inputs"). The /experiment/pulses layout
+// belongs to `kolsky pulses` (every path read is in this file); /dic is read by the dic module
+// (dic::read_dic_fields).
 constexpr const char* kPulsesGroup = "/experiment/pulses";
-constexpr const char* kDicGroup = "/dic";
 constexpr const char* kGaugesGroup = "/experiment/gauges";
 std::string first_existing(const data::CaseReader& r, const std::string& group,
                            std::initializer_list<const char*> names) {
@@ -168,29 +169,17 @@ Measurements read_measurements(const data::CaseReader& reader, const data::Camer
     }
     m.gauges.push_back(std::move(s));
   }
-  if (options.use_dic && reader.exists(std::string(kDicGroup) + "/u_px")) {
-    const std::string dg = kDicGroup;
+  const auto fields = options.use_dic ? dic::read_dic_fields(reader) : std::nullopt;
+  if (fields) {
     DicSeries d;
-    d.frame_time_s = reader.read_vector(first_existing(reader, dg, {"frame_time_s", "frame_time"}));
-    d.x_px = reader.read_vector(dg + "/x_px");
-    d.y_px = reader.read_vector(dg + "/y_px");
-    d.u_px = reader.read_matrix(dg + "/u_px");
-    d.v_px = reader.read_matrix(dg + "/v_px");
-    d.valid = reader.read_int_matrix(dg + "/valid");
-    const auto frames = static_cast<Eigen::Index>(d.frame_time_s.size());
-    const auto points = static_cast<Eigen::Index>(d.x_px.size());
-    for (const auto* mat : {&d.u_px, &d.v_px}) {
-      if (mat->rows() != frames || mat->cols() != points) {
-        throw data::CaseFileError(reader.path().string() +
-                                  ": /dic/u_px and /dic/v_px must be frames x points");
-      }
-    }
-    if (d.valid.rows() != frames || d.valid.cols() != points || d.y_px.size() != d.x_px.size()) {
-      throw data::CaseFileError(reader.path().string() +
-                                ": /dic/valid, x_px, y_px do not match u_px");
-    }
-    for (Eigen::Index f = 0; f < frames; ++f) {
-      for (Eigen::Index k = 0; k < points; ++k) {
+    d.frame_time_s = fields->frame_time_s;
+    d.x_px = fields->x_px;
+    d.y_px = fields->y_px;
+    d.u_px = fields->u_px;
+    d.v_px = fields->v_px;
+    d.valid = fields->valid;
+    for (Eigen::Index f = 0; f < d.u_px.rows(); ++f) {
+      for (Eigen::Index k = 0; k < d.u_px.cols(); ++k) {
         if (d.valid(f, k) != 0 && !(std::isfinite(d.u_px(f, k)) && std::isfinite(d.v_px(f, k)))) {
           throw data::CaseFileError(
               reader.path().string() + ": the experiment's DIC holds a non-finite displacement " +

@@ -18,6 +18,7 @@
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
 #include "kolsky/pipelines/progress.h"
+#include "threads_option.h"
 
 namespace kolsky::pipelines {
 namespace {
@@ -313,7 +314,7 @@ void add_calibrate_command(CLI::App& app) {
                 "Finite-difference steps NAME=STEP,... in internal units (relative for log "
                 "scale, times typical for linear; default 0.02)");
   c->add_option("--budget", a->budget, "Budget in simulations (default 100)");
-  c->add_option("--threads", a->threads, "Concurrent forward runs (default 2)");
+  add_threads_option(c, &a->threads, "Concurrent forward runs (default 2)");
   c->add_option("--max-iterations", a->max_iterations, "Ceres iterations (default 30)");
   c->add_flag("--staged", a->staged, "Elastic and placement constants first, then all");
   c->add_option("--threshold-scan", a->threshold_scan,

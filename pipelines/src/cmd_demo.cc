@@ -29,6 +29,7 @@
 #include "kolsky/data/error.h"
 #include "kolsky/pipelines/embedded_scenarios.h"
 #include "kolsky/pipelines/progress.h"
+#include "threads_option.h"
 
 namespace kolsky::pipelines {
 namespace {
@@ -285,7 +286,7 @@ void add_demo_command(CLI::App& app) {
       "write the report");
   cmd->add_option("--out", a->out, "Output folder")->capture_default_str();
   cmd->add_flag("--quick", a->quick, "Coarser and shorter, under a minute (for tests)");
-  cmd->add_option("--threads", a->threads, "Threads for each stage")->capture_default_str();
+  add_threads_option(cmd, &a->threads, "Threads for each stage")->capture_default_str();
   cmd->callback([a] { demo(a->out, a->quick, a->threads); });
 }
 

@@ -12,6 +12,7 @@
 #include "kolsky/pipelines/progress.h"
 #include "kolsky/pipelines/synthetic_experiment.h"
 #include "output_checks.h"
+#include "threads_option.h"
 
 namespace kolsky::pipelines {
 
@@ -45,7 +46,7 @@ void add_synth_command(CLI::App& app) {
                   "Gaussian noise on each gauge record")
       ->capture_default_str();
   cmd->add_option("--seed", a->options.seed, "Seed of speckle and noise")->capture_default_str();
-  cmd->add_option("--threads", a->options.num_threads, "Threads")->capture_default_str();
+  add_threads_option(cmd, &a->options.num_threads, "Threads")->capture_default_str();
   cmd->add_flag("--fracture", a->options.fracture,
                 "The truth breaks interfaces by the material's tensile and shear strength, "
                 "softening with its fracture energies, with broken-pair and face contact (as "

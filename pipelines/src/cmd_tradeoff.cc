@@ -11,6 +11,7 @@
 #include "kolsky/pipelines/embedded_scenarios.h"
 #include "kolsky/pipelines/progress.h"
 #include "kolsky/pipelines/tradeoff.h"
+#include "threads_option.h"
 
 namespace kolsky::pipelines {
 namespace {
@@ -24,7 +25,7 @@ struct TradeoffArgs {
 };
 
 void run(const TradeoffArgs& a) {
-  if (a.threads < 1) throw data::InputError("", 0, "--threads", "must be at least 1");
+  check_threads(a.threads);
   const fs::path out = a.out;
   data::check_output_folder(out, "--out");
   fs::path scenario_path = a.scenario;
@@ -97,7 +98,7 @@ void add_tradeoff_command(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_flag("--quick", a->quick,
                 "Coarse sizes, short runs, small images (well under a minute)");
-  cmd->add_option("--threads", a->threads, "OpenMP threads for each run")->capture_default_str();
+  add_threads_option(cmd, &a->threads, "OpenMP threads for each run")->capture_default_str();
   cmd->callback([a] { run(*a); });
 }
 

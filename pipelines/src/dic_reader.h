@@ -1,5 +1,6 @@
 #pragma once
-// Internal: the DIC results of a case file (/dic, docs/case-file.md) as the report uses them.
+// Internal: the DIC results of a case file (/dic, docs/case-file.md, read by
+// dic::read_dic_fields) as the report uses them: the grid from zero, invalid points NaN.
 #include <optional>
 #include <vector>
 
@@ -21,7 +22,8 @@ struct DicFields {
   std::vector<DicFrame> frames;
 };
 
-// Empty when the case file holds no DIC results.
+// Empty when the case file holds no DIC results. Throws data::CaseFileError for a /dic without
+// the grid indices or camera frames the report draws by.
 std::optional<DicFields> read_dic(const data::CaseReader& reader);
 
 }  // namespace kolsky::pipelines::detail

@@ -2,6 +2,7 @@
 // Checks every command runs on its flags and outputs before its work starts, and the notices of
 // a case-file write (docs/architecture.md "Outputs").
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "kolsky/data/case_transaction.h"
@@ -13,7 +14,12 @@ namespace kolsky::pipelines {
 void check_finite_flag(double value, const std::string& flag);
 
 // When `case_path` already holds a /setup of another scenario (name or resolved TOML differ),
-// prints on stderr which groups the write replaces and which it keeps from the other scenario.
+// the note saying which groups the write replaces and which it keeps from the other scenario
+// ("kolsky: note: ..."); none otherwise.
+std::optional<std::string> scenario_change_note(const std::filesystem::path& case_path,
+                                                const data::Scenario& scenario,
+                                                const std::string& replaced_groups);
+// The same note printed on stderr.
 void report_scenario_change(const std::filesystem::path& case_path, const data::Scenario& scenario,
                             const std::string& replaced_groups);
 
@@ -21,7 +27,10 @@ void report_scenario_change(const std::filesystem::path& case_path, const data::
 // `partial` for an interrupted or stopped run.
 data::CaseWriteOptions case_write_options(bool partial);
 
-// Prints the commit's message (a finished result kept, the run written beside it) on stderr.
+// The commit's message (a finished result kept, the run written beside it) as a line
+// ("kolsky: note: ..."); none when the commit was plain.
+std::optional<std::string> commit_note(const data::CommitResult& result);
+// The same note printed on stderr.
 void report_commit(const data::CommitResult& result);
 
 }  // namespace kolsky::pipelines

@@ -11,10 +11,8 @@
 #include "kolsky/data/case_transaction.h"
 #include "kolsky/data/error.h"
 #include "kolsky/pipelines/synthetic_frames.h"
+#include "kolsky/run/scenario_run.h"
 #include "kolsky/solver/case_output.h"
-#include "kolsky/solver/mesh.h"
-#include "kolsky/solver/model.h"
-#include "kolsky/solver/simulate.h"
 
 namespace kolsky::pipelines {
 namespace {
@@ -52,33 +50,31 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
   std::filesystem::create_directories(o.frames_dir);
 
   // The truth: a CDEM run with output at the rendered camera frames.
-  const solver::Mesh mesh = solver::mesh_specimen(scenario.specimen, scenario.mesh);
-  const solver::Model model =
-      solver::build_model(mesh, scenario.material, scenario.mesh, scenario.specimen.thickness_m);
-  solver::SimulationOptions run = solver::scenario_simulation_options(scenario);
+  const run::PreparedRun prepared = run::prepare_run(scenario);
+  const solver::Mesh& mesh = prepared.mesh;
+  const solver::Model& model = prepared.model;
+  run::RunOptions truth_run;
   std::vector<int> frame_index;
-  run.output_times_s.clear();
+  std::vector<double> frame_times_s;
   for (int k = 0; k < scenario.camera.frame_count; k += o.frame_step) {
     const double t = scenario.camera.frame_time_s(k);
     if (t < 0.0 || t > scenario.output.end_time_s) continue;
     frame_index.push_back(k);
-    run.output_times_s.push_back(t);
+    frame_times_s.push_back(t);
   }
-  run.num_threads = o.num_threads;
-  run.interrupt = o.interrupt;
-  if (o.fracture) {
-    // As `kolsky simulate --fracture` (cmd_simulate.cc): breaking by the scenario's strengths,
-    // softening with its fracture energies, broken-pair and (unless told not to) face contact.
-    run.fracture = scenario.material;
-    run.contact.faces = o.face_contact;
-  }
+  truth_run.output_times_s = frame_times_s;
+  truth_run.num_threads = o.num_threads;
+  truth_run.interrupt = o.interrupt;
+  // As `kolsky simulate --fracture`: breaking by the scenario's strengths, softening with its
+  // fracture energies, broken-pair and (unless told not to) face contact.
+  truth_run.fracture = o.fracture;
+  truth_run.face_contact = o.face_contact;
   if (o.phase_progress) {
-    run.progress_interval_steps = 200;
-    run.progress = [&](double t, double end) { o.phase_progress("simulation", t, end); };
+    truth_run.progress_interval_steps = 200;
+    truth_run.progress = [&](double t, double end) { o.phase_progress("simulation", t, end); };
   }
   say("simulating " + std::to_string(model.num_blocks) + " blocks");
-  const solver::SimulationResult result =
-      solver::simulate(model, scenario.bars, scenario.loading, run);
+  const solver::SimulationResult result = run::simulate_scenario(scenario, model, truth_run);
   SynthSummary summary;
   if (result.termination == solver::Termination::interrupted) {
     summary.interrupted = true;
@@ -184,7 +180,8 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
   // Gauges in the gauge's own sense (tension positive), with a quiet pre-trigger record,
   // an offset and Gaussian noise.
   const auto& g = result.gauges;
-  const double dt = g.time_s.size() > 1 ? g.time_s[1] - g.time_s[0] : run.gauge_sample_interval_s;
+  const double dt =
+      g.time_s.size() > 1 ? g.time_s[1] - g.time_s[0] : scenario.output.gauge_sample_interval_s;
   const int pre = static_cast<int>(std::round(o.pre_trigger_s / dt));
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> noise(0.0, 1.0);
@@ -224,7 +221,7 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
     w.write("transmitted_gauge", transmitted, "1");
     std::vector<std::int64_t> frames(frame_index.begin(), frame_index.end());
     w.write("frame_index", frames, "1");
-    w.write("frame_time", run.output_times_s, "s");
+    w.write("frame_time", frame_times_s, "s");
     std::vector<std::string> files;
     for (const auto& p : summary.frame_files) files.push_back(p.filename().string());
     w.write_strings("frame_file", files);

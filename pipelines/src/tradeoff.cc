@@ -13,21 +13,12 @@
 #include "kolsky/data/error.h"
 #include "kolsky/dic/correlate.h"
 #include "kolsky/dic/speckle.h"
-#include "kolsky/solver/case_output.h"
-#include "kolsky/solver/mesh.h"
-#include "kolsky/solver/model.h"
-#include "kolsky/solver/simulate.h"
+#include "kolsky/run/scenario_run.h"
 
 namespace kolsky::pipelines {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-double process_cpu_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 std::string load_average() {
   std::ifstream in("/proc/loadavg");
@@ -38,11 +29,11 @@ std::string load_average() {
 
 class Clock {
  public:
-  Clock() : wall_(std::chrono::steady_clock::now()), cpu_(process_cpu_s()) {}
+  Clock() : wall_(std::chrono::steady_clock::now()), cpu_(run::process_cpu_s()) {}
   double wall_s() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_).count();
   }
-  double cpu_s() const { return process_cpu_s() - cpu_; }
+  double cpu_s() const { return run::process_cpu_s() - cpu_; }
 
  private:
   std::chrono::steady_clock::time_point wall_;
@@ -86,47 +77,45 @@ double sum_squared_difference(const std::vector<double>& a, const std::vector<do
 
 ElementSizeRun run_element_size(const data::Scenario& base, double h_m, const TradeoffOptions& o,
                                 const std::string& label) {
-  ElementSizeRun run;
-  run.element_size_m = h_m;
+  ElementSizeRun row;
+  row.element_size_m = h_m;
   const data::Scenario s = data::override_scenario(
       base, {{"mesh.max_element_size_mm", h_m * 1e3}, {"output.end_time_us", o.end_time_s * 1e6}});
-  const Clock mesh_clock;
-  const solver::Mesh mesh = solver::mesh_specimen(s.specimen, s.mesh);
-  const solver::Model model = solver::build_model(mesh, s.material, s.mesh, s.specimen.thickness_m);
-  run.mesh_wall_s = mesh_clock.wall_s();
-  run.blocks = model.num_blocks;
-  run.semi_springs = model.num_springs();
-  solver::SimulationOptions opt = solver::scenario_simulation_options(s);
-  opt.output_times_s.clear();  // no frames: only the bar records and the crack list are used
-  opt.fracture = s.material;
+  run::RunOptions opt;
+  opt.output_times_s.emplace();  // no frames: only the bar records and the crack list are used
+  opt.fracture = true;
+  opt.face_contact = false;  // broken pairs only
   opt.num_threads = o.num_threads;
   opt.interrupt = o.interrupt;
   if (o.run_progress) {
     opt.progress_interval_steps = 200;
     opt.progress = [&](double t, double end) { o.run_progress(label, t, end); };
   }
-  const Clock clock;
-  const solver::SimulationResult r = solver::simulate(model, s.bars, s.loading, opt);
-  run.wall_s = clock.wall_s();
-  run.cpu_s = clock.cpu_s();
-  run.ok = r.ok();
-  run.message = r.message;
-  run.time_step_s = r.time_step_s;
-  run.steps = r.steps;
-  run.broken_springs = static_cast<int>(r.cracks.size());
+  const run::ScenarioRun chain = run::run_scenario(s, opt);
+  const solver::SimulationResult& r = chain.result;
+  row.mesh_wall_s = chain.prepared.wall_s;
+  row.blocks = chain.prepared.model.num_blocks;
+  row.semi_springs = chain.prepared.model.num_springs();
+  row.wall_s = chain.wall_s;
+  row.cpu_s = chain.cpu_s;
+  row.ok = r.ok();
+  row.message = r.message;
+  row.time_step_s = r.time_step_s;
+  row.steps = r.steps;
+  row.broken_springs = static_cast<int>(r.cracks.size());
   for (const auto& c : r.cracks) {
-    if (c.mode == solver::FractureMode::tension) ++run.tension_breaks;
-    if (c.mode == solver::FractureMode::shear) ++run.shear_breaks;
+    if (c.mode == solver::FractureMode::tension) ++row.tension_breaks;
+    if (c.mode == solver::FractureMode::shear) ++row.shear_breaks;
   }
-  run.crack_initiation_s = r.cracks.empty() ? kNaN : r.cracks.front().time_s;
-  if (run.ok) {
+  row.crack_initiation_s = r.cracks.empty() ? kNaN : r.cracks.front().time_s;
+  if (row.ok) {
     const int n = static_cast<int>(std::floor(o.end_time_s / o.gauge_compare_interval_s)) + 1;
-    gauge_records(s.bars, r.face_waves, o.gauge_compare_interval_s, n, &run.reflected_record,
-                  &run.transmitted_record);
-    run.peak_reflected_strain = max_abs(run.reflected_record);
-    run.peak_transmitted_strain = max_abs(run.transmitted_record);
+    gauge_records(s.bars, r.face_waves, o.gauge_compare_interval_s, n, &row.reflected_record,
+                  &row.transmitted_record);
+    row.peak_reflected_strain = max_abs(row.reflected_record);
+    row.peak_transmitted_strain = max_abs(row.transmitted_record);
   }
-  return run;
+  return row;
 }
 
 // A speckle pair with the exact field, as tradeoff.h describes.

@@ -1,7 +1,9 @@
 #pragma once
 // The CDEM solver (kolsky::solver) as a calibration ForwardModel: the one file that knows the
 // solver's API. The specimen is meshed once; every run applies the parameters to the scenario
-// (parameters.h), builds the block model on that mesh, and simulates the bar test.
+// (parameters.h), builds the block model on that mesh, and simulates the bar test through the one
+// run chain (kolsky/run/scenario_run.h): with the scenario's [mesh] interface choices, as `kolsky
+// simulate` runs it.
 #include <memory>
 
 #include "kolsky/calibrate/forward_model.h"
