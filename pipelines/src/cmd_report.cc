@@ -4,7 +4,7 @@
 
 #include "commands.h"
 #include "kolsky/data/atomic_file.h"
-#include "kolsky/pipelines/report.h"
+#include "kolsky/pipelines/report_stage.h"
 
 namespace kolsky::pipelines {
 
@@ -22,12 +22,14 @@ void add_report_command(CLI::App& app) {
   cmd->add_option("--out", a->out, "Folder for report.html and figures/")->required();
   cmd->add_option("--frames", a->frames, "Camera frames for the field comparisons")->delimiter(',');
   cmd->callback([a] {
-    data::check_output_folder(a->out, "--out");
-    const ReportSummary s = write_report(a->case_path, a->out, ReportOptions{a->frames});
-    std::cout << "report: " << s.sections.size() << " sections, " << s.figures.size()
-              << " figures, " << s.missing.size() << " items missing\n";
-    for (const auto& m : s.missing) std::cout << "report: missing " << m << "\n";
-    std::cout << s.html_path.string() << "\n";
+    ReportStageOptions o;
+    o.case_path = a->case_path;
+    o.out_dir = a->out;
+    o.report.frames = a->frames;
+    const ReportStageSummary s = report_stage(o);
+    std::cout << "report: " << s.message << "\n";
+    for (const auto& m : s.report.missing) std::cout << "report: missing " << m << "\n";
+    std::cout << s.report.html_path.string() << "\n";
   });
 }
 

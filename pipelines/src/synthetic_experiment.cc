@@ -78,6 +78,7 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
   SynthSummary summary;
   if (result.termination == solver::Termination::interrupted) {
     summary.interrupted = true;
+    summary.termination = StageTermination::interrupted;
     summary.message =
         "the truth simulation was interrupted (" + result.message + "); nothing was written";
     return summary;
@@ -137,6 +138,7 @@ SynthSummary make_synthetic_experiment(const data::Scenario& scenario, const Syn
   for (std::size_t f = 0; f < result.frames.size(); ++f) {
     if (o.interrupt && o.interrupt->load()) {
       summary.interrupted = true;
+      summary.termination = StageTermination::interrupted;
       summary.message =
           "interrupted after " + std::to_string(f) + " of " + std::to_string(result.frames.size()) +
           " frames; " + o.case_path.string() + " was not written" +

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "kolsky/data/scenario.h"
+#include "kolsky/pipelines/stage.h"
 
 namespace kolsky::pipelines {
 
@@ -47,6 +48,8 @@ struct SynthOptions {
 };
 
 struct SynthSummary {
+  // finished, or interrupted (then case_path was not written; see message).
+  StageTermination termination = StageTermination::finished;
   int blocks = 0;
   int broken_semi_springs = 0;  // with fracture: broken by the end of the truth run
   int open_semi_springs = 0;    // with fracture: of those, fully open (weight 0) at the end
