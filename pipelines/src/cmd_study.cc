@@ -47,13 +47,6 @@ struct StudyArgs {
   bool without_hole = false;  // each scene's hole removed (its outline still divides T2-T4)
 };
 
-std::string figure(double v, int precision = 4) {
-  if (!std::isfinite(v)) return "";
-  std::ostringstream s;
-  s << std::setprecision(precision) << v;
-  return s.str();
-}
-
 // One ProgressReporter per running scene ("study: SCENE"), made at its first progress call.
 class SceneProgress {
  public:
@@ -118,13 +111,7 @@ void run_study(const StudyArgs& a) {
   // summary's order, so the files do not depend on the job count.
   o.on_scene = [&](const SceneRow& r, const std::vector<SceneRow>& rows) {
     progress.finish(r);
-    std::cout << "study: " << r.scene << ": first crack "
-              << (std::isfinite(r.first_crack_us) ? figure(r.first_crack_us) + " us"
-                                                  : std::string("none"))
-              << ", " << r.broken_tension << " tension + " << r.broken_shear
-              << " shear semi-springs broken, T1-T5 " << r.regions.total(0) << '/'
-              << r.regions.total(1) << '/' << r.regions.total(2) << '/' << r.regions.total(3) << '/'
-              << r.regions.total(4) << ", " << figure(r.wall_s, 3) << " s wall" << std::endl;
+    std::cout << "study: " << r.scene << ": " << describe_scene_row(r) << std::endl;
     write_study_summaries(a.out, rows);  // after every scene, so a long study can be watched
   };
   const StudySummary summary = study_stage(o);

@@ -141,6 +141,17 @@ std::vector<Column> summary_columns(const std::vector<SceneRow>& rows) {
 
 }  // namespace
 
+std::string describe_scene_row(const SceneRow& r) {
+  std::ostringstream line;
+  line << "first crack "
+       << (std::isfinite(r.first_crack_us) ? num(r.first_crack_us) + " us" : std::string("none"))
+       << ", " << r.broken_tension << " tension + " << r.broken_shear
+       << " shear semi-springs broken, T1-T5 " << r.regions.total(0) << '/' << r.regions.total(1)
+       << '/' << r.regions.total(2) << '/' << r.regions.total(3) << '/' << r.regions.total(4)
+       << ", " << num(r.wall_s, 3) << " s wall";
+  return line.str();
+}
+
 void write_study_summaries(const fs::path& out, const std::vector<SceneRow>& rows) {
   const auto cols = summary_columns(rows);
   const fs::path csv_path = out / "summary.csv";

@@ -85,6 +85,9 @@ struct StudySummary {
 // end of the study; an exception in one scene ends the study and is rethrown.
 StudySummary study_stage(const StudyOptions& options);
 
+// The row in one line: first crack, broken semi-springs by mode and region, wall time.
+std::string describe_scene_row(const SceneRow& row);
+
 // OUT/summary.csv (one row per scene), OUT/summary.md and OUT/summary.html (one column per
 // scene), each written atomically.
 void write_study_summaries(const std::filesystem::path& out_dir, const std::vector<SceneRow>& rows);
