@@ -28,8 +28,8 @@ void DicCaseRecord::start(const Grid& g, int frames) {
   frames_done_ = 0;
   const auto n = static_cast<Eigen::Index>(grid.size());
   const auto nf = static_cast<Eigen::Index>(frames);
-  for (data::RowMatrixXd* m :
-       {&u_px, &v_px, &exx, &eyy, &exy, &exx_eulerian, &eyy_eulerian, &exy_eulerian, &cc}) {
+  for (data::RowMatrixXd* m : {&u_px, &v_px, &exx, &eyy, &exy, &exx_eulerian, &eyy_eulerian,
+                               &exy_eulerian, &cc, &displacement_sd_px}) {
     m->resize(nf, n);
   }
   valid.resize(nf, n);
@@ -50,6 +50,7 @@ void DicCaseRecord::add(const FrameOutput& out) {
     u_px(r, k) = p ? p->u : kNaN;
     v_px(r, k) = p ? p->v : kNaN;
     cc(r, k) = p ? p->zncc : kNaN;
+    displacement_sd_px(r, k) = p ? p->displacement_sd_px : kNaN;
     exx(r, k) = gl ? gl->xx : kNaN;
     eyy(r, k) = gl ? gl->yy : kNaN;
     exy(r, k) = gl ? gl->xy : kNaN;
@@ -64,8 +65,8 @@ void DicCaseRecord::add(const FrameOutput& out) {
 void DicCaseRecord::trim() {
   const auto nd = static_cast<Eigen::Index>(frames_done_);
   const auto n = static_cast<Eigen::Index>(grid.size());
-  for (data::RowMatrixXd* m :
-       {&u_px, &v_px, &exx, &eyy, &exy, &exx_eulerian, &eyy_eulerian, &exy_eulerian, &cc}) {
+  for (data::RowMatrixXd* m : {&u_px, &v_px, &exx, &eyy, &exy, &exx_eulerian, &eyy_eulerian,
+                               &exy_eulerian, &cc, &displacement_sd_px}) {
     m->conservativeResize(nd, n);
   }
   valid.conservativeResize(nd, n);
@@ -127,6 +128,7 @@ void write_dic_group(data::GroupWriter& g, const DicCaseRecord& r,
   g.write("eyy_eulerian", r.eyy_eulerian, "1");
   g.write("exy_eulerian", r.exy_eulerian, "1");
   g.write("cc", r.cc, "1");
+  g.write("displacement_sd_px", r.displacement_sd_px, "px");
   g.write("valid", r.valid, "1");
   g.write("status", r.status, "1");
   std::string names;

@@ -461,26 +461,30 @@ bool flat_reference_subset(const detail::ReferenceData& ref, double x_px, double
   return !(std::sqrt(ss) > 1e-9 * static_cast<double>(count));
 }
 
-// Marks `imprecise` the valid points whose displacement_sd_px exceeds both max_sd_px and twice
-// the frame's median (Options::max_displacement_sd_px); returns that median (0 without valid
-// points). max_sd_px = 0 marks none.
-double flag_imprecise_points(double max_sd_px, Field& field) {
+// A point is imprecise above this multiple of the frame's median sd (and the absolute bound).
+constexpr double kImpreciseMedianFactor = 2.0;
+
+// The frame's median of PointSolution::displacement_sd_px over its valid points (0 without).
+double median_displacement_sd(const Field& field) {
   std::vector<double> sd;
   for (const auto& p : field.solution) {
     if (p) sd.push_back(p->displacement_sd_px);
   }
   if (sd.empty()) return 0.0;
   std::nth_element(sd.begin(), sd.begin() + sd.size() / 2, sd.end());
-  const double median = sd[sd.size() / 2];
-  if (!(max_sd_px > 0.0)) return median;
-  const double bound = std::max(max_sd_px, 2.0 * median);
+  return sd[sd.size() / 2];
+}
+
+// Marks `imprecise` the valid points whose displacement_sd_px exceeds `bound_px` (none when
+// the bound is not positive).
+void flag_imprecise_points(double bound_px, Field& field) {
+  if (!(bound_px > 0.0)) return;
   for (std::size_t k = 0; k < field.solution.size(); ++k) {
-    if (field.solution[k] && field.solution[k]->displacement_sd_px > bound) {
+    if (field.solution[k] && field.solution[k]->displacement_sd_px > bound_px) {
       field.status[k] = PointStatus::imprecise;
       field.solution[k].reset();
     }
   }
-  return median;
 }
 }  // namespace
 
@@ -591,6 +595,13 @@ FrameResult Correlator::correlate(const cv::Mat& deformed, const Field* previous
     }
   }
   Summary& s = result.summary;
+  // The precision check (Options::max_displacement_sd_px) runs after the discontinuity pass,
+  // on its refits too, with the bound of the propagation's field.
+  s.median_displacement_sd_px = median_displacement_sd(field);
+  const double sd_bound = m.options.max_displacement_sd_px > 0.0
+                              ? std::max(m.options.max_displacement_sd_px,
+                                         kImpreciseMedianFactor * s.median_displacement_sd_px)
+                              : 0.0;
   if (m.options.resolve_discontinuities) {
     detail::DiscontinuityPass pass =
         detail::resolve_discontinuities(m.ref, spline, m.grid, m.options, field);
@@ -600,7 +611,7 @@ FrameResult Correlator::correlate(const cv::Mat& deformed, const Field* previous
     s.points_recovered = pass.recovered;
     s.points_invalidated = pass.invalidated;
   }
-  s.median_displacement_sd_px = flag_imprecise_points(m.options.max_displacement_sd_px, field);
+  flag_imprecise_points(sd_bound, field);
   s.points = static_cast<int>(n);
   s.units = units;
   long long iterations = 0;

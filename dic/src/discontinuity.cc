@@ -151,10 +151,14 @@ class Pass {
   // which a smooth field's carried predictions have). Above kMinJumpPx the neighbours straddle
   // a jump that at least a tenth of them see from each side.
   double spread(int k, std::vector<double>& us, std::vector<double>& vs) const {
+    return spread(k, neighbour_step_, us, vs);
+  }
+  // The same over the neighbours sampled every `step` lattice steps.
+  double spread(int k, int step, std::vector<double>& us, std::vector<double>& vs) const {
     us.clear();
     vs.clear();
     double lo_u = std::numeric_limits<double>::infinity(), hi_u = -lo_u, lo_v = lo_u, hi_v = -lo_u;
-    for_each_neighbour(k, spread_step_, [&](int, double, const ShapeParameters& p) {
+    for_each_neighbour(k, step, [&](int, double, const ShapeParameters& p) {
       us.push_back(p.u);
       vs.push_back(p.v);
       lo_u = std::min(lo_u, p.u);
@@ -296,6 +300,8 @@ class Pass {
     out.distance_px = std::abs(w[0]) / slope;
     return out;
   }
+
+  int spread_step() const { return spread_step_; }
 
   std::vector<Prediction> predictions(int k) const {
     std::vector<Prediction> out;
@@ -668,7 +674,7 @@ DiscontinuityPass resolve_discontinuities(const ReferenceData& ref, const BSplin
       for (int k = 0; k < points; ++k) {
         const auto& p = field.solution[k];
         if (clean[k] && p->residual_grey * p->residual_grey > kSpreadCheckRatio * noise2) {
-          straddles[k] = pass.spread(k, us, vs) > kMinJumpPx;
+          straddles[k] = pass.spread(k, pass.spread_step(), us, vs) > kMinJumpPx;
         }
       }
     }

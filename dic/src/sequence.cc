@@ -35,6 +35,7 @@ struct SequenceAnalysis::Impl {
   int updates = 0;
   // Total displacement of each original point at the current reference (nullopt: lost).
   std::vector<std::optional<Displacement>> base;
+  std::vector<double> base_sd_px;  // its predicted sd (TrackedPoint::displacement_sd_px)
   double baseline_valid_fraction = -1.0;
   cv::Mat previous_frame;
   std::optional<Field> previous_field;  // against the current reference
@@ -83,14 +84,18 @@ struct SequenceAnalysis::Impl {
   // Displacement from the current reference's field at position (x, y) of that reference: the
   // nearest of the four surrounding valid grid points, carried by its shape function, never
   // one across a crack the current reference's discontinuity pass found.
-  std::optional<std::pair<Displacement, double>> sample(const Field& f, const SiteIndex& sites,
-                                                        double x, double y) const {
+  // The displacement at (x, y), the ZNCC and the predicted sd of the nearest valid point.
+  struct Sample {
+    Displacement d;
+    double zncc = 0.0, sd_px = 0.0;
+  };
+  std::optional<Sample> sample(const Field& f, const SiteIndex& sites, double x, double y) const {
     const Grid& g = correlator->grid();
     const double s = g.spacing_px;
     const double reach = std::min(sites.cell, 0.5 * options.correlation.subset_radius_px + s);
     const int i0 = static_cast<int>(std::floor(x / s)), j0 = static_cast<int>(std::floor(y / s));
     double best = 1e300;
-    std::optional<std::pair<Displacement, double>> out;
+    std::optional<Sample> out;
     for (int j = j0; j <= j0 + 1; ++j) {
       for (int i = i0; i <= i0 + 1; ++i) {
         const auto q = g.point_at(i, j);
@@ -101,8 +106,8 @@ struct SequenceAnalysis::Impl {
         if (sites.crosses(x, y, g.x_px[*q], g.y_px[*q], reach)) continue;
         best = d2;
         const ShapeParameters& p = f.solution[*q]->p;
-        out = std::make_pair(Displacement{p.u + p.ux * dx + p.uy * dy, p.v + p.vx * dx + p.vy * dy},
-                             f.solution[*q]->zncc);
+        out = Sample{Displacement{p.u + p.ux * dx + p.uy * dy, p.v + p.vx * dx + p.vy * dy},
+                     f.solution[*q]->zncc, f.solution[*q]->displacement_sd_px};
       }
     }
     return out;
@@ -122,7 +127,7 @@ struct SequenceAnalysis::Impl {
         out.status[k] = r.field.status[k];
         if (r.field.solution[k]) {
           const auto& s = *r.field.solution[k];
-          out.point[k] = TrackedPoint{s.p.u, s.p.v, s.zncc};
+          out.point[k] = TrackedPoint{s.p.u, s.p.v, s.zncc, s.displacement_sd_px};
         }
         continue;
       }
@@ -131,7 +136,8 @@ struct SequenceAnalysis::Impl {
       const auto d = sample(r.field, sites, x, y);
       if (!d) continue;
       out.status[k] = PointStatus::valid;
-      out.point[k] = TrackedPoint{base[k]->u + d->first.u, base[k]->v + d->first.v, d->second};
+      out.point[k] = TrackedPoint{base[k]->u + d->d.u, base[k]->v + d->d.v, d->zncc,
+                                  std::hypot(base_sd_px[k], d->sd_px)};
     }
     return out;
   }
@@ -212,6 +218,7 @@ SequenceAnalysis::SequenceAnalysis(const cv::Mat& reference, const Roi& roi,
   impl_->correlator = std::make_unique<Correlator>(reference, roi, options.correlation);
   impl_->grid = impl_->correlator->grid();
   impl_->base.assign(impl_->grid.size(), Displacement{});
+  impl_->base_sd_px.assign(impl_->grid.size(), 0.0);
 }
 
 SequenceAnalysis::~SequenceAnalysis() = default;
@@ -239,6 +246,7 @@ FrameOutput SequenceAnalysis::add(const cv::Mat& frame) {
           last.point[k]
               ? std::optional<Displacement>(Displacement{last.point[k]->u, last.point[k]->v})
               : std::nullopt;
+      m.base_sd_px[k] = last.point[k] ? last.point[k]->displacement_sd_px : 0.0;
     }
     const Roi roi = m.carried_roi(last);
     m.correlator = std::make_unique<Correlator>(m.previous_frame, roi, m.options.correlation);

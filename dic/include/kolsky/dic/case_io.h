@@ -32,7 +32,8 @@ struct DicCaseRecord {
   // The grid and one row per frame added.
   Grid grid;
   std::vector<std::int64_t> reference_frame;
-  data::RowMatrixXd u_px, v_px, exx, eyy, exy, exx_eulerian, eyy_eulerian, exy_eulerian, cc;
+  data::RowMatrixXd u_px, v_px, exx, eyy, exy, exx_eulerian, eyy_eulerian, exy_eulerian, cc,
+      displacement_sd_px;
   data::RowMatrixXi valid, status;
 
   // Sizes the matrices for `frames_requested` frames of `grid`.

@@ -31,6 +31,9 @@ struct SequenceOptions {
 struct TrackedPoint {
   double u = 0.0, v = 0.0;  // px, relative to the first reference, at the original grid point
   double zncc = 0.0;        // against the current reference
+  // The predicted standard deviation of (u, v) from the image noise
+  // (PointSolution::displacement_sd_px), added in quadrature over the references composed.
+  double displacement_sd_px = 0.0;
 };
 
 struct FrameOutput {
