@@ -8,13 +8,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
-#include <iostream>
 #include <set>
 #include <sstream>
 
 #include "kolsky/bar/worksheet.h"
 #include "kolsky/data/error.h"
-#include "pulses_args.h"
+#include "pulses_shot.h"
 
 namespace kolsky::pipelines::detail {
 namespace {
@@ -32,7 +31,7 @@ std::string file_safe(const std::string& s) {
   return out;
 }
 
-std::vector<Shot> list_shots(const PulsesArgs& a) {
+std::vector<Shot> list_shots(const PulsesOptions& a) {
   std::vector<Shot> shots;
   for (const std::string& file : a.gauges) {
     const std::string stem = file_safe(fs::path(file).stem().string());
@@ -71,23 +70,8 @@ std::string csv_field(const std::string& s) {
 }
 }  // namespace
 
-void run_pulses_batch(const PulsesArgs& a) {
-  if (a.gauges.empty())
-    throw data::InputError("", 0, "--gauges", "--batch-out needs --gauges files");
-  if (!a.case_in.empty() || !a.out.empty() || !a.csv.empty() || !a.plot.empty())
-    throw data::InputError("", 0, "--batch-out",
-                           "--batch-out writes DIR/SHOT.h5 and DIR/SHOT.csv for every shot; "
-                           "--out, --csv, --plot and --case do not apply");
-  for (const auto& spec : a.incident_cols)
-    if (spec.find('@') != std::string::npos)
-      throw data::InputError("", 0, "--incident-col",
-                             "--batch-out: every --gauges file is a shot; 'COL@FILE' does not "
-                             "apply");
-  for (const auto& spec : a.transmitted_cols)
-    if (spec.find('@') != std::string::npos)
-      throw data::InputError("", 0, "--transmitted-col",
-                             "--batch-out: every --gauges file is a shot; 'COL@FILE' does not "
-                             "apply");
+PulsesSummary run_pulses_batch(const PulsesOptions& a) {
+  check_pulses_options(a);
   const fs::path dir = a.batch_out;
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -112,32 +96,31 @@ void run_pulses_batch(const PulsesArgs& a) {
       throw data::InputError((dir / name).string(), 0, "--batch-out",
                              "the batch summary would overwrite an input");
 
-  struct Row {
-    Shot shot;
-    bool ok = false;
-    std::string message;
-    ShotOutcome outcome;
-  };
-  std::vector<Row> rows;
+  PulsesSummary summary;
+  std::vector<PulsesShot>& rows = summary.shots;
   std::size_t failed = 0;
   for (const Shot& s : shots) {
-    PulsesArgs one = a;
+    PulsesOptions one = a;
     one.batch_out.clear();
     one.gauges = {s.file};
     one.sheet = s.sheet;
     one.out = (dir / (s.name + ".h5")).string();
     one.csv = (dir / (s.name + ".csv")).string();
-    Row row;
-    row.shot = s;
-    std::cout << "kolsky pulses: batch shot " << rows.size() + 1 << " of " << shots.size() << ": "
-              << s.name << "\n";
+    a.callbacks.record("kolsky pulses: batch shot " + std::to_string(rows.size() + 1) + " of " +
+                       std::to_string(shots.size()) + ": " + s.name);
+    PulsesShot row;
     try {
-      row.outcome = run_pulses_shot(one);
-      row.ok = true;
+      row = run_pulses_shot(one);
     } catch (const std::exception& e) {
+      row.ok = false;
       row.message = e.what();
+    }
+    row.name = s.name;
+    row.file = s.file;
+    row.sheet = s.sheet;
+    if (!row.ok) {
       ++failed;
-      std::cerr << "kolsky pulses: shot " << s.name << " failed: " << e.what() << "\n";
+      a.callbacks.say("kolsky pulses: shot " + s.name + " failed: " + row.message);
     }
     rows.push_back(std::move(row));
   }
@@ -152,21 +135,21 @@ void run_pulses_batch(const PulsesArgs& a) {
      << "| shot | file | status | samples | dt (us) | peak stress (MPa) | strain at peak | "
         "mean strain rate (1/s) | mean abs(R) |\n"
      << "|---|---|---|---|---|---|---|---|---|\n";
-  for (const Row& r : rows) {
-    const auto& o = r.outcome;
+  for (const PulsesShot& r : rows) {
+    const PulsesShot& o = r;
     const auto& m = o.summary;
-    csv << csv_field(r.shot.name) << "," << csv_field(r.shot.file) << "," << csv_field(r.shot.sheet)
-        << "," << (r.ok ? "ok" : "failed") << ",";
+    csv << csv_field(r.name) << "," << csv_field(r.file) << "," << csv_field(r.sheet) << ","
+        << (r.ok ? "ok" : "failed") << ",";
     if (r.ok)
       csv << o.samples << "," << num(o.sample_interval_s * 1e6, 9) << ","
           << num(m.peak_stress_Pa / 1e6, 9) << "," << num(m.strain_at_peak, 9) << ","
           << num(m.time_at_peak_s * 1e6, 9) << "," << num(m.mean_strain_rate_per_s, 9) << ","
           << num(m.mean_abs_equilibrium, 9) << "," << o.warnings << ","
-          << csv_field((dir / (r.shot.name + ".h5")).string()) << "," << csv_field(o.units) << ",";
+          << csv_field((dir / (r.name + ".h5")).string()) << "," << csv_field(o.units) << ",";
     else
       csv << ",,,,,,,,,,";
     csv << csv_field(r.message) << "\n";
-    md << "| " << r.shot.name << " | " << fs::path(r.shot.file).filename().string() << " | "
+    md << "| " << r.name << " | " << fs::path(r.file).filename().string() << " | "
        << (r.ok ? "ok" : "failed: " + r.message) << " | ";
     if (r.ok)
       md << o.samples << " | " << num(o.sample_interval_s * 1e6, 4) << " | "
@@ -187,13 +170,18 @@ void run_pulses_batch(const PulsesArgs& a) {
     }
     fs::rename(tmp, path);
   }
-  std::cout << "kolsky pulses: batch of " << shots.size() << " shots, " << shots.size() - failed
-            << " processed, " << failed << " failed; wrote " << (dir / "summary.csv").string()
-            << " and " << (dir / "summary.md").string() << "\n";
-  if (failed > 0)
-    throw data::InputError(dir.string(), 0, "",
-                           std::to_string(failed) + " of " + std::to_string(shots.size()) +
-                               " shots failed (see summary.csv)");
+  summary.batch_summary_csv = dir / "summary.csv";
+  summary.batch_summary_md = dir / "summary.md";
+  a.callbacks.record("kolsky pulses: batch of " + std::to_string(shots.size()) + " shots, " +
+                     std::to_string(shots.size() - failed) + " processed, " +
+                     std::to_string(failed) + " failed; wrote " +
+                     summary.batch_summary_csv.string() + " and " +
+                     summary.batch_summary_md.string());
+  summary.termination = failed > 0 ? StageTermination::failed : StageTermination::finished;
+  summary.message = failed > 0 ? std::to_string(failed) + " of " + std::to_string(shots.size()) +
+                                     " shots failed (see summary.csv)"
+                               : "wrote " + summary.batch_summary_csv.string();
+  return summary;
 }
 
 }  // namespace kolsky::pipelines::detail
