@@ -19,8 +19,8 @@ struct CalibrateOptions {
   std::string out;        // --out; empty: CASE
   std::string fit;        // --fit NAME[,NAME...]
   std::string from;       // --from: TOML file with a [calibration] table
-  std::string start, bounds, typical, fd_step;  // --start, --bounds, --typical, --fd-step
-  std::string channels, dic_loss;               // --channels, --dic-loss
+  std::string start, bounds, typical, fd_step;      // --start, --bounds, --typical, --fd-step
+  std::string channels, dic_loss;                   // --channels, --dic-loss
   int budget = 0, threads = 0, max_iterations = 0;  // 0: the [calibration] table's or default
   int threshold_scan = -1;                          // -1: not given
   bool staged = false, no_dic = false, fracture = false;
