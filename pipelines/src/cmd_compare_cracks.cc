@@ -9,7 +9,9 @@
 
 #include "commands.h"
 #include "kolsky/data/case_file.h"
+#include "kolsky/data/error.h"
 #include "kolsky/pipelines/crack_comparison.h"
+#include "output_checks.h"
 
 namespace kolsky::pipelines {
 
@@ -34,6 +36,14 @@ void add_compare_cracks_command(CLI::App& app) {
                   "Largest mean distance of a DIC crack to the simulated crack it is matched to")
       ->capture_default_str();
   cmd->callback([a] {
+    // The flags are checked before a case file is opened, each named.
+    check_finite_flag(a->min_length_mm, "--min-length-mm");
+    check_finite_flag(a->match_distance_mm, "--match-distance-mm");
+    if (a->min_length_mm < 0.0)
+      throw data::InputError("", 0, "--min-length-mm",
+                             "must not be negative (0: two element sizes)");
+    if (!(a->match_distance_mm > 0.0))
+      throw data::InputError("", 0, "--match-distance-mm", "must be positive");
     CrackComparisonOptions o;
     o.min_length_m = a->min_length_mm * 1e-3;
     o.match_distance_m = a->match_distance_mm * 1e-3;

@@ -1,25 +1,21 @@
 // `kolsky demo [--out DIR] [--quick]`: the whole chain on the embedded Specimen III at 100 MPa.
-// Each stage is the real subcommand, run as a child `kolsky` process exactly as a user would
-// type it (the commands are printed), so the demo doubles as documentation of the chain.
+// Each stage is the library call its subcommand makes (kolsky/pipelines/*_stage.h), in this
+// process; the demo prints the equivalent `kolsky` command line of each, so that it doubles as
+// documentation of the chain, and writes the stages' accounts, notices and progress to
+// DIR/demo.log.
 //
-// Ctrl-C: the demo forwards one SIGINT to the stage running (a child in its own process group,
-// so that the terminal's Ctrl-C reaches it once, through the demo), waits for it to write what
-// it finished, starts no further stage, and exits with status 130. A second Ctrl-C ends the
-// demo at once, and with it the stage (the child dies with its parent: PR_SET_PDEATHSIG).
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
+// Ctrl-C: one SIGINT sets the flag every stage is given; the running stage stops, keeps and
+// marks what it finished as its subcommand does (docs/architecture.md, "Progress and
+// interruption"), no further stage starts, and the demo exits with status 130. A second Ctrl-C
+// ends the process at once.
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
-#include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <utility>
 
@@ -27,20 +23,20 @@
 #include "kolsky/data/atomic_file.h"
 #include "kolsky/data/case_file.h"
 #include "kolsky/data/error.h"
+#include "kolsky/pipelines/calibrate_stage.h"
+#include "kolsky/pipelines/crack_comparison.h"
+#include "kolsky/pipelines/dic_stage.h"
 #include "kolsky/pipelines/embedded_scenarios.h"
 #include "kolsky/pipelines/progress.h"
+#include "kolsky/pipelines/pulses_stage.h"
+#include "kolsky/pipelines/report_stage.h"
+#include "kolsky/pipelines/simulate_stage.h"
+#include "kolsky/pipelines/synthetic_experiment.h"
 #include "threads_option.h"
 
 namespace kolsky::pipelines {
 namespace {
 namespace fs = std::filesystem;
-
-std::string self_path() {
-  char buffer[4096];
-  const ssize_t n = ::readlink("/proc/self/exe", buffer, sizeof buffer - 1);
-  if (n <= 0) throw std::runtime_error("cannot find the kolsky executable (/proc/self/exe)");
-  return std::string(buffer, static_cast<std::size_t>(n));
-}
 
 // The demo's sizes: chosen so that the full run stays under 5 minutes and --quick under 1 minute
 // on a 2-core machine (docs/demo.md records measured times).
@@ -57,55 +53,17 @@ struct DemoPlan {
 const DemoPlan kFull{4.0, 300.0, 10, 15, 8, 12, 1.3};
 const DemoPlan kQuick{5.0, 200.0, 20, 12, 16, 10, 1.3};
 
-// Runs `exe args...` with stdout and stderr appended to `log`, in its own process group, and
-// waits for it; the first time `interrupt` is seen set, SIGINT is sent to the child once.
-// Returns the waitpid status.
-int run_child(const std::string& exe, const std::vector<std::string>& args, const fs::path& log,
-              const std::atomic<bool>* interrupt) {
-  std::vector<std::string> argv_s = {exe};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const std::string log_name = log.string();
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error("cannot start a demo stage (fork failed)");
-  if (pid == 0) {
-    // Child: async-signal-safe calls only until exec.
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (::getppid() != parent) ::_exit(127);
-    ::setpgid(0, 0);
-    ::signal(SIGINT, SIG_DFL);
-    const int fd = ::open(log_name.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    if (fd < 0) ::_exit(127);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    ::close(fd);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  bool forwarded = false;
-  int status = 0;
-  while (true) {
-    const pid_t r = ::waitpid(pid, &status, WNOHANG);
-    if (r == pid) break;
-    if (r < 0 && errno != EINTR) throw std::runtime_error("waiting for a demo stage failed");
-    if (!forwarded && interrupt->load()) {
-      ::kill(pid, SIGINT);
-      forwarded = true;
-    }
-    ::usleep(50000);  // polls the child and the flag 20 times a second
-  }
-  return status;
-}
-
 constexpr int kDemoStages = 6;  // the "n/6" stages of demo() below
 
+// Runs the demo's stages in turn: the command line printed, the stage's callbacks to the log,
+// its time, and the stop on Ctrl-C.
 class Stages {
  public:
-  Stages(std::string exe, fs::path log, const std::atomic<bool>* interrupt)
-      : exe_(std::move(exe)), log_(std::move(log)), interrupt_(interrupt), progress_([] {
+  Stages(fs::path log, const std::atomic<bool>* interrupt)
+      : log_path_(std::move(log)),
+        log_(log_path_, std::ios::app),
+        interrupt_(interrupt),
+        progress_([] {
           // Whole lines (the stage lines share the terminal): one after each stage.
           ProgressOptions po;
           po.stage = "[demo]";
@@ -113,33 +71,66 @@ class Stages {
           po.style = ProgressStyle::plain;
           po.stream = &std::cout;
           return po;
-        }()) {}
-  void run(const std::string& name, const std::vector<std::string>& args) {
+        }()) {
+    if (!log_) throw data::OutputError("cannot write the demo's log " + log_path_.string());
+  }
+
+  // The callbacks of one stage: its account and notices as lines of the log, its progress as
+  // plain lines there (one reporter per phase), the demo's interrupt flag.
+  StageCallbacks callbacks(const std::string& stage) {
+    StageCallbacks cb;
+    cb.log = [this](const std::string& line) { log_ << line << "\n" << std::flush; };
+    cb.notice = [this](const std::string& line) { log_ << line << "\n" << std::flush; };
+    cb.progress = [this, stage](const std::string& phase, double done, double total) {
+      if (!reporter_ || phase != phase_) {
+        phase_ = phase;
+        ProgressOptions po;
+        po.stage = stage + (phase == stage ? "" : ": " + phase);
+        po.unit = phase == "simulation" || phase == "simulate" ? "us" : "";
+        po.unit_scale = po.unit == "us" ? 1e6 : 1.0;
+        po.style = ProgressStyle::plain;
+        po.stream = &log_;
+        reporter_.emplace(po);
+      }
+      reporter_->update(done, total);
+    };
+    cb.interrupt = interrupt_;
+    return cb;
+  }
+
+  // `command` is the equivalent command line (printed); `work` runs the stage and returns how
+  // it ended. An exception of the stage is the demo's failure, named by the stage.
+  void run(const std::string& name, const std::vector<std::string>& command,
+           const std::function<StageTermination()>& work) {
     stop_if_interrupted("before stage '" + name + "'");
     std::cout << "[demo] " << name << ": kolsky";
-    for (const auto& a : args) std::cout << " " << a;
+    log_ << "$ kolsky";
+    for (const auto& a : command) {
+      std::cout << " " << a;
+      log_ << " " << a;
+    }
     std::cout << std::endl;
+    log_ << std::endl;
     const auto t0 = std::chrono::steady_clock::now();
-    const int status = run_child(exe_, args, log_, interrupt_);
+    StageTermination how = StageTermination::failed;
+    try {
+      how = work();
+    } catch (const std::exception& e) {
+      log_ << e.what() << std::endl;
+      throw std::runtime_error("demo stage '" + name + "' failed: " + e.what() + "; see " +
+                               log_path_.string());
+    }
+    reporter_.reset();
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     total_ += seconds;
-    if (interrupt_->load()) {
-      // The stage had SIGINT: it wrote what it finished (exit 130) unless it ended otherwise.
-      const std::string how = WIFEXITED(status)
-                                  ? "exit status " + std::to_string(WEXITSTATUS(status))
-                                  : "signal " + std::to_string(WTERMSIG(status));
-      exit_interrupted("demo stopped in stage '" + name + "' (" + how + ") after " +
-                       std::to_string(static_cast<int>(total_)) + " s; stage logs in " +
-                       log_.string());
+    if (how == StageTermination::interrupted || interrupt_->load()) {
+      exit_interrupted("demo stopped in stage '" + name + "' (" + stage_termination_name(how) +
+                       ") after " + std::to_string(static_cast<int>(total_)) +
+                       " s; stage logs in " + log_path_.string());
     }
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-      throw std::runtime_error("demo stage '" + name + "' failed (" +
-                               (WIFEXITED(status)
-                                    ? "exit status " + std::to_string(WEXITSTATUS(status))
-                                    : "signal " + std::to_string(WTERMSIG(status))) +
-                               "); see " + log_.string());
-    }
+    if (how == StageTermination::failed)
+      throw std::runtime_error("demo stage '" + name + "' failed; see " + log_path_.string());
     std::cout << "[demo] " << name << " done in " << std::fixed << std::setprecision(1) << seconds
               << " s" << std::endl;
     progress_.update(++done_, kDemoStages);
@@ -147,14 +138,17 @@ class Stages {
   double total_s() const { return total_; }
   void stop_if_interrupted(const std::string& where) const {
     if (interrupt_->load())
-      exit_interrupted("demo stopped " + where + "; logs in " + log_.string());
+      exit_interrupted("demo stopped " + where + "; logs in " + log_path_.string());
   }
+  std::ostream& log() { return log_; }
 
  private:
-  std::string exe_;
-  fs::path log_;
+  fs::path log_path_;
+  std::ofstream log_;
   const std::atomic<bool>* interrupt_;
   ProgressReporter progress_;
+  std::optional<ProgressReporter> reporter_;
+  std::string phase_;
   int done_ = 0;
   double total_ = 0.0;
 };
@@ -183,7 +177,6 @@ void demo(const fs::path& out, bool quick, int threads) {
   const fs::path log = out / "demo.log";
   for (const auto& old : {case_file, truth, log}) fs::remove(old);
   fs::remove_all(frames);
-  std::ostringstream num;
   auto str = [](double v) {
     std::ostringstream s;
     s << v;
@@ -193,41 +186,86 @@ void demo(const fs::path& out, bool quick, int threads) {
             << " mm blocks, " << plan.end_time_us << " us" << (quick ? " (quick)" : "")
             << "; output in " << out.string() << ", stage logs in " << log.string() << std::endl;
   const InterruptGuard interrupt;
-  Stages stages(self_path(), log, interrupt.flag());
+  Stages stages(log, interrupt.flag());
   const std::string t = std::to_string(threads);
+
   stages.run(
       "1/6 truth simulation and synthetic experiment",
       {"synth", scenario.string(), "--out", case_file.string(), "--frames", frames.string(),
        "--truth", truth.string(), "--element-size-mm", str(plan.element_size_mm), "--end-time-us",
-       str(plan.end_time_us), "--frame-step", std::to_string(plan.frame_step), "--threads", t});
-  stages.run(
-      "2/6 gauge analysis",
-      {"pulses", "--scenario", scenario.string(), "--gauges", (frames / "gauges.csv").string(),
-       "--time-col", "time_s", "--incident-col", "incident_strain", "--transmitted-col",
-       "transmitted_strain", "--out", case_file.string(), "--csv", (out / "pulses.csv").string(),
-       "--plot", (out / "pulses.svg").string()});
-  std::vector<std::string> dic_args = {"dic", "--reference", (frames / "frame_0000.tif").string(),
-                                       "--frames"};
-  {
-    std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(frames)) {
-      const std::string n = entry.path().filename().string();
-      if (n.rfind("frame_", 0) == 0 && entry.path().extension() == ".tif" &&
-          n != "frame_0000.tif") {
-        names.push_back(entry.path().string());
-      }
-    }
-    std::sort(names.begin(), names.end());
-    dic_args.insert(dic_args.end(), names.begin(), names.end());
+       str(plan.end_time_us), "--frame-step", std::to_string(plan.frame_step), "--threads", t},
+      [&] {
+        const data::Scenario s = data::override_scenario(
+            data::load_scenario(scenario), {{"mesh.max_element_size_mm", plan.element_size_mm},
+                                            {"output.end_time_us", plan.end_time_us}});
+        SynthOptions o;
+        o.case_path = case_file;
+        o.frames_dir = frames;
+        o.truth_case_path = truth;
+        o.frame_step = plan.frame_step;
+        o.num_threads = threads;
+        const StageCallbacks cb = stages.callbacks("synth");
+        o.progress = cb.log;
+        o.phase_progress = cb.progress;
+        o.interrupt = cb.interrupt;
+        const SynthSummary r = make_synthetic_experiment(s, o);
+        cb.record("synth: " + r.message);
+        return r.termination;
+      });
+
+  const fs::path pulses_csv = out / "pulses.csv", pulses_svg = out / "pulses.svg";
+  stages.run("2/6 gauge analysis",
+             {"pulses", "--scenario", scenario.string(), "--gauges",
+              (frames / "gauges.csv").string(), "--time-col", "time_s", "--incident-col",
+              "incident_strain", "--transmitted-col", "transmitted_strain", "--out",
+              case_file.string(), "--csv", pulses_csv.string(), "--plot", pulses_svg.string()},
+             [&] {
+               PulsesOptions o;
+               o.scenario = scenario.string();
+               o.gauges = {(frames / "gauges.csv").string()};
+               o.time_col = "time_s";
+               o.incident_cols = {"incident_strain"};
+               o.transmitted_cols = {"transmitted_strain"};
+               o.out = case_file.string();
+               o.csv = pulses_csv.string();
+               o.plot = pulses_svg.string();
+               o.callbacks = stages.callbacks("pulses");
+               return pulses_stage(o).termination;
+             });
+
+  std::vector<std::string> frame_files;
+  for (const auto& entry : fs::directory_iterator(frames)) {
+    const std::string n = entry.path().filename().string();
+    if (n.rfind("frame_", 0) == 0 && entry.path().extension() == ".tif" && n != "frame_0000.tif")
+      frame_files.push_back(entry.path().string());
   }
+  std::sort(frame_files.begin(), frame_files.end());
+  std::vector<std::string> dic_command = {"dic", "--reference",
+                                          (frames / "frame_0000.tif").string(), "--frames"};
+  dic_command.insert(dic_command.end(), frame_files.begin(), frame_files.end());
   for (const auto& a : {std::string("--case"), case_file.string(), std::string("--frame-times"),
                         (frames / "frame_times.txt").string(), std::string("--subset-radius"),
                         std::to_string(plan.dic_subset_radius_px), std::string("--spacing"),
                         std::to_string(plan.dic_spacing_px), std::string("--threads"), t,
                         std::string("--out"), case_file.string()}) {
-    dic_args.push_back(a);
+    dic_command.push_back(a);
   }
-  stages.run("3/6 DIC on the frames", dic_args);
+  stages.run("3/6 DIC on the frames", dic_command, [&] {
+    DicStageOptions o;
+    o.reference = frames / "frame_0000.tif";
+    o.frames = frame_files;
+    o.scenario_case = case_file;
+    o.frame_times_file = frames / "frame_times.txt";
+    o.subset_radius_px = plan.dic_subset_radius_px;
+    o.spacing_px = plan.dic_spacing_px;
+    o.num_threads = threads;
+    o.case_path = case_file;
+    o.callbacks = stages.callbacks("dic");
+    const DicStageSummary r = dic_stage(o);
+    o.callbacks.record("dic: " + r.message);
+    return r.termination;
+  });
+
   // The calibrated constant is the specimen's Young's modulus, from start_factor times the
   // truth. kn_factor, the first choice, is nearly a null direction: with the penalty stiffness
   // of model.h it changes the intact mesh's compliance by about 2 % per unit, so that a
@@ -238,12 +276,24 @@ void demo(const fs::path& out, bool quick, int threads) {
     const data::CaseReader reader(case_file);
     true_modulus_Pa = data::read_setup(reader).material.youngs_modulus_Pa;
   }
+  const std::string start = "youngs_modulus_GPa=" + str(plan.start_factor * true_modulus_Pa * 1e-9);
   stages.run(
       "4/6 calibration from a perturbed start",
-      {"calibrate", case_file.string(), "--fit", "youngs_modulus", "--start",
-       "youngs_modulus_GPa=" + str(plan.start_factor * true_modulus_Pa * 1e-9), "--budget",
-       std::to_string(plan.calibration_budget), "--threads", t, "--out", case_file.string()});
+      {"calibrate", case_file.string(), "--fit", "youngs_modulus", "--start", start, "--budget",
+       std::to_string(plan.calibration_budget), "--threads", t, "--out", case_file.string()},
+      [&] {
+        CalibrateOptions o;
+        o.case_file = case_file.string();
+        o.out = case_file.string();
+        o.fit = "youngs_modulus";
+        o.start = start;
+        o.budget = plan.calibration_budget;
+        o.threads = threads;
+        o.callbacks = stages.callbacks("calibrate");
+        return calibrate_stage(o).termination;
+      });
   // The calibrated scenario: the stored setup with the fitted values.
+  const fs::path calibrated = out / "scenario" / "calibrated.toml";
   {
     const data::CaseReader reader(case_file);
     data::Scenario s = data::read_setup(reader);
@@ -257,17 +307,63 @@ void demo(const fs::path& out, bool quick, int threads) {
     }
     s = data::override_scenario(s, overrides);
     data::write_file_atomically(
-        out / "scenario" / "calibrated.toml",
+        calibrated,
         "# Specimen III at 100 MPa with the demo's calibrated constants (kolsky demo)\n" +
             s.resolved_toml);
   }
-  stages.run("5/6 simulation with the calibrated constants",
-             {"simulate", (out / "scenario" / "calibrated.toml").string(), "--out",
-              case_file.string(), "--threads", t});
-  stages.run("6/6 report", {"report", case_file.string(), "--out", (out / "report").string()});
+  stages.run(
+      "5/6 simulation with the calibrated constants",
+      {"simulate", calibrated.string(), "--out", case_file.string(), "--threads", t}, [&] {
+        SimulateOptions o;
+        o.scenario_file = calibrated;
+        o.scenario = data::load_scenario(calibrated);
+        o.case_path = case_file;
+        o.run.num_threads = threads;
+        o.run.progress_interval_steps = 200;  // as kolsky simulate
+        o.callbacks = stages.callbacks("simulate");
+        const SimulateSummary r = simulate_stage(o);
+        o.callbacks.record("simulate: " + r.message + " -> " + r.written.written_to.string());
+        return r.termination;
+      });
+  // The crack comparison (kolsky compare-cracks) when the simulation broke springs and the DIC
+  // found cracks, so that the report shows /comparison/cracks. The demo's scene runs without
+  // fracture (as kolsky simulate without --fracture): no springs break and this is skipped.
+  bool compare = false;
+  {
+    const data::CaseReader reader(case_file);
+    compare = reader.exists("/dic/cracks") && reader.exists("/simulation/springs/open_time");
+  }
+  if (compare) {
+    std::cout << "[demo] crack comparison: kolsky compare-cracks " << case_file.string()
+              << std::endl;
+    const CrackComparisonOptions o;
+    CrackComparison c;
+    {
+      const data::CaseReader reader(case_file);
+      c = compare_cracks(reader, reader, o);
+    }
+    write_crack_comparison(case_file, c, o);
+    stages.log() << "compare-cracks: " << (c.agree ? "agree: " : "disagree: ") << c.message
+                 << std::endl;
+  } else {
+    stages.log() << "no crack comparison: /simulation has no broken springs (run without "
+                    "fracture)"
+                 << std::endl;
+  }
+  const fs::path report_dir = out / "report";
+  stages.run("6/6 report", {"report", case_file.string(), "--out", report_dir.string()}, [&] {
+    ReportStageOptions o;
+    o.case_path = case_file;
+    o.out_dir = report_dir;
+    o.callbacks = stages.callbacks("report");
+    const ReportStageSummary r = report_stage(o);
+    o.callbacks.record("report: " + r.message);
+    for (const auto& m : r.report.missing) o.callbacks.record("report: missing " + m);
+    return r.termination;
+  });
   std::cout << "[demo] all stages in " << std::fixed << std::setprecision(1) << stages.total_s()
             << " s\n"
-            << (out / "report" / "report.html").string() << std::endl;
+            << (report_dir / "report.html").string() << std::endl;
 }
 
 }  // namespace
