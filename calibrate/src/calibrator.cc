@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "problem.h"
+#include "stage.h"
 #include "uncertainty.h"
 
 namespace kolsky::calibrate {
@@ -93,18 +94,6 @@ class Callback : public ceres::IterationCallback {
   std::vector<IterationRecord>* records_;
 };
 
-std::unique_ptr<ceres::LossFunction> make_loss(RobustLoss loss, double scale) {
-  switch (loss) {
-    case RobustLoss::huber:
-      return std::make_unique<ceres::HuberLoss>(scale);
-    case RobustLoss::cauchy:
-      return std::make_unique<ceres::CauchyLoss>(scale);
-    case RobustLoss::none:
-      break;
-  }
-  return nullptr;
-}
-
 bool has_free_envelope(const std::vector<Parameter>& parameters) {
   for (const auto& p : parameters) {
     if (p.free && (p.name == "a" || p.name == "b" || p.name == "k" || p.name == "tau0" ||
@@ -158,7 +147,8 @@ void secant_check(detail::Problem* problem, const std::vector<double>& z,
   }
   // Within the reserve, or as many quantities as it allows (the first ones: tau_s at P* first).
   while (!points.empty() &&
-         problem->simulations() + static_cast<int>(points.size()) > problem->budget()) {
+         problem->simulations() + static_cast<int>(points.size()) * problem->num_shots() >
+             problem->budget()) {
     points.resize(points.size() - kPoints);
     which.pop_back();
   }
@@ -195,19 +185,6 @@ void secant_check(detail::Problem* problem, const std::vector<double>& z,
   }
 }
 
-struct StageOutcome {
-  Termination termination = Termination::failed;
-  std::string message;
-  std::vector<Parameter> parameters;
-  double initial_cost = 0.0;
-  double final_cost = 0.0;
-  int simulations = 0;
-  int failed = 0;
-  Uncertainty uncertainty;
-  std::vector<BlockReport> blocks;
-  int num_residuals = 0;
-};
-
 double rms(const Eigen::VectorXd& v, int offset, int count) {
   return count > 0 ? std::sqrt(v.segment(offset, count).squaredNorm() / count) : 0.0;
 }
@@ -233,9 +210,11 @@ std::string scan_thresholds(detail::Problem* problem, const Options& options,
         trial.push_back(zz);
       }
     }
-    // Room for the scan and one Jacobian after it (central differences: 2 runs a parameter).
+    // Room for the scan and one Jacobian after it (central differences: 2 runs a parameter),
+    // one run per shot at each point.
     const int after = 1 + 2 * n;
-    if (problem->simulations() + static_cast<int>(trial.size()) + after > problem->budget()) {
+    if (problem->simulations() + (static_cast<int>(trial.size()) + after) * problem->num_shots() >
+        problem->budget()) {
       note << "threshold scan of " << q.name << " skipped (budget); ";
       continue;
     }
@@ -260,22 +239,78 @@ std::string scan_thresholds(detail::Problem* problem, const Options& options,
   return note.str();
 }
 
-StageOutcome run_stage(const ForwardModel& model, const Measurements& data,
-                       const std::vector<Parameter>& parameters, const Options& options,
-                       double max_time_s, int budget, int stage, int sims_before,
-                       Clock::time_point t0, const ProgressCallback& progress,
-                       std::vector<IterationRecord>* records) {
+}  // namespace
+
+namespace detail {
+
+std::unique_ptr<ceres::LossFunction> make_loss(RobustLoss loss, double scale) {
+  switch (loss) {
+    case RobustLoss::huber:
+      return std::make_unique<ceres::HuberLoss>(scale);
+    case RobustLoss::cauchy:
+      return std::make_unique<ceres::CauchyLoss>(scale);
+    case RobustLoss::none:
+      break;
+  }
+  return nullptr;
+}
+
+bool check_start(const std::vector<Parameter>& parameters, std::string* why) {
+  std::ostringstream msg;
+  std::set<std::string> seen;
+  int free = 0;
+  for (const auto& p : parameters) {
+    if (!seen.insert(p.name).second) {
+      msg << "parameter " << p.name << " given twice";
+      *why = msg.str();
+      return false;
+    }
+    if (!std::isfinite(p.value)) {
+      msg << "start value of " << p.name << " is not finite";
+    } else if (!(p.lower < p.upper)) {
+      msg << "bounds of " << p.name << " are empty: [" << p.lower << ", " << p.upper << "]";
+    } else if (p.free && (p.value < p.lower || p.value > p.upper)) {
+      msg << "start value " << p.name << " = " << p.value << " " << p.unit
+          << " lies outside its bounds [" << p.lower << ", " << p.upper << "]";
+    } else if (p.scale == Scale::log && !(p.value > 0.0)) {
+      msg << p.name << " has log scale but start value " << p.value << " is not positive";
+    } else if (p.scale == Scale::linear && !(p.typical > 0.0)) {
+      msg << p.name << " needs a positive typical magnitude";
+    } else if (p.free && !(p.fd_step > 0.0)) {
+      msg << p.name << " needs a positive finite-difference step";
+    }
+    if (!msg.str().empty()) {
+      *why = msg.str();
+      return false;
+    }
+    free += p.free ? 1 : 0;
+  }
+  if (free == 0) {
+    *why = "no free parameter";
+    return false;
+  }
+  return true;
+}
+
+StageOutcome run_stage(const std::vector<ShotData>& shots, const std::vector<Parameter>& parameters,
+                       const Options& options, double max_time_s, int budget, int stage,
+                       int sims_before, std::chrono::steady_clock::time_point t0,
+                       const ProgressCallback& progress, std::vector<IterationRecord>* records,
+                       const StageHooks& hooks) {
   StageOutcome out;
   out.parameters = parameters;
   auto gauge_loss = make_loss(options.gauge_loss, options.loss_scale);
   auto dic_loss = make_loss(options.dic_loss, options.loss_scale);
   // Runs reserved for the secant check of the derived envelope quantities (at most three, 4 runs
   // each).
+  // With several shots every probe point costs one run per shot.
+  const int runs_per_point = static_cast<int>(shots.size());
   const int secant_reserve =
       options.derived_secant_check_sd > 0.0 && has_free_envelope(parameters)
-          ? std::min(12, std::max(0, budget - 1 - 2 * count_free(parameters)))
+          ? std::min(12 * runs_per_point,
+                     std::max(0, budget - runs_per_point * (1 + 2 * count_free(parameters))))
           : 0;
-  detail::Problem problem(model, data, parameters, options, max_time_s, budget - secant_reserve,
+  detail::Problem problem(shots, parameters, options, max_time_s, budget - secant_reserve,
                           gauge_loss.get(), dic_loss.get());
   out.num_residuals = problem.num_residuals();
   auto finish = [&](Termination t, const std::string& msg) {
@@ -369,15 +404,23 @@ StageOutcome run_stage(const ForwardModel& model, const Measurements& data,
   // Uncertainty and block report at the result; the Jacobian there is usually cached.
   std::vector<Eigen::VectorXd> steps;
   Eigen::MatrixXd hessian;
-  std::vector<double> zu;  // where the uncertainty was computed
+  std::vector<double> zu;    // about which the secant check probes
+  std::vector<double> zcov;  // where the covariance's Jacobian was computed
   if (problem.evaluate(zf.data(), true)) {
-    out.uncertainty = detail::compute_uncertainty(problem, zf.data(), options, &steps, &hessian);
+    const EnvelopeExtras extras =
+        hooks.envelope_at ? hooks.envelope_at(problem, zf.data()) : EnvelopeExtras{};
+    out.uncertainty = detail::compute_uncertainty(problem, zf.data(), options, &steps, &hessian,
+                                                  nullptr, &extras);
     zu = zf;
+    zcov = zf;
   } else if (const std::vector<double> zj = problem.restore_jacobian_point(); !zj.empty()) {
     // No Jacobian at the result within the budget: the last iterate that has one.
-    out.uncertainty =
-        detail::compute_uncertainty(problem, zj.data(), options, &steps, &hessian, zf.data());
+    const EnvelopeExtras extras =
+        hooks.envelope_at ? hooks.envelope_at(problem, zf.data()) : EnvelopeExtras{};
+    out.uncertainty = detail::compute_uncertainty(problem, zj.data(), options, &steps, &hessian,
+                                                  zf.data(), &extras);
     zu = zf;  // the secant check about the result
+    zcov = zj;
     out.uncertainty.message +=
         " (at the last iterate with a Jacobian, not the final point: " + problem.error() + ")";
     problem.evaluate(zf.data(), false);
@@ -402,45 +445,13 @@ StageOutcome run_stage(const ForwardModel& model, const Measurements& data,
     br.rms_final = rms(final_u, b.offset, b.count);
     out.blocks.push_back(br);
   }
+  if (hooks.at_result) hooks.at_result(problem, zf, zcov);
   return finish(t, scan_note + msg);
 }
 
-bool check_start(const std::vector<Parameter>& parameters, std::string* why) {
-  std::ostringstream msg;
-  std::set<std::string> seen;
-  int free = 0;
-  for (const auto& p : parameters) {
-    if (!seen.insert(p.name).second) {
-      msg << "parameter " << p.name << " given twice";
-      *why = msg.str();
-      return false;
-    }
-    if (!std::isfinite(p.value)) {
-      msg << "start value of " << p.name << " is not finite";
-    } else if (!(p.lower < p.upper)) {
-      msg << "bounds of " << p.name << " are empty: [" << p.lower << ", " << p.upper << "]";
-    } else if (p.free && (p.value < p.lower || p.value > p.upper)) {
-      msg << "start value " << p.name << " = " << p.value << " " << p.unit
-          << " lies outside its bounds [" << p.lower << ", " << p.upper << "]";
-    } else if (p.scale == Scale::log && !(p.value > 0.0)) {
-      msg << p.name << " has log scale but start value " << p.value << " is not positive";
-    } else if (p.scale == Scale::linear && !(p.typical > 0.0)) {
-      msg << p.name << " needs a positive typical magnitude";
-    } else if (p.free && !(p.fd_step > 0.0)) {
-      msg << p.name << " needs a positive finite-difference step";
-    }
-    if (!msg.str().empty()) {
-      *why = msg.str();
-      return false;
-    }
-    free += p.free ? 1 : 0;
-  }
-  if (free == 0) {
-    *why = "no free parameter";
-    return false;
-  }
-  return true;
-}
+}  // namespace detail
+
+namespace {
 
 bool is_elastic_or_placement(const std::string& name) {
   static const std::set<std::string> names = {"kn_factor",   "ks_factor", "youngs_modulus",
@@ -515,7 +526,7 @@ Summary calibrate(const ForwardModel& model, const Measurements& measurements,
   }
   std::string why;
   if (!options.validate(&why)) return done(Termination::invalid_start, "invalid options: " + why);
-  if (!check_start(parameters, &why)) return done(Termination::invalid_start, why);
+  if (!detail::check_start(parameters, &why)) return done(Termination::invalid_start, why);
   for (const auto& g : measurements.gauges) {
     if (!(g.noise_sd > 0.0) || g.time_s.size() != g.value.size()) {
       return done(Termination::invalid_start,
@@ -557,16 +568,16 @@ Summary calibrate(const ForwardModel& model, const Measurements& measurements,
   }
   stages.push_back(parameters);
 
-  StageOutcome last;
+  detail::StageOutcome last;
   std::vector<Parameter> current = parameters;
   for (std::size_t k = 0; k < stages.size(); ++k) {
     std::vector<Parameter> p = stages[k];
     for (auto& q : p) q.value = find_parameter(current, q.name)->value;
     const bool final_stage = k + 1 == stages.size();
     const double t_end = final_stage ? std::numeric_limits<double>::infinity() : stage1_end;
-    last =
-        run_stage(model, measurements, p, options, t_end, options.max_simulations - s.simulations,
-                  static_cast<int>(k) + 1, s.simulations, t0, progress, &s.iterations);
+    last = detail::run_stage({detail::whole_problem_shot(model, measurements, p)}, p, options,
+                             t_end, options.max_simulations - s.simulations,
+                             static_cast<int>(k) + 1, s.simulations, t0, progress, &s.iterations);
     s.simulations += last.simulations;
     s.failed_simulations += last.failed;
     for (const auto& q : last.parameters) find_parameter(current, q.name)->value = q.value;

@@ -95,6 +95,51 @@ void check_finite_measurement(const data::CaseReader& reader, const std::string&
 }
 }  // namespace
 
+std::optional<DicSeries> read_dic_series(const data::CaseReader& reader, const data::Camera& camera,
+                                         const CaseDataOptions& options) {
+  if (!options.use_dic || !reader.exists(std::string(kDicGroup) + "/u_px")) return std::nullopt;
+  {
+    const std::string dg = kDicGroup;
+    DicSeries d;
+    d.frame_time_s = reader.read_vector(first_existing(reader, dg, {"frame_time_s", "frame_time"}));
+    d.x_px = reader.read_vector(dg + "/x_px");
+    d.y_px = reader.read_vector(dg + "/y_px");
+    d.u_px = reader.read_matrix(dg + "/u_px");
+    d.v_px = reader.read_matrix(dg + "/v_px");
+    d.valid = reader.read_int_matrix(dg + "/valid");
+    const auto frames = static_cast<Eigen::Index>(d.frame_time_s.size());
+    const auto points = static_cast<Eigen::Index>(d.x_px.size());
+    for (const auto* mat : {&d.u_px, &d.v_px}) {
+      if (mat->rows() != frames || mat->cols() != points) {
+        throw data::CaseFileError(reader.path().string() +
+                                  ": /dic/u_px and /dic/v_px must be frames x points");
+      }
+    }
+    if (d.valid.rows() != frames || d.valid.cols() != points || d.y_px.size() != d.x_px.size()) {
+      throw data::CaseFileError(reader.path().string() +
+                                ": /dic/valid, x_px, y_px do not match u_px");
+    }
+    for (Eigen::Index f = 0; f < frames; ++f) {
+      for (Eigen::Index k = 0; k < points; ++k) {
+        if (d.valid(f, k) != 0 && !(std::isfinite(d.u_px(f, k)) && std::isfinite(d.v_px(f, k)))) {
+          throw data::CaseFileError(
+              reader.path().string() + ": the experiment's DIC holds a non-finite displacement " +
+              "marked valid: /dic/u_px or /dic/v_px at frame row " + std::to_string(f) +
+              ", point " + std::to_string(k) + " (the measured data, not the simulation)");
+        }
+      }
+    }
+    d.centre_px = camera.specimen_centre_px;
+    d.pixel_size_m = camera.pixel_size_m;
+    d.noise_sd_px = std::max(dic_noise_sd_px(d), options.dic_noise_floor_px);
+    return d;
+  }
+}
+
+bool has_measured_pulses(const data::CaseReader& reader) {
+  return reader.exists(kPulsesGroup) && reader.exists(std::string(kPulsesGroup) + "/eps_r");
+}
+
 Measurements read_measurements(const data::CaseReader& reader, const data::Camera& camera,
                                const CaseDataOptions& options) {
   Measurements m;
@@ -168,42 +213,7 @@ Measurements read_measurements(const data::CaseReader& reader, const data::Camer
     }
     m.gauges.push_back(std::move(s));
   }
-  if (options.use_dic && reader.exists(std::string(kDicGroup) + "/u_px")) {
-    const std::string dg = kDicGroup;
-    DicSeries d;
-    d.frame_time_s = reader.read_vector(first_existing(reader, dg, {"frame_time_s", "frame_time"}));
-    d.x_px = reader.read_vector(dg + "/x_px");
-    d.y_px = reader.read_vector(dg + "/y_px");
-    d.u_px = reader.read_matrix(dg + "/u_px");
-    d.v_px = reader.read_matrix(dg + "/v_px");
-    d.valid = reader.read_int_matrix(dg + "/valid");
-    const auto frames = static_cast<Eigen::Index>(d.frame_time_s.size());
-    const auto points = static_cast<Eigen::Index>(d.x_px.size());
-    for (const auto* mat : {&d.u_px, &d.v_px}) {
-      if (mat->rows() != frames || mat->cols() != points) {
-        throw data::CaseFileError(reader.path().string() +
-                                  ": /dic/u_px and /dic/v_px must be frames x points");
-      }
-    }
-    if (d.valid.rows() != frames || d.valid.cols() != points || d.y_px.size() != d.x_px.size()) {
-      throw data::CaseFileError(reader.path().string() +
-                                ": /dic/valid, x_px, y_px do not match u_px");
-    }
-    for (Eigen::Index f = 0; f < frames; ++f) {
-      for (Eigen::Index k = 0; k < points; ++k) {
-        if (d.valid(f, k) != 0 && !(std::isfinite(d.u_px(f, k)) && std::isfinite(d.v_px(f, k)))) {
-          throw data::CaseFileError(
-              reader.path().string() + ": the experiment's DIC holds a non-finite displacement " +
-              "marked valid: /dic/u_px or /dic/v_px at frame row " + std::to_string(f) +
-              ", point " + std::to_string(k) + " (the measured data, not the simulation)");
-        }
-      }
-    }
-    d.centre_px = camera.specimen_centre_px;
-    d.pixel_size_m = camera.pixel_size_m;
-    d.noise_sd_px = std::max(dic_noise_sd_px(d), options.dic_noise_floor_px);
-    m.dic.push_back(std::move(d));
-  }
+  if (auto d = read_dic_series(reader, camera, options)) m.dic.push_back(std::move(*d));
   return m;
 }
 

@@ -52,8 +52,8 @@ EnvelopeNulls envelope_nulls(const Problem& problem, const double* z, const Opti
   out.normalised.resize(n, 0);
   out.norms = Eigen::VectorXd::Zero(n);
   if (!(options.envelope_min_relative_singular_value > 0.0)) return out;
-  const SimulatedShot* shot = problem.shot_at(z);
-  const auto record = shot ? shot->fracture_record() : std::nullopt;
+  // Several shots: the shear breaks of all of them (Problem::fracture_record_at).
+  const auto record = problem.fracture_record_at(z);
   if (!record || record->shear_pressures_Pa.empty() ||
       !(record->envelope_pressure_scale_Pa > 0.0)) {
     return out;
@@ -156,13 +156,12 @@ EnvelopeNulls envelope_nulls(const Problem& problem, const double* z, const Opti
 void derive_envelope_quantities(const Problem& problem, const double* z, const Options& options,
                                 const Eigen::MatrixXd& cov, const Eigen::MatrixXd& fd_null,
                                 const EnvelopeNulls& env, Uncertainty* u,
-                                std::vector<Eigen::VectorXd>* steps, const double* value_z) {
+                                std::vector<Eigen::VectorXd>* steps, const double* value_z,
+                                const EnvelopeExtras* extras) {
   // Values and P* at the result value_z (its run is cached: the fit evaluated it); the
   // gradient at z, where the covariance comes from (an earlier point when the fit ended without
   // a Jacobian at the result), as the parameters' sd.
-  const SimulatedShot* shot = problem.shot_at(value_z);
-  if (!shot) shot = problem.shot_at(z);
-  const auto record = shot ? shot->fracture_record() : std::nullopt;
+  const auto record = problem.fracture_record_at(problem.runs_cached_at(value_z) ? value_z : z);
   if (!record) return;
   const auto p = problem.parameters_at(value_z);
   const auto pz = problem.parameters_at(z);
@@ -240,7 +239,7 @@ void derive_envelope_quantities(const Problem& problem, const double* z, const O
     for (int j = 0; j < n; ++j) {
       const Parameter& q = pz[free[j]];
       for (const auto& [pn, d] : f.gradient) {
-        if (pn == q.name) g(j) = d * (q.scale == Scale::log ? q.value : q.typical);
+        if (pn == q.name) g(j) += d * (q.scale == Scale::log ? q.value : q.typical);
       }
     }
     if (!(g.norm() > 0.0)) return;  // none of its parameters is free
@@ -286,13 +285,38 @@ void derive_envelope_quantities(const Problem& problem, const double* z, const O
       eq4 ? "tau0, tau_s at P = 0" : "tau_HEL (a + b), tau_s at P = 0");
   add("initial_pressure_slope", "1", slope_at_zero(),
       eq4 ? "alpha, d tau_s / dP" : "-b k tau_HEL / P_HEL, d tau_s / dP at P = 0");
+  if (!extras) return;
+  // Several shots: tau_s at each shot's break pressure, and the secant slope between
+  // consecutive ones (value and gradient of (tau_s(P2) - tau_s(P1)) / (P2 - P1)).
+  const auto& points = extras->pressures_Pa;
+  for (const auto& [label, pr] : points) {
+    std::ostringstream text;
+    text << "tau_s at " << std::setprecision(3) << pr / 1e6 << " MPa, the median pressure of the "
+         << "shear breaks of shot " << label;
+    add("shear_strength_at@" + label, "Pa", strength_at(pr), text.str());
+  }
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    const double p1 = points[i - 1].second, p2 = points[i].second;
+    if (!(p2 > p1)) continue;
+    const Form f1 = strength_at(p1), f2 = strength_at(p2);
+    Form slope{(f2.value - f1.value) / (p2 - p1), {}};
+    for (const auto& [name, d] : f2.gradient) slope.gradient.emplace_back(name, d / (p2 - p1));
+    for (const auto& [name, d] : f1.gradient) slope.gradient.emplace_back(name, -d / (p2 - p1));
+    std::ostringstream text;
+    text << "(tau_s(P2) - tau_s(P1)) / (P2 - P1) between " << std::setprecision(3) << p1 / 1e6
+         << " MPa (shot " << points[i - 1].first << ") and " << p2 / 1e6 << " MPa (shot "
+         << points[i].first << ")";
+    add("envelope_slope@" + points[i - 1].first + ".." + points[i].first, "1", slope,
+        text.str());
+  }
 }
 
 }  // namespace
 
 Uncertainty compute_uncertainty(const Problem& problem, const double* z, const Options& options,
                                 std::vector<Eigen::VectorXd>* derived_steps,
-                                Eigen::MatrixXd* hessian, const double* value_z) {
+                                Eigen::MatrixXd* hessian, const double* value_z,
+                                const EnvelopeExtras* extras) {
   Uncertainty u;
   const int n = problem.num_free();
   const int m = problem.num_residuals();
@@ -511,7 +535,7 @@ Uncertainty compute_uncertainty(const Problem& problem, const double* z, const O
   }
   if (derived_steps) derived_steps->clear();
   derive_envelope_quantities(problem, z, options, cov, fd_null, env, &u, derived_steps,
-                             value_z ? value_z : z);
+                             value_z ? value_z : z, extras);
   if (hessian) *hessian = jw.transpose() * rho1.asDiagonal() * jw;
   u.computed = true;
   std::ostringstream msg;

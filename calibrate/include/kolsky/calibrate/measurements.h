@@ -3,6 +3,7 @@
 // its noise level (docs/calibration.md, "Noise and weights").
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -73,5 +74,11 @@ struct CaseDataOptions {
 // the missing dataset when neither gauge group is present.
 Measurements read_measurements(const data::CaseReader& reader, const data::Camera& camera,
                                const CaseDataOptions& options);
+// The /dic part of read_measurements() alone (nullopt without /dic/u_px or with use_dic off),
+// for a shot that has DIC but no pulses.
+std::optional<DicSeries> read_dic_series(const data::CaseReader& reader, const data::Camera& camera,
+                                         const CaseDataOptions& options);
+// True when the case file holds the measured pulses read_measurements() needs.
+bool has_measured_pulses(const data::CaseReader& reader);
 
 }  // namespace kolsky::calibrate
