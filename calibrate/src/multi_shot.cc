@@ -125,8 +125,7 @@ struct Assessed {
 Assessed assess(const Problem& joint, std::vector<ShotData> views,
                 const std::vector<Parameter>& at_cov, const std::vector<Parameter>& at_result,
                 const InternalPoint& z_cov, const InternalPoint& z_result, const Options& options,
-                Budget* budget,
-                const std::vector<const Problem*>& extra_runs = {}) {
+                Budget* budget, const std::vector<const Problem*>& extra_runs = {}) {
   Assessed out;
   auto gauge_loss = make_loss(options.gauge_loss, options.loss_scale);
   auto dic_loss = make_loss(options.dic_loss, options.loss_scale);
@@ -150,7 +149,8 @@ Assessed assess(const Problem& joint, std::vector<ShotData> views,
     return out;
   }
   const EnvelopeExtras extras = shot_break_pressures(sub, zr.data());
-  out.uncertainty = compute_uncertainty(sub, z.data(), options, nullptr, nullptr, zr.data(), &extras);
+  out.uncertainty =
+      compute_uncertainty(sub, z.data(), options, nullptr, nullptr, zr.data(), &extras);
   out.ok = true;
   return out;
 }
@@ -158,9 +158,9 @@ Assessed assess(const Problem& joint, std::vector<ShotData> views,
 SubsetAnalysis subset_analysis(const Problem& joint, const std::string& label,
                                const std::vector<std::string>& names,
                                const std::vector<Parameter>& at_cov,
-                               const std::vector<Parameter>& at_result,
-                               const InternalPoint& z_cov, const InternalPoint& z_result,
-                               const Options& options, Budget* budget) {
+                               const std::vector<Parameter>& at_result, const InternalPoint& z_cov,
+                               const InternalPoint& z_result, const Options& options,
+                               Budget* budget) {
   SubsetAnalysis a;
   a.label = label;
   a.shots = names;
@@ -175,8 +175,8 @@ SubsetAnalysis subset_analysis(const Problem& joint, const std::string& label,
       data.push_back(v.data);
     }
   }
-  Assessed r = assess(joint, shot_views(names, models, data, pc), pc, pr, z_cov, z_result,
-                      options, budget);
+  Assessed r =
+      assess(joint, shot_views(names, models, data, pc), pc, pr, z_cov, z_result, options, budget);
   a.free_names = r.free_names;
   a.computed = r.ok;
   a.message = r.ok ? r.uncertainty.message : r.message;
@@ -209,7 +209,8 @@ void simulate_measurements(const SimulatedShot& shot, const std::vector<Paramete
                            Measurements* m) {
   for (auto& g : m->gauges) {
     g.value.resize(g.time_s.size());
-    for (std::size_t k = 0; k < g.time_s.size(); ++k) g.value[k] = as_measured(shot, g, g.time_s[k]);
+    for (std::size_t k = 0; k < g.time_s.size(); ++k)
+      g.value[k] = as_measured(shot, g, g.time_s[k]);
   }
   for (auto& d : m->dic) {
     const Placement pl = placement_of(local, d);
@@ -237,11 +238,11 @@ void simulate_measurements(const SimulatedShot& shot, const std::vector<Paramete
 // joint problem with it added is assessed as a fit would be; the predicted sd are that
 // problem's. The candidates' start runs go in one parallel batch.
 DesignSummary design(const Problem& joint, const std::vector<std::string>& per_shot_bases,
-                     const std::vector<Parameter>& shared_start, const std::vector<Parameter>& at_cov,
-                     const std::vector<Parameter>& at_result, const InternalPoint& z_cov,
-                     const InternalPoint& z_result, const Uncertainty& current,
-                     const std::vector<std::string>& free_names, const MultiShotOptions& options,
-                     Budget* budget) {
+                     const std::vector<Parameter>& shared_start,
+                     const std::vector<Parameter>& at_cov, const std::vector<Parameter>& at_result,
+                     const InternalPoint& z_cov, const InternalPoint& z_result,
+                     const Uncertainty& current, const std::vector<std::string>& free_names,
+                     const MultiShotOptions& options, Budget* budget) {
   DesignSummary out;
   out.target = options.design_target;
   bool found = false;
@@ -287,14 +288,15 @@ DesignSummary design(const Problem& joint, const std::vector<std::string>& per_s
     rank.candidate = c.name;
     const SimulatedShot* shot = ran ? runs.shot_at(static_cast<int>(i), z_all.data()) : nullptr;
     if (!shot) {
-      rank.message = ran ? "the candidate's run at the estimate failed"
-                         : "not run: " + runs.error();
+      rank.message =
+          ran ? "the candidate's run at the estimate failed" : "not run: " + runs.error();
       out.ranking.push_back(rank);
       continue;
     }
-    if (const auto record = shot->fracture_record(); record && !record->shear_pressures_Pa.empty()) {
-      const auto [lo, hi] = std::minmax_element(record->shear_pressures_Pa.begin(),
-                                                record->shear_pressures_Pa.end());
+    if (const auto record = shot->fracture_record();
+        record && !record->shear_pressures_Pa.empty()) {
+      const auto [lo, hi] =
+          std::minmax_element(record->shear_pressures_Pa.begin(), record->shear_pressures_Pa.end());
       rank.pressure_min_Pa = *lo;
       rank.pressure_max_Pa = *hi;
     }
@@ -332,11 +334,12 @@ DesignSummary design(const Problem& joint, const std::vector<std::string>& per_s
     rank.message = has ? a.uncertainty.message : "the target is not among the candidate's results";
     out.ranking.push_back(rank);
   }
-  std::stable_sort(out.ranking.begin(), out.ranking.end(), [](const DesignRank& a, const DesignRank& b) {
-    const double x = std::isfinite(a.target_sd) ? a.target_sd : INFINITY;
-    const double y = std::isfinite(b.target_sd) ? b.target_sd : INFINITY;
-    return x < y;
-  });
+  std::stable_sort(out.ranking.begin(), out.ranking.end(),
+                   [](const DesignRank& a, const DesignRank& b) {
+                     const double x = std::isfinite(a.target_sd) ? a.target_sd : INFINITY;
+                     const double y = std::isfinite(b.target_sd) ? b.target_sd : INFINITY;
+                     return x < y;
+                   });
   out.computed = true;
   std::ostringstream msg;
   msg << options.candidates.size() << " candidate(s) assessed with " << out.simulations
@@ -534,9 +537,9 @@ MultiShotSummary calibrate_shots(const std::vector<ShotInput>& shots,
         for (const auto& n : out.shot_names) {
           if (n != left_out) rest.push_back(n);
         }
-        out.subsets.push_back(detail::subset_analysis(problem, "without " + left_out, rest,
-                                                      at_cov, at_result, z_cov, z_result,
-                                                      options.fit, &budget));
+        out.subsets.push_back(detail::subset_analysis(problem, "without " + left_out, rest, at_cov,
+                                                      at_result, z_cov, z_result, options.fit,
+                                                      &budget));
       }
       for (const auto& only : out.shot_names) {
         out.subsets.push_back(detail::subset_analysis(problem, "only " + only, {only}, at_cov,

@@ -61,8 +61,8 @@ Problem::Problem(const ForwardModel& model, const Measurements& measurements,
                  int simulation_budget, const ceres::LossFunction* gauge_loss,
                  const ceres::LossFunction* dic_loss)
     : Problem(std::vector<ShotData>{whole_problem_shot(model, measurements, parameters)},
-              std::move(parameters), options, max_time_s, simulation_budget, gauge_loss,
-              dic_loss) {}
+              std::move(parameters), options, max_time_s, simulation_budget, gauge_loss, dic_loss) {
+}
 
 Problem::Problem(std::vector<ShotData> shots, std::vector<Parameter> parameters,
                  const Options& options, double max_time_s, int simulation_budget,
@@ -209,7 +209,7 @@ bool Problem::run_all(const std::vector<Key>& keys) {
       todo.push_back(k);
     }
   }
-  if (todo.empty()) return true;  // all cached: nothing is evicted either
+  if (todo.empty()) return true;              // all cached: nothing is evicted either
   if (cache_.size() > 64u * shots_.size()) {  // runs of earlier iterations are not reused
     // Except the runs of the last Jacobian's point and of the best point: the uncertainty may be
     // computed at either, and the Eq. (5) envelope check reads that run's fracture record.

@@ -3,8 +3,8 @@
 // internal coordinates, with a cache of forward runs (docs/calibration.md).
 #include <Eigen/Core>
 #include <map>
-#include <optional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,7 +18,7 @@ namespace kolsky::calibrate::detail {
 
 struct BlockLayout {
   std::string name;
-  int shot = 0;  // index into Problem's shots
+  int shot = 0;    // index into Problem's shots
   int offset = 0;  // first residual
   int count = 0;
   int group = 2;  // residuals per Ceres residual block (gauge: count, DIC: 2)
@@ -44,7 +44,7 @@ struct ShotData {
   std::string name;  // "" for the single-shot problem; prefixes its block names otherwise
   const ForwardModel* model = nullptr;
   const Measurements* data = nullptr;
-  std::vector<int> parameters;          // indices into the problem's parameters
+  std::vector<int> parameters;           // indices into the problem's parameters
   std::vector<std::string> local_names;  // the name each has for this shot's model and data
 };
 // Every parameter under its own name (the single-shot problem).
@@ -149,7 +149,7 @@ class Problem {
 
   // Per shot: what it compares and how its parameters map.
   struct ShotRows {
-    std::vector<int> sim_params;  // problem indices of its simulation parameters, key order
+    std::vector<int> sim_params;         // problem indices of its simulation parameters, key order
     std::vector<std::string> sim_names;  // their local names
     std::vector<GaugeRows> gauge_rows;
     std::vector<int> gauge_blocks;  // block index of each gauge_rows entry

@@ -306,8 +306,7 @@ void derive_envelope_quantities(const Problem& problem, const double* z, const O
     text << "(tau_s(P2) - tau_s(P1)) / (P2 - P1) between " << std::setprecision(3) << p1 / 1e6
          << " MPa (shot " << points[i - 1].first << ") and " << p2 / 1e6 << " MPa (shot "
          << points[i].first << ")";
-    add("envelope_slope@" + points[i - 1].first + ".." + points[i].first, "1", slope,
-        text.str());
+    add("envelope_slope@" + points[i - 1].first + ".." + points[i].first, "1", slope, text.str());
   }
 }
 

@@ -24,8 +24,7 @@ struct EnvelopeExtras {
 // the covariance comes from an earlier point z.
 Uncertainty compute_uncertainty(const Problem& problem, const double* z, const Options& options,
                                 std::vector<Eigen::VectorXd>* derived_steps = nullptr,
-                                Eigen::MatrixXd* hessian = nullptr,
-                                const double* value_z = nullptr,
+                                Eigen::MatrixXd* hessian = nullptr, const double* value_z = nullptr,
                                 const EnvelopeExtras* extras = nullptr);
 
 }  // namespace kolsky::calibrate::detail

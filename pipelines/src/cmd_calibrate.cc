@@ -10,6 +10,7 @@
 #include <optional>
 #include <sstream>
 
+#include "calibrate_args.h"
 #include "commands.h"
 #include "kolsky/calibrate/calibration_io.h"
 #include "kolsky/calibrate/calibrator.h"
@@ -22,29 +23,6 @@
 namespace kolsky::pipelines {
 namespace {
 
-struct CalibrateArgs {
-  std::string case_file;
-  std::string out;
-  std::string fit;
-  std::string from;
-  std::string start;
-  std::string bounds;
-  std::string typical;
-  std::string fd_step;
-  std::string channels;
-  std::string dic_loss;
-  int budget = 0;
-  int threads = 0;
-  int max_iterations = 0;
-  int threshold_scan = -1;  // -1: not given
-  bool staged = false;
-  bool no_dic = false;
-  bool fracture = false;
-  double pre_fracture_end_us = 0.0;
-  double window_start_us = 0.0;
-  double window_end_us = 0.0;
-};
-
 std::vector<std::string> split(const std::string& text, char sep) {
   std::vector<std::string> out;
   std::stringstream in(text);
@@ -55,20 +33,16 @@ std::vector<std::string> split(const std::string& text, char sep) {
   return out;
 }
 
+}  // namespace
+
 std::string format_value(double v, const std::string& unit) {
   std::ostringstream s;
   s << std::setprecision(5) << v << (unit == "1" ? "" : " " + unit);
   return s.str();
 }
 
-void run(const CalibrateArgs& a) {
+kolsky::calibrate::CalibrationConfig calibration_config(const CalibrateArgs& a) {
   namespace cal = kolsky::calibrate;
-  const std::filesystem::path in = a.case_file;
-  const std::filesystem::path out = a.out.empty() ? in : std::filesystem::path(a.out);
-  if (!std::filesystem::exists(in)) throw data::InputError(a.case_file + ": no such case file");
-  data::check_output_path(out, a.out.empty() ? "CASE" : "--out");
-  if (!a.from.empty()) data::check_not_an_input(out, "--out", {{a.from, "the --from file"}});
-
   cal::CalibrationConfig cfg;
   if (!a.from.empty()) cfg = cal::read_calibration_config(a.from);
   if (!a.fit.empty()) cfg.fit = split(a.fit, ',');
@@ -109,20 +83,12 @@ void run(const CalibrateArgs& a) {
   if (a.no_dic) cfg.use_dic = false;
   if (!a.dic_loss.empty()) cfg.dic_loss = cal::parse_loss(a.dic_loss, "--dic-loss");
   if (cfg.fit.empty()) throw data::InputError("--fit: name at least one parameter to fit");
+  return cfg;
+}
 
-  data::Scenario scenario;
-  cal::Measurements measured;
-  {
-    const data::CaseReader reader(in);
-    scenario = data::read_setup(reader);
-    cal::CaseDataOptions dopt;
-    if (cfg.channels) dopt.channels = *cfg.channels;
-    if (cfg.window_start_s) dopt.window_start_s = *cfg.window_start_s;
-    if (cfg.window_end_s) dopt.window_end_s = *cfg.window_end_s;
-    if (cfg.use_dic) dopt.use_dic = *cfg.use_dic;
-    measured = cal::read_measurements(reader, scenario.camera, dopt);
-  }
-
+std::vector<kolsky::calibrate::Parameter> calibration_parameters(
+    const data::Scenario& scenario, const kolsky::calibrate::CalibrationConfig& cfg) {
+  namespace cal = kolsky::calibrate;
   std::vector<cal::Parameter> params = cal::default_parameters(scenario);
   for (const auto& [name, value] : cfg.start) {
     if (cal::Parameter* p = cal::find_parameter(params, name)) {
@@ -172,8 +138,11 @@ void run(const CalibrateArgs& a) {
     }
     p->fd_step = v;
   }
+  return params;
+}
 
-  cal::Options opt;
+kolsky::calibrate::Options calibration_options(const kolsky::calibrate::CalibrationConfig& cfg) {
+  kolsky::calibrate::Options opt;
   opt.max_simulations = cfg.budget.value_or(100);
   opt.num_threads = cfg.threads.value_or(2);
   opt.max_iterations = cfg.max_iterations.value_or(30);
@@ -181,6 +150,40 @@ void run(const CalibrateArgs& a) {
   if (cfg.threshold_scan_points) opt.threshold_scan_points = *cfg.threshold_scan_points;
   opt.pre_fracture_end_s = cfg.pre_fracture_end_s.value_or(0.0);
   if (cfg.dic_loss) opt.dic_loss = *cfg.dic_loss;
+  return opt;
+}
+
+kolsky::calibrate::CaseDataOptions case_data_options(
+    const kolsky::calibrate::CalibrationConfig& cfg) {
+  kolsky::calibrate::CaseDataOptions dopt;
+  if (cfg.channels) dopt.channels = *cfg.channels;
+  if (cfg.window_start_s) dopt.window_start_s = *cfg.window_start_s;
+  if (cfg.window_end_s) dopt.window_end_s = *cfg.window_end_s;
+  if (cfg.use_dic) dopt.use_dic = *cfg.use_dic;
+  return dopt;
+}
+
+namespace {
+
+void run(const CalibrateArgs& a) {
+  namespace cal = kolsky::calibrate;
+  const std::filesystem::path in = a.case_file;
+  const std::filesystem::path out = a.out.empty() ? in : std::filesystem::path(a.out);
+  if (!std::filesystem::exists(in)) throw data::InputError(a.case_file + ": no such case file");
+  data::check_output_path(out, a.out.empty() ? "CASE" : "--out");
+  if (!a.from.empty()) data::check_not_an_input(out, "--out", {{a.from, "the --from file"}});
+
+  const cal::CalibrationConfig cfg = calibration_config(a);
+  data::Scenario scenario;
+  cal::Measurements measured;
+  {
+    const data::CaseReader reader(in);
+    scenario = data::read_setup(reader);
+    measured = cal::read_measurements(reader, scenario.camera, case_data_options(cfg));
+  }
+
+  const std::vector<cal::Parameter> params = calibration_parameters(scenario, cfg);
+  cal::Options opt = calibration_options(cfg);
   // Ctrl-C (the shared InterruptGuard, progress.h) while the fit runs: the calibrator checks the
   // flag between runs and keeps the best result so far; runs already started finish first. A
   // second Ctrl-C ends the process. The guard lives around calibrate() only.
@@ -300,8 +303,19 @@ void add_calibrate_command(CLI::App& app) {
   auto* c = app.add_subcommand("calibrate",
                                "Fit CDEM constants to a case file's pulses and DIC fields (Ceres)");
   c->footer(parameter_help());
-  c->add_option("CASE", a->case_file, "Case file (HDF5) with /setup, /experiment/pulses, /dic")
+  c->add_option("CASE", a->case_files,
+                "Case file (HDF5) with /setup, /experiment/pulses, /dic; several: one material "
+                "from several shots (docs/calibration.md, \"Several shots\")")
       ->required();
+  c->add_option("--per-shot", a->per_shot,
+                "With several case files: parameters fitted per shot, comma separated (e.g. "
+                "time_offset,offset_x: results named time_offset@SHOT, SHOT the file's stem)");
+  c->add_option("--design-target", a->design_target,
+                "With several case files: the constant (or envelope quantity) whose sd the "
+                "experiment design reduces");
+  c->add_option("--design-loads-MPa", a->design_loads_MPa,
+                "With --design-target: candidate incident peaks (MPa, comma separated), each a "
+                "shot like the first case file's at that load");
   c->add_option("--fit", a->fit, "Free parameters, comma separated (see below)");
   c->add_option("--from", a->from, "TOML file with a [calibration] table (docs/calibration.md)");
   c->add_option("--start", a->start, "Start values NAME=VALUE,... (SI, or unit suffix)");
@@ -332,7 +346,17 @@ void add_calibrate_command(CLI::App& app) {
               "ends stage 1 at the start run's first broken spring)");
   c->add_option("--dic-loss", a->dic_loss, "Robust loss for DIC points: huber, cauchy, none");
   c->add_option("--out", a->out, "Case file to write /calibration into (default: CASE)");
-  c->callback([a] { run(*a); });
+  c->callback([a] {
+    if (a->case_files.size() > 1) {
+      run_calibrate_shots(*a);
+      return;
+    }
+    if (!a->per_shot.empty() || !a->design_target.empty() || !a->design_loads_MPa.empty()) {
+      throw data::InputError("--per-shot and --design-*: apply to several case files");
+    }
+    a->case_file = a->case_files.front();
+    run(*a);
+  });
 }
 
 }  // namespace kolsky::pipelines

@@ -19,8 +19,8 @@ namespace {
 
 using testing::kTwinStrength;
 
-constexpr double kTolerance = 0.05;      // relative (issue 26)
-constexpr double kSigmaCoverage = 2.0;   // the truth within 2 reported sd
+constexpr double kTolerance = 0.05;     // relative (issue 26)
+constexpr double kSigmaCoverage = 2.0;  // the truth within 2 reported sd
 // Time offsets are recovered within this (absolute; 5 % of the 2 us frame interval).
 constexpr double kTimeOffsetTolerance = 0.1e-6;
 // The undetermined direction reported agrees with the null direction of the true envelope
@@ -33,7 +33,9 @@ constexpr int kBudget = 400;
 constexpr double kEnvelopeUnit = 0.01;  // internal unit of a and b (about a + b), as the shear twin
 constexpr double kEnvelopeStep = 0.2;
 
-std::string shot_name(double load) { return "disc-" + std::to_string(static_cast<int>(load / 1e6)); }
+std::string shot_name(double load) {
+  return "disc-" + std::to_string(static_cast<int>(load / 1e6));
+}
 
 // The three twins, built once for every test: scenes, models, truth runs.
 struct Twins {
@@ -163,10 +165,11 @@ TEST(MultiShotTwins, TruthRunsBreakInShearAtEachLoad) {
       lo = std::min(lo, p);
       hi = std::max(hi, p);
     }
-    std::printf("%s: %zu blocks, %d tensile (first %.1f us), %d shear (first %.1f us) at %.1f-%.1f MPa\n",
-                shot_name(kLoads[i]).c_str(), t.models[i]->mesh().triangles.size(), f.tension,
-                f.first_tension_s.value_or(NAN) * 1e6, f.shear, f.first_shear_s.value_or(NAN) * 1e6,
-                lo / 1e6, hi / 1e6);
+    std::printf(
+        "%s: %zu blocks, %d tensile (first %.1f us), %d shear (first %.1f us) at %.1f-%.1f MPa\n",
+        shot_name(kLoads[i]).c_str(), t.models[i]->mesh().triangles.size(), f.tension,
+        f.first_tension_s.value_or(NAN) * 1e6, f.shear, f.first_shear_s.value_or(NAN) * 1e6,
+        lo / 1e6, hi / 1e6);
     EXPECT_GT(f.shear, 0);
   }
 }
@@ -217,8 +220,8 @@ TEST(MultiShotTwins, SharedConstantsAndPerShotTimeOffsetsAreRecovered) {
   const Twins& t = twins();
   const testing::TwinEnvelope env = testing::twin_envelope(t.scenes[0]);
   const Eigen::Vector3d null_true = true_null_direction();
-  std::printf("true null direction: %+.3f da/a %+.3f db/b %+.3f dk/k\n", null_true(0),
-              null_true(1), null_true(2));
+  std::printf("true null direction: %+.3f da/a %+.3f db/b %+.3f dk/k\n", null_true(0), null_true(1),
+              null_true(2));
   int ft_within_2sd = 0;
   for (unsigned seed : kSeeds) {
     const MultiShotSummary m =
@@ -268,8 +271,8 @@ TEST(MultiShotTwins, SharedConstantsAndPerShotTimeOffsetsAreRecovered) {
       const double truth = env.at(f.shear_pressure_median_Pa);
       EXPECT_NEAR(q->value / truth, 1.0, kTolerance) << f.name << " seed " << seed;
       std::printf("  tau_s at %.1f MPa (%s): %+.2f %%, %+.2f sd\n",
-                  f.shear_pressure_median_Pa / 1e6, f.name.c_str(), 100.0 * (q->value / truth - 1.0),
-                  (q->value - truth) / q->sd);
+                  f.shear_pressure_median_Pa / 1e6, f.name.c_str(),
+                  100.0 * (q->value / truth - 1.0), (q->value - truth) / q->sd);
     }
     // The leave-one-out and one-shot analyses came from the fit's runs.
     EXPECT_EQ(m.subsets.size(), 2 * std::size(kLoads));

@@ -69,8 +69,8 @@ struct MultiShotOptions {
 // Identifiability of a subset of the shots at the joint result (the joint covariance machinery
 // over the subset's rows and the columns its shots see).
 struct SubsetAnalysis {
-  std::string label;                // "all shots", "without III-100", "only III-100"
-  std::vector<std::string> shots;   // the shots in it
+  std::string label;               // "all shots", "without III-100", "only III-100"
+  std::vector<std::string> shots;  // the shots in it
   bool computed = false;
   std::string message;
   std::vector<std::string> free_names;  // the free parameters its shots see
@@ -93,10 +93,10 @@ struct ShotFit {
 struct DesignRank {
   std::string candidate;
   bool ok = false;
-  std::string message;  // why a candidate could not be assessed
+  std::string message;     // why a candidate could not be assessed
   double target_sd = NAN;  // predicted sd of the target with this shot added (NaN: not determined)
-  std::vector<std::string> free_names;  // the shared and per-shot parameters, candidate's too
-  std::vector<double> sd;               // predicted sd of each, SI
+  std::vector<std::string> free_names;   // the shared and per-shot parameters, candidate's too
+  std::vector<double> sd;                // predicted sd of each, SI
   std::vector<DerivedQuantity> derived;  // predicted envelope quantities
   double pressure_min_Pa = NAN, pressure_max_Pa = NAN;  // of the candidate's shear breaks
 };
@@ -105,7 +105,7 @@ struct DesignSummary {
   bool computed = false;
   std::string message;
   std::string target;
-  double current_sd = NAN;         // of the target from the shots fitted (NaN: not determined)
+  double current_sd = NAN;          // of the target from the shots fitted (NaN: not determined)
   std::vector<DesignRank> ranking;  // lowest predicted target sd first; not assessable ones last
   int simulations = 0;
 };
