@@ -10,13 +10,17 @@
 // docs/performance.md.
 #include <benchmark/benchmark.h>
 
+#include <atomic>
+#include <chrono>
 #include <memory>
 #include <random>
 #include <string>
 
 #include "../tests/calibrate/disc_twin.h"  // the twins' measurements, shared with the tests
+#include "../tests/calibrate/multi_shot_twins.h"
 #include "kolsky/calibrate/calibrator.h"
 #include "kolsky/calibrate/cdem_forward_model.h"
+#include "kolsky/calibrate/multi_shot.h"
 
 namespace {
 
@@ -285,6 +289,83 @@ void BM_ForwardRunWithFracture(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ForwardRunWithFracture)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Forward runs timed: the wall time spent inside run() summed over every run (concurrent runs
+// add up), so that its ratio to the fit's wall time times the threads is the share in runs.
+class TimedModel : public ForwardModel {
+ public:
+  explicit TimedModel(const ForwardModel& inner) : inner_(inner) {}
+  ForwardResult run(const ParameterValues& p) const override {
+    const auto t0 = std::chrono::steady_clock::now();
+    ForwardResult r = inner_.run(p);
+    const auto ns =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0)
+            .count();
+    total_ns_ += ns;
+    return r;
+  }
+  double total_s() const { return 1e-9 * static_cast<double>(total_ns_.load()); }
+
+ private:
+  const ForwardModel& inner_;
+  mutable std::atomic<long long> total_ns_{0};
+};
+
+// The three-shot twin of tests/calibrate/multi_shot_test.cc (seed 17, issue 26): the shear
+// twin's disc with Eq. (5) at 40, 50 and 60 MPa, a, b, k and f_t shared from 25 % off, a time
+// offset per shot; the subsets' analysis from the fit's runs. Counters: simulations, and the
+// share of the fit's thread time spent in forward runs (the part MPI ranks would spread).
+void BM_ThreeShotTwin(benchmark::State& state) {
+  constexpr double kLoads[] = {40e6, 50e6, 60e6};
+  constexpr double kOffsets[] = {0.5e-6, -0.3e-6, 0.8e-6};
+  std::vector<data::Scenario> scenes;
+  std::vector<std::unique_ptr<CdemForwardModel>> models;
+  std::vector<std::unique_ptr<TimedModel>> timed;
+  std::vector<ShotInput> shots;
+  for (std::size_t i = 0; i < std::size(kLoads); ++i) {
+    scenes.push_back(testing::fracture_twin_scene(kLoads[i]));
+    models.push_back(std::make_unique<CdemForwardModel>(testing::breaking_disc_model(scenes[i])));
+    timed.push_back(std::make_unique<TimedModel>(*models[i]));
+    const ForwardResult truth = models[i]->run({});
+    ShotInput s;
+    s.name = "disc-" + std::to_string(static_cast<int>(kLoads[i] / 1e6));
+    s.model = timed[i].get();
+    s.measurements = testing::offset_twin_data(scenes[i], *truth.shot, 17u + 101u * i, kOffsets[i]);
+    shots.push_back(std::move(s));
+  }
+  const testing::TwinEnvelope env = testing::twin_envelope(scenes[0]);
+  std::vector<Parameter> p = default_parameters(scenes[0]);
+  for (auto& q : p) {
+    q.free = q.name == "a" || q.name == "b" || q.name == "k" || q.name == "tensile_strength" ||
+             q.name == "time_offset";
+  }
+  for (const char* name : {"a", "b"}) {
+    find_parameter(p, name)->typical = 0.01;
+    find_parameter(p, name)->fd_step = 0.2;
+  }
+  find_parameter(p, "a")->value = env.a + 0.25 * (env.a + env.b);
+  find_parameter(p, "k")->value = env.k * 1.25;
+  Parameter* ft = find_parameter(p, "tensile_strength");
+  ft->value = 1.25 * testing::kTwinStrength;
+  ft->lower = testing::kTwinStrength / 10.0;
+  ft->upper = testing::kTwinStrength * 10.0;
+  MultiShotOptions o;
+  o.fit.num_threads = static_cast<int>(state.range(0));
+  o.fit.max_simulations = 400;
+  o.per_shot = {"time_offset"};
+  MultiShotSummary m;
+  for (auto _ : state) m = calibrate_shots(shots, p, o);
+  double runs_s = 0.0;
+  for (const auto& t : timed) runs_s += t->total_s();
+  state.counters["simulations"] = m.joint.simulations;
+  state.counters["wall_s"] = m.joint.wall_time_s;
+  state.counters["forward_share"] = runs_s / (m.joint.wall_time_s * o.fit.num_threads);
+  state.counters["ft_error_pct"] =
+      100.0 *
+      (find_parameter(m.joint.parameters, "tensile_strength")->value / testing::kTwinStrength -
+       1.0);
+}
+BENCHMARK(BM_ThreeShotTwin)->Arg(2)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 }  // namespace
 

@@ -373,6 +373,10 @@ bool MultiShotOptions::validate(std::string* error) const {
     *error = "MultiShotOptions: a staged fit is not supported with several shots";
     return false;
   }
+  if (analysis_simulations < 0) {
+    *error = "MultiShotOptions::analysis_simulations must not be negative";
+    return false;
+  }
   std::set<std::string> seen;
   for (const auto& n : per_shot) {
     if (n.empty() || n.find('@') != std::string::npos || !seen.insert(n).second) {
@@ -495,7 +499,7 @@ MultiShotSummary calibrate_shots(const std::vector<ShotInput>& shots,
       detail::shot_views(out.shot_names, models, data, expanded);
 
   detail::Budget budget;
-  budget.total = options.fit.max_simulations;
+  budget.total = options.fit.max_simulations + options.analysis_simulations;
   detail::StageHooks hooks;
   hooks.envelope_at = detail::shot_break_pressures;
   // Everything after the fit needs the fit's runs: per-shot figures, subsets and the design.

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -93,12 +94,61 @@ std::vector<Parameter> shared_start(const data::Scenario& scene) {
   return p;
 }
 
-MultiShotOptions joint_options() {
+// Candidate shots of the experiment design: the disc at these loads, measured as the first
+// shot is (its gauge times, DIC points and noise levels).
+constexpr double kCandidateLoads[] = {35e6, 45e6, 70e6};
+constexpr const char* kDesignTarget = "tensile_strength";
+// The design's predicted sd of the target agrees with the sd after the suggested shot is added
+// to this (relative, issue 26).
+constexpr double kDesignAgreement = 0.30;
+
+struct Candidates {
+  std::vector<data::Scenario> scenes;
+  std::vector<std::unique_ptr<CdemForwardModel>> models;
+};
+const Candidates& candidates() {
+  static const Candidates c = [] {
+    Candidates out;
+    for (double load : kCandidateLoads) {
+      out.scenes.push_back(testing::fracture_twin_scene(load));
+      out.models.push_back(
+          std::make_unique<CdemForwardModel>(testing::breaking_disc_model(out.scenes.back())));
+    }
+    return out;
+  }();
+  return c;
+}
+
+MultiShotOptions joint_options(const Measurements* layout = nullptr) {
   MultiShotOptions o;
   o.fit.num_threads = 2;
   o.fit.max_simulations = kBudget;
   o.per_shot = {"time_offset"};
+  if (layout) {
+    const Candidates& c = candidates();
+    for (std::size_t i = 0; i < c.scenes.size(); ++i) {
+      DesignCandidate d;
+      d.name = "peak-" + std::to_string(static_cast<int>(kCandidateLoads[i] / 1e6));
+      d.model = c.models[i].get();
+      d.layout = *layout;
+      o.candidates.push_back(std::move(d));
+    }
+    o.design_target = kDesignTarget;
+  }
   return o;
+}
+
+// The joint fit of the three twins for each seed, with the design, run once for every test.
+const MultiShotSummary& joint_fit(unsigned seed) {
+  static std::map<unsigned, MultiShotSummary> fits;
+  auto it = fits.find(seed);
+  if (it == fits.end()) {
+    const std::vector<ShotInput> shots = shots_for(seed);
+    it = fits.emplace(seed, calibrate_shots(shots, shared_start(twins().scenes[0]),
+                                            joint_options(&shots.front().measurements)))
+             .first;
+  }
+  return it->second;
 }
 
 double sd_of(const Summary& s, const std::string& name) {
@@ -182,8 +232,9 @@ Eigen::Vector3d true_null_direction() {
   const testing::TwinEnvelope env = testing::twin_envelope(t.scenes[0]);
   std::vector<double> pressures;
   for (const auto& r : t.truths) {
-    const auto& p = r.shot->fracture_record()->shear_pressures_Pa;
-    pressures.insert(pressures.end(), p.begin(), p.end());
+    const FractureRecord record = *r.shot->fracture_record();  // a copy: returned by value
+    pressures.insert(pressures.end(), record.shear_pressures_Pa.begin(),
+                     record.shear_pressures_Pa.end());
   }
   Eigen::MatrixXd e(static_cast<Eigen::Index>(pressures.size()), 3);
   for (std::size_t i = 0; i < pressures.size(); ++i) {
@@ -224,8 +275,7 @@ TEST(MultiShotTwins, SharedConstantsAndPerShotTimeOffsetsAreRecovered) {
               null_true(2));
   int ft_within_2sd = 0;
   for (unsigned seed : kSeeds) {
-    const MultiShotSummary m =
-        calibrate_shots(shots_for(seed), shared_start(t.scenes[0]), joint_options());
+    const MultiShotSummary& m = joint_fit(seed);
     print_joint(seed, m);
     const Summary& s = m.joint;
     ASSERT_TRUE(s.uncertainty.computed) << m.message;
@@ -279,6 +329,91 @@ TEST(MultiShotTwins, SharedConstantsAndPerShotTimeOffsetsAreRecovered) {
     for (const auto& a : m.subsets) EXPECT_TRUE(a.computed) << a.label << ": " << a.message;
   }
   std::printf("f_t within 2 sd in %d of %zu seeds\n", ft_within_2sd, std::size(kSeeds));
+}
+
+// Issue 26, twin 2: the same twins one shot at a time (calibrate() on each, its own time offset)
+// and jointly: the joint sd of the shared constant the shots determine (f_t) is below the
+// smallest single-shot sd. Seed 17.
+TEST(MultiShotTwins, JointSdOfTheSharedConstantIsBelowEverySingleShotSd) {
+  const unsigned seed = kSeeds[0];
+  const MultiShotSummary& m = joint_fit(seed);
+  ASSERT_TRUE(m.joint.uncertainty.computed) << m.message;
+  const double joint_sd = sd_of(m.joint, "tensile_strength");
+  ASSERT_TRUE(std::isfinite(joint_sd));
+  const std::vector<ShotInput> shots = shots_for(seed);
+  for (const ShotInput& shot : shots) {
+    Options o = joint_options().fit;
+    const Summary s = calibrate(*shot.model, shot.measurements, shared_start(twins().scenes[0]), o);
+    ASSERT_TRUE(s.uncertainty.computed) << shot.name << ": " << s.message;
+    const double single_sd = sd_of(s, "tensile_strength");
+    std::printf("%s alone: %s, %d simulations, f_t %.5g sd %.3g (joint sd %.3g)\n",
+                shot.name.c_str(), termination_name(s.termination), s.simulations,
+                find_parameter(s.parameters, "tensile_strength")->value, single_sd, joint_sd);
+    EXPECT_LT(joint_sd, single_sd) << shot.name;
+  }
+}
+
+// Issue 26, twin 4: the design ranks the candidate loads by the predicted sd of f_t from the
+// Jacobian of each simulated candidate; a fourth twin at the best one is made and fitted with
+// the three: its f_t sd from the noise (the reported sd over the segment check's model-error
+// scale) agrees with the prediction within 30 %. The reported sd itself is printed: in seed 17
+// the segment check widens it 2.4 fold, which the prediction does not foresee.
+TEST(MultiShotTwins, DesignPredictionAgreesWithTheSdAfterTheSuggestedShotIsAdded) {
+  const unsigned seed = kSeeds[0];
+  const MultiShotSummary& m = joint_fit(seed);
+  ASSERT_TRUE(m.design.computed) << m.message;
+  std::printf("design: %s; now sd %.4g\n", m.design.message.c_str(), m.design.current_sd);
+  for (const auto& r : m.design.ranking) {
+    std::printf("  %s: %s predicted sd %.4g; %s\n", r.candidate.c_str(),
+                r.ok ? "ok" : "not assessed", r.target_sd, r.message.c_str());
+  }
+  ASSERT_FALSE(m.design.ranking.empty());
+  const DesignRank& best = m.design.ranking.front();
+  ASSERT_TRUE(best.ok) << best.message;
+  ASSERT_TRUE(std::isfinite(best.target_sd));
+  EXPECT_LT(best.target_sd, m.design.current_sd);
+  // The fourth twin at the suggested load, with its own noise and time offset.
+  const Candidates& c = candidates();
+  std::size_t k = 0;
+  while (k < std::size(kCandidateLoads) &&
+         "peak-" + std::to_string(static_cast<int>(kCandidateLoads[k] / 1e6)) != best.candidate)
+    ++k;
+  ASSERT_LT(k, std::size(kCandidateLoads));
+  const ForwardResult truth = c.models[k]->run({});
+  ASSERT_TRUE(truth.ok()) << truth.message;
+  std::vector<ShotInput> shots = shots_for(seed);
+  ShotInput fourth;
+  fourth.name = best.candidate;
+  fourth.model = c.models[k].get();
+  fourth.measurements = testing::offset_twin_data(c.scenes[k], *truth.shot, seed + 303u, 0.2e-6);
+  shots.push_back(std::move(fourth));
+  // From the three shots' result (the fourth's offset from 0).
+  std::vector<Parameter> start = shared_start(twins().scenes[0]);
+  for (auto& p : start) {
+    if (const Parameter* q = find_parameter(m.joint.parameters, p.name)) p.value = q->value;
+  }
+  MultiShotOptions o = joint_options();
+  o.subsets = false;
+  const MultiShotSummary four = calibrate_shots(shots, start, o);
+  ASSERT_TRUE(four.joint.uncertainty.computed) << four.message;
+  const double sd4 = sd_of(four.joint, kDesignTarget);
+  std::printf(
+      "four shots: %s, %d simulations, f_t %.5g, sd %.4g against the predicted %.4g "
+      "(%+.1f %%)\n",
+      termination_name(four.termination), four.joint.simulations,
+      find_parameter(four.joint.parameters, kDesignTarget)->value, sd4, best.target_sd,
+      100.0 * (best.target_sd / sd4 - 1.0));
+  const double noise_only = sd4 / four.joint.uncertainty.model_error_scale;
+  std::printf(
+      "  %s; model-error scale %.3g, noise-only sd %.4g (%+.1f %% against the "
+      "prediction)\n",
+      four.joint.uncertainty.message.c_str(), four.joint.uncertainty.model_error_scale, noise_only,
+      100.0 * (best.target_sd / noise_only - 1.0));
+  // The design predicts the information the shot adds: the sd from the noise. Whether the
+  // segment-consistency check then widens the fit's sd (a model error shown by the realised
+  // residuals, here the fourth shot's breaking staircase) the noise-free candidate cannot tell;
+  // seed 17 is widened 2.4 fold (docs/calibration.md, "Several shots").
+  EXPECT_NEAR(best.target_sd / noise_only, 1.0, kDesignAgreement);
 }
 
 }  // namespace

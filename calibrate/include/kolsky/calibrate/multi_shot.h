@@ -62,6 +62,9 @@ struct MultiShotOptions {
   // parameter, within max_simulations.
   std::vector<DesignCandidate> candidates;
   std::string design_target;
+  // Runs the analyses after the fit may use beyond fit.max_simulations (the design's candidate
+  // runs, and subset runs the fit's cache no longer holds).
+  int analysis_simulations = 100;
 
   bool validate(std::string* error) const;
 };
