@@ -26,4 +26,8 @@ if [[ "${1:-}" == "--sanitize" ]]; then
 fi
 cmake -S . -B "$build" -G Ninja "${flags[@]}" "${launcher[@]}" >/dev/null
 cmake --build "$build" -j "$(nproc)"
-ctest --test-dir "$build" --output-on-failure -j "$(nproc)" --timeout 600
+# The sanitizer build skips the three-shot calibration twins (calibrate.MultiShotTwins.*: three
+# to four minutes each in Release, several times that under ASan); the Release build runs them.
+exclude=()
+if [[ "$build" == build-sanitize ]]; then exclude=(-E 'MultiShotTwins'); fi
+ctest --test-dir "$build" --output-on-failure -j "$(nproc)" --timeout 600 "${exclude[@]}"

@@ -96,6 +96,37 @@ void check_finite_measurement(const data::CaseReader& reader, const std::string&
 }
 }  // namespace
 
+std::optional<DicSeries> read_dic_series(const data::CaseReader& reader, const data::Camera& camera,
+                                         const CaseDataOptions& options) {
+  const auto fields = options.use_dic ? dic::read_dic_fields(reader) : std::nullopt;
+  if (!fields) return std::nullopt;
+  DicSeries d;
+  d.frame_time_s = fields->frame_time_s;
+  d.x_px = fields->x_px;
+  d.y_px = fields->y_px;
+  d.u_px = fields->u_px;
+  d.v_px = fields->v_px;
+  d.valid = fields->valid;
+  for (Eigen::Index f = 0; f < d.u_px.rows(); ++f) {
+    for (Eigen::Index k = 0; k < d.u_px.cols(); ++k) {
+      if (d.valid(f, k) != 0 && !(std::isfinite(d.u_px(f, k)) && std::isfinite(d.v_px(f, k)))) {
+        throw data::CaseFileError(
+            reader.path().string() + ": the experiment's DIC holds a non-finite displacement " +
+            "marked valid: /dic/u_px or /dic/v_px at frame row " + std::to_string(f) + ", point " +
+            std::to_string(k) + " (the measured data, not the simulation)");
+      }
+    }
+  }
+  d.centre_px = camera.specimen_centre_px;
+  d.pixel_size_m = camera.pixel_size_m;
+  d.noise_sd_px = std::max(dic_noise_sd_px(d), options.dic_noise_floor_px);
+  return d;
+}
+
+bool has_measured_pulses(const data::CaseReader& reader) {
+  return reader.exists(kPulsesGroup) && reader.exists(std::string(kPulsesGroup) + "/eps_r");
+}
+
 Measurements read_measurements(const data::CaseReader& reader, const data::Camera& camera,
                                const CaseDataOptions& options) {
   Measurements m;
@@ -169,30 +200,7 @@ Measurements read_measurements(const data::CaseReader& reader, const data::Camer
     }
     m.gauges.push_back(std::move(s));
   }
-  const auto fields = options.use_dic ? dic::read_dic_fields(reader) : std::nullopt;
-  if (fields) {
-    DicSeries d;
-    d.frame_time_s = fields->frame_time_s;
-    d.x_px = fields->x_px;
-    d.y_px = fields->y_px;
-    d.u_px = fields->u_px;
-    d.v_px = fields->v_px;
-    d.valid = fields->valid;
-    for (Eigen::Index f = 0; f < d.u_px.rows(); ++f) {
-      for (Eigen::Index k = 0; k < d.u_px.cols(); ++k) {
-        if (d.valid(f, k) != 0 && !(std::isfinite(d.u_px(f, k)) && std::isfinite(d.v_px(f, k)))) {
-          throw data::CaseFileError(
-              reader.path().string() + ": the experiment's DIC holds a non-finite displacement " +
-              "marked valid: /dic/u_px or /dic/v_px at frame row " + std::to_string(f) +
-              ", point " + std::to_string(k) + " (the measured data, not the simulation)");
-        }
-      }
-    }
-    d.centre_px = camera.specimen_centre_px;
-    d.pixel_size_m = camera.pixel_size_m;
-    d.noise_sd_px = std::max(dic_noise_sd_px(d), options.dic_noise_floor_px);
-    m.dic.push_back(std::move(d));
-  }
+  if (auto d = read_dic_series(reader, camera, options)) m.dic.push_back(std::move(*d));
   return m;
 }
 

@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "calibrate_args.h"
 #include "commands.h"
 #include "kolsky/calibrate/calibrator.h"
 #include "kolsky/pipelines/calibrate_stage.h"
@@ -43,12 +44,23 @@ std::string parameter_help() {
 }  // namespace
 
 void add_calibrate_command(CLI::App& app) {
-  auto a = std::make_shared<CalibrateOptions>();
+  auto a = std::make_shared<CalibrateArgs>();
   auto* c = app.add_subcommand("calibrate",
                                "Fit CDEM constants to a case file's pulses and DIC fields (Ceres)");
   c->footer(parameter_help());
-  c->add_option("CASE", a->case_file, "Case file (HDF5) with /setup, /experiment/pulses, /dic")
+  c->add_option("CASE", a->case_files,
+                "Case file (HDF5) with /setup, /experiment/pulses, /dic; several: one material "
+                "from several shots (docs/calibration.md, \"Several shots\")")
       ->required();
+  c->add_option("--per-shot", a->per_shot,
+                "With several case files: parameters fitted per shot, comma separated (e.g. "
+                "time_offset,offset_x: results named time_offset@SHOT, SHOT the file's stem)");
+  c->add_option("--design-target", a->design_target,
+                "With several case files: the constant (or envelope quantity) whose sd the "
+                "experiment design reduces");
+  c->add_option("--design-loads-MPa", a->design_loads_MPa,
+                "With --design-target: candidate incident peaks (MPa, comma separated), each a "
+                "shot like the first case file's at that load");
   c->add_option("--fit", a->fit, "Free parameters, comma separated (see below)");
   c->add_option("--from", a->from, "TOML file with a [calibration] table (docs/calibration.md)");
   c->add_option("--start", a->start, "Start values NAME=VALUE,... (SI, or unit suffix)");
@@ -79,7 +91,17 @@ void add_calibrate_command(CLI::App& app) {
               "ends stage 1 at the start run's first broken spring)");
   c->add_option("--dic-loss", a->dic_loss, "Robust loss for DIC points: huber, cauchy, none");
   c->add_option("--out", a->out, "Case file to write /calibration into (default: CASE)");
-  c->callback([a] { run_calibrate(*a); });
+  c->callback([a] {
+    if (a->case_files.size() > 1) {
+      run_calibrate_shots(*a);
+      return;
+    }
+    if (!a->per_shot.empty() || !a->design_target.empty() || !a->design_loads_MPa.empty()) {
+      throw data::InputError("--per-shot and --design-*: apply to several case files");
+    }
+    a->case_file = a->case_files.front();
+    run_calibrate(*a);
+  });
 }
 
 }  // namespace kolsky::pipelines
