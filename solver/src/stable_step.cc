@@ -6,6 +6,7 @@
 #include <limits>
 #include <vector>
 
+#include "interface_model.h"
 #include "kernel.h"
 #include "kolsky/solver/simulate.h"
 #include "shared_nodes.h"
@@ -207,6 +208,10 @@ double split_mesh_omega2(const Model& model, const SimulationOptions& options, i
   return std::max(lambda, 0.0);
 }
 
+}  // namespace
+
+namespace detail {
+
 // Shared-nodes mode: the operator M_g^-1/2 P^T (K + K_platen) P M_g^-1/2 on the group
 // displacements (x components of all groups, then y). K is the blocks' CST stiffness alone:
 // intact semi-springs have a zero gap under P, broken ones are absent from the intact mesh.
@@ -314,11 +319,11 @@ StableStep shared_nodes_stable_step(const Model& model, const SimulationOptions&
   return out;
 }
 
-}  // namespace
+}  // namespace detail
 
 StableStep stable_time_step(const Model& model, const SimulationOptions& options) {
   if (options.intact_interfaces == data::IntactInterfaces::shared_nodes) {
-    return shared_nodes_stable_step(model, options);
+    return detail::shared_nodes_stable_step(model, options);
   }
   const bool contacts =
       options.incident.mode != PlatenMode::none || options.transmitted.mode != PlatenMode::none;
