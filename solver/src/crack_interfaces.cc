@@ -57,37 +57,6 @@ SofteningLaw CrackInterfaces::law(int spring, FractureMode mode, double shear_st
           material_.fracture_energy_II_J_m2.value_or(0.0)};
 }
 
-CrackInterfaces::ModeLaw CrackInterfaces::mode_law(const SofteningLaw& law, bool has_energy) const {
-  ModeLaw m;
-  m.strength_Pa = law.strength_Pa;
-  m.stiffness_Pa_m = law.stiffness_Pa_m;
-  if (!(law.strength_Pa > 0.0)) {
-    m.kind = ModeLaw::no_strength;
-    return m;
-  }
-  m.onset_m = law.onset_separation_m();
-  m.full_m = law.full_separation_m();
-  m.kind = !has_energy || law.brittle() ? ModeLaw::brittle : ModeLaw::softening;
-  return m;
-}
-
-// The damage of SofteningLaw::damage() (fracture.cc), or brittle: any separation past the onset
-// (or, without strength, any positive one) breaks the mode at once.
-double CrackInterfaces::ModeLaw::damage(double max_separation_m) const {
-  switch (kind) {
-    case no_strength:
-      return max_separation_m > 0.0 ? 1.0 : 0.0;
-    case brittle:
-      return max_separation_m > onset_m ? 1.0 : 0.0;
-    case softening:
-      break;
-  }
-  if (max_separation_m <= onset_m) return 0.0;
-  if (max_separation_m >= full_m) return 1.0;
-  const double traction = strength_Pa * (full_m - max_separation_m) / (full_m - onset_m);
-  return 1.0 - traction / (stiffness_Pa_m * max_separation_m);
-}
-
 void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
   const Model& m = model_;
   const int sp = onset.spring, e = sp / 2, k = sp % 2;
@@ -140,10 +109,10 @@ void CrackInterfaces::start(const CrackEvent& onset, FractureState* state) {
   state->weight[sp] = 1.0f;
   state->softening.push_back(sp);
   SpringLaws& laws = laws_[2 * static_cast<std::size_t>(record_pairs_[slot].law) + k];
-  laws.opening =
-      mode_law(law(sp, FractureMode::tension, 0.0), material_.fracture_energy_I_J_m2.has_value());
-  laws.slip =
-      mode_law(law(sp, FractureMode::shear, tau_s), material_.fracture_energy_II_J_m2.has_value());
+  laws.opening = ModeLaw::of(law(sp, FractureMode::tension, 0.0),
+                             material_.fracture_energy_I_J_m2.has_value());
+  laws.slip = ModeLaw::of(law(sp, FractureMode::shear, tau_s),
+                          material_.fracture_energy_II_J_m2.has_value());
   side.max_opening_m = state->max_opening_m[sp];
   side.max_slip_m = state->max_slip_m[sp];
   side.weight = 1.0f;

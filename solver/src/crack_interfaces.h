@@ -44,6 +44,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "damage_law.h"
 #include "kolsky/data/material.h"
 #include "kolsky/solver/contact.h"
 #include "kolsky/solver/fracture.h"
@@ -116,13 +117,7 @@ class CrackInterfaces {
   SofteningLaw law(int spring, FractureMode mode, double shear_strength_Pa) const;
 
  private:
-  // One mode of a cohesive spring's law, precomputed at the onset (the values SofteningLaw
-  // gives, computed the same way, so the damage is bit-identical to law().damage()).
-  struct ModeLaw {
-    enum Kind : std::uint8_t { no_strength, brittle, softening } kind = brittle;
-    double strength_Pa = 0.0, stiffness_Pa_m = 0.0, onset_m = 0.0, full_m = 0.0;
-    double damage(double max_separation_m) const;
-  };
+  // One mode of a cohesive spring's law, precomputed at the onset (damage_law.h).
   struct SpringLaws {
     ModeLaw opening, slip;
   };
@@ -182,7 +177,6 @@ class CrackInterfaces {
   void contact_side(Record& r, ContactPairState& pair, int k, double opening, const double* vx,
                     const double* vy, double dt, RelativeVelocities* rv, Result* res, double* fn,
                     double* ft) const;
-  ModeLaw mode_law(const SofteningLaw& law, bool has_energy) const;
   // Below this many records the pass runs on one thread (a parallel region costs more).
   static constexpr int kParallelRecords = 2048;
   // Puts the records in the order of their block a's nodes (the mesh's space-filling-curve

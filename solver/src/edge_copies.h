@@ -21,4 +21,17 @@ inline double point_w0(const Model& m, int k) {
   return k == 0 ? 1.0 - m.semi_spring_fraction : m.semi_spring_fraction;
 }
 
+// The gaps d (neighbour minus own, m) at the two semi-springs of edge e at u:
+// d_k = w0_k (u_b0 - u_a0) + (1 - w0_k) (u_b1 - u_a1), in x[k], y[k].
+struct SemiSpringGaps {
+  double x[2], y[2];
+};
+inline SemiSpringGaps semi_spring_gaps(const Model& m, const double* ux, const double* uy, int e) {
+  const double s = m.semi_spring_fraction, r = 1.0 - s;
+  const EdgeCopies c = edge_copies(m, e);
+  const double e0x = ux[c.b0] - ux[c.a0], e0y = uy[c.b0] - uy[c.a0];
+  const double e1x = ux[c.b1] - ux[c.a1], e1y = uy[c.b1] - uy[c.a1];
+  return {{r * e0x + s * e1x, s * e0x + r * e1x}, {r * e0y + s * e1y, s * e0y + r * e1y}};
+}
+
 }  // namespace kolsky::solver::detail

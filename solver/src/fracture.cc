@@ -1,8 +1,13 @@
 #include "kolsky/solver/fracture.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
+#include "breaking.h"
+#include "cst.h"
+#include "damage_law.h"
+#include "edge_copies.h"
 #include "edge_traction.h"
 
 namespace kolsky::solver {
@@ -24,11 +29,8 @@ double SofteningLaw::full_separation_m() const {
 }
 
 double SofteningLaw::damage(double max_separation_m) const {
-  const double d0 = onset_separation_m(), df = full_separation_m();
-  if (max_separation_m <= d0) return 0.0;
-  if (max_separation_m >= df) return 1.0;
-  const double traction = strength_Pa * (df - max_separation_m) / (df - d0);
-  return 1.0 - traction / (stiffness_Pa_m * max_separation_m);
+  return detail::bilinear_damage(strength_Pa, stiffness_Pa_m, onset_separation_m(),
+                                 full_separation_m(), max_separation_m);
 }
 
 double SofteningLaw::traction_Pa(double separation_m, double max_separation_m) const {
@@ -48,13 +50,10 @@ double SofteningLaw::dissipated_J_m2(double max_separation_m) const {
 }
 
 void spring_position(const Model& model, int spring, double* x_m, double* y_m) {
-  const int e = spring / 2, k = spring % 2;
-  const int a = model.edge_block_a[e], ja = model.edge_local_a[e];
-  const int a0 = 3 * a + ja, a1 = 3 * a + (ja + 1) % 3;
-  const double s = model.semi_spring_fraction;
-  const double w0 = k == 0 ? 1.0 - s : s, w1 = 1.0 - w0;
-  *x_m = w0 * model.x0[a0] + w1 * model.x0[a1];
-  *y_m = w0 * model.y0[a0] + w1 * model.y0[a1];
+  const detail::EdgeCopies c = detail::edge_copies(model, spring / 2);
+  const double w0 = detail::point_w0(model, spring % 2), w1 = 1.0 - w0;
+  *x_m = w0 * model.x0[c.a0] + w1 * model.x0[c.a1];
+  *y_m = w0 * model.y0[c.a0] + w1 * model.y0[c.a1];
 }
 
 namespace {
@@ -66,20 +65,10 @@ void block_pressures(const Model& model, const double* ux, const double* uy,
   pressure.resize(model.num_blocks);
 #pragma omp parallel for num_threads(num_threads) schedule(static)
   for (int b = 0; b < model.num_blocks; ++b) {
-    double exx = 0.0, eyy = 0.0;
-    for (int i = 0; i < 3; ++i) {
-      const int n = 3 * b + i;
-      exx += model.grad_x[n] * ux[n];
-      eyy += model.grad_y[n] * uy[n];
-    }
+    const auto [exx, eyy, gxy] = detail::cst_strain(model, ux, uy, b);
     const double sxx = model.d11 * exx + model.d12 * eyy, syy = model.d12 * exx + model.d11 * eyy;
     pressure[b] = block_pressure_Pa(sxx, syy, model.plane, model.poisson_ratio);
     if (stress == nullptr) continue;
-    double gxy = 0.0;
-    for (int i = 0; i < 3; ++i) {
-      const int n = 3 * b + i;
-      gxy += model.grad_y[n] * ux[n] + model.grad_x[n] * uy[n];
-    }
     stress[3 * b] = sxx;
     stress[3 * b + 1] = syy;
     stress[3 * b + 2] = model.d33 * gxy;
@@ -89,20 +78,13 @@ void block_pressures(const Model& model, const double* ux, const double* uy,
 // Normal and shear stress of the two semi-springs of edge e; returns their pressure.
 double edge_stresses(const Model& model, const double* ux, const double* uy,
                      const double* block_pressure, int e, double normal[2], double shear[2]) {
-  const double s = model.semi_spring_fraction, r = 1.0 - s;
   const int a = model.edge_block_a[e], b = model.edge_block_b[e];
-  const int ja = model.edge_local_a[e], jb = model.edge_local_b[e];
-  const int a0 = 3 * a + ja, a1 = 3 * a + (ja + 1) % 3;
-  const int b0 = 3 * b + (jb + 1) % 3, b1 = 3 * b + jb;  // coincide with a0, a1
-  const double e0x = ux[b0] - ux[a0], e0y = uy[b0] - uy[a0];
-  const double e1x = ux[b1] - ux[a1], e1y = uy[b1] - uy[a1];
+  const detail::SemiSpringGaps d = detail::semi_spring_gaps(model, ux, uy, e);
   const double nx = model.edge_nx[e], ny = model.edge_ny[e];
   const double area = 0.5 * model.thickness_m * model.edge_length[e];
-  const double d[2][2] = {{r * e0x + s * e1x, r * e0y + s * e1y},
-                          {s * e0x + r * e1x, s * e0y + r * e1y}};
   for (int k = 0; k < 2; ++k) {
-    const double dn = d[k][0] * nx + d[k][1] * ny;
-    const double dt = -d[k][0] * ny + d[k][1] * nx;
+    const double dn = d.x[k] * nx + d.y[k] * ny;
+    const double dt = -d.x[k] * ny + d.y[k] * nx;
     normal[k] = model.spring_kn[e] * dn / area;
     shear[k] = model.spring_ks[e] * dt / area;
   }
@@ -131,6 +113,24 @@ void spring_stresses(const Model& model, const double* ux, const double* uy, Spr
   }
 }
 
+CrackEvent detail::crack_onset(const Model& model, int spring, double time_s, FractureMode mode,
+                               double normal_stress_Pa, double shear_stress_Pa, double pressure_Pa,
+                               FractureState* state) {
+  assert(mode != FractureMode::none);
+  assert(state->intact[spring]);  // cracks never heal, and crack once
+  CrackEvent ev;
+  ev.spring = spring;
+  ev.time_s = time_s;
+  spring_position(model, spring, &ev.x_m, &ev.y_m);
+  ev.mode = mode;
+  ev.normal_stress_Pa = normal_stress_Pa;
+  ev.shear_stress_Pa = shear_stress_Pa;
+  ev.pressure_Pa = pressure_Pa;
+  state->intact[spring] = 0;
+  state->mode[spring] = mode;
+  return ev;
+}
+
 int FractureState::num_broken() const {
   return static_cast<int>(std::count(intact.begin(), intact.end(), std::uint8_t{0}));
 }
@@ -140,15 +140,12 @@ namespace {
 // Separations (opening along n, slip along t) of semi-spring k of edge e.
 void spring_separation(const Model& model, const double* ux, const double* uy, int spring,
                        double* opening, double* slip) {
-  const double s = model.semi_spring_fraction, r = 1.0 - s;
-  const int e = spring / 2, k = spring % 2;
-  const int a = model.edge_block_a[e], b = model.edge_block_b[e];
-  const int ja = model.edge_local_a[e], jb = model.edge_local_b[e];
-  const int a0 = 3 * a + ja, a1 = 3 * a + (ja + 1) % 3;
-  const int b0 = 3 * b + (jb + 1) % 3, b1 = 3 * b + jb;
-  const double w0 = k == 0 ? r : s, w1 = 1.0 - w0;
-  const double dx = w0 * (ux[b0] - ux[a0]) + w1 * (ux[b1] - ux[a1]);
-  const double dy = w0 * (uy[b0] - uy[a0]) + w1 * (uy[b1] - uy[a1]);
+  const int e = spring / 2;
+  const detail::EdgeCopies c = detail::edge_copies(model, e);
+  // w1 = 1 - w0 (not the other semi-spring's w0: the same bits as before the helper).
+  const double w0 = detail::point_w0(model, spring % 2), w1 = 1.0 - w0;
+  const double dx = w0 * (ux[c.b0] - ux[c.a0]) + w1 * (ux[c.b1] - ux[c.a1]);
+  const double dy = w0 * (uy[c.b0] - uy[c.a0]) + w1 * (uy[c.b1] - uy[c.a1]);
   const double nx = model.edge_nx[e], ny = model.edge_ny[e];
   *opening = dx * nx + dy * ny;
   *slip = -dx * ny + dy * nx;
@@ -157,10 +154,8 @@ void spring_separation(const Model& model, const double* ux, const double* uy, i
 // Damage of one mode: the bilinear law with G, or brittle (1 past the onset) without.
 double mode_damage(double strength_Pa, double stiffness_Pa_m, const std::optional<double>& g,
                    double max_separation_m) {
-  if (!(strength_Pa > 0.0)) return max_separation_m > 0.0 ? 1.0 : 0.0;
-  const SofteningLaw law{strength_Pa, stiffness_Pa_m, g.value_or(0.0)};
-  if (law.brittle()) return max_separation_m > law.onset_separation_m() ? 1.0 : 0.0;
-  return law.damage(max_separation_m);
+  return detail::ModeLaw::of({strength_Pa, stiffness_Pa_m, g.value_or(0.0)}, g.has_value())
+      .damage(max_separation_m);
 }
 
 // The separation of the step before: d - dt (relative velocity v_{n-1/2}), or d at rest.
@@ -273,16 +268,7 @@ int update_fracture(const Model& model, const data::Material& material, double t
     const double sn = sn2[sp % 2], tau = tau2[sp % 2];
     const int e = sp / 2;
     const double area = 0.5 * model.thickness_m * model.edge_length[e];
-    CrackEvent ev;
-    ev.spring = sp;
-    ev.time_s = time_s;
-    spring_position(model, sp, &ev.x_m, &ev.y_m);
-    ev.mode = mode;
-    ev.normal_stress_Pa = sn;
-    ev.shear_stress_Pa = tau;
-    ev.pressure_Pa = p;
-    state->intact[sp] = 0;
-    state->mode[sp] = mode;
+    CrackEvent ev = detail::crack_onset(model, sp, time_s, mode, sn, tau, p, state);
     if (softens) {
       state->onset_shear_strength_Pa[sp] = spring_shear_strength_Pa(material, p);
       double dn, ds;

@@ -6,6 +6,8 @@
 #include <map>
 #include <utility>
 
+#include "cst.h"
+#include "edge_copies.h"
 #include "kernel.h"
 #include "kolsky/data/error.h"
 
@@ -256,13 +258,7 @@ void block_stresses(const Model& model, const double* ux, const double* uy, doub
                             &sxy[b]);
       continue;
     }
-    double exx = 0.0, eyy = 0.0, gxy = 0.0;
-    for (int i = 0; i < 3; ++i) {
-      const int n = 3 * b + i;
-      exx += model.grad_x[n] * ux[n];
-      eyy += model.grad_y[n] * uy[n];
-      gxy += model.grad_y[n] * ux[n] + model.grad_x[n] * uy[n];
-    }
+    const auto [exx, eyy, gxy] = detail::cst_strain(model, ux, uy, b);
     sxx[b] = model.d11 * exx + model.d12 * eyy;
     syy[b] = model.d12 * exx + model.d11 * eyy;
     sxy[b] = model.d33 * gxy;
@@ -278,13 +274,7 @@ double block_strain_energy(const Model& model, const double* ux, const double* u
       sum += 0.5 * model.volume[b] * (r.s11 * r.e11 + r.s22 * r.e22 + r.s12 * r.g12);
       continue;
     }
-    double exx = 0.0, eyy = 0.0, gxy = 0.0;
-    for (int i = 0; i < 3; ++i) {
-      const int n = 3 * b + i;
-      exx += model.grad_x[n] * ux[n];
-      eyy += model.grad_y[n] * uy[n];
-      gxy += model.grad_y[n] * ux[n] + model.grad_x[n] * uy[n];
-    }
+    const auto [exx, eyy, gxy] = detail::cst_strain(model, ux, uy, b);
     const double sx = model.d11 * exx + model.d12 * eyy;
     const double sy = model.d12 * exx + model.d11 * eyy;
     const double sq = model.d33 * gxy;
@@ -297,18 +287,11 @@ namespace {
 template <typename Weight>
 double weighted_spring_energy(const Model& model, const Weight* spring_intact, const double* ux,
                               const double* uy) {
-  const double s = model.semi_spring_fraction, r = 1.0 - s;
   double sum = 0.0;
   for (int e = 0; e < model.num_edges; ++e) {
-    const int a = model.edge_block_a[e], b = model.edge_block_b[e];
-    const int ja = model.edge_local_a[e], jb = model.edge_local_b[e];
-    const int a0 = 3 * a + ja, a1 = 3 * a + (ja + 1) % 3;
-    const int b0 = 3 * b + (jb + 1) % 3, b1 = 3 * b + jb;  // coincide with a0, a1
-    const double e0x = ux[b0] - ux[a0], e0y = uy[b0] - uy[a0];
-    const double e1x = ux[b1] - ux[a1], e1y = uy[b1] - uy[a1];
+    const detail::SemiSpringGaps g = detail::semi_spring_gaps(model, ux, uy, e);
+    const double d[2][2] = {{g.x[0], g.y[0]}, {g.x[1], g.y[1]}};
     const double nx = model.edge_nx[e], ny = model.edge_ny[e];
-    const double d[2][2] = {{r * e0x + s * e1x, r * e0y + s * e1y},
-                            {s * e0x + r * e1x, s * e0y + r * e1y}};
     for (int k = 0; k < 2; ++k) {
       const double w =
           spring_intact != nullptr ? static_cast<double>(spring_intact[2 * e + k]) : 1.0;

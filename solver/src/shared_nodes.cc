@@ -1,5 +1,6 @@
 #include "shared_nodes.h"
 
+#include "breaking.h"
 #include "edge_traction.h"
 
 #include <omp.h>
@@ -133,9 +134,15 @@ ShearStrengthBound::ShearStrengthBound(const data::Material& material) {
   first_Pa_ = -0.25 * p_hel;
   step_Pa_ = p_hel / kIntervals;
   per_step_1_Pa_ = 1.0 / step_Pa_;
+  // The smaller end value bounds tau_s on an interval only where tau_s is monotonic in P (Eq. 5
+  // is, for any a, b, k; its clamp at 0 keeps it so). Checked, not assumed: a table whose values
+  // turn (beyond the rounding of exp(), far below the 1e-9 margin) leaves the bound off.
   double left = spring_shear_strength_Pa(material, first_Pa_);
+  const double last = spring_shear_strength_Pa(material, first_Pa_ + kIntervals * step_Pa_);
+  const double direction = last >= left ? 1.0 : -1.0;
   for (int i = 0; i < kIntervals; ++i) {
     const double right = spring_shear_strength_Pa(material, first_Pa_ + (i + 1) * step_Pa_);
+    if (direction * (right - left) < -1e-12 * std::max(std::abs(left), std::abs(right))) return;
     bound_Pa_[i] = std::min(left, right) * (1.0 - 1e-9);
     left = right;
   }
@@ -213,19 +220,9 @@ std::vector<int> break_shared_edges(const Model& model, const data::Material& ma
       const EdgeTraction t = edge_traction(model, block_stress, e);
       for (int k = 0; k < 2; ++k) {
         const int sp = 2 * e + k;
-        CrackEvent ev;
-        ev.spring = sp;
-        ev.time_s = time_s;
-        spring_position(model, sp, &ev.x_m, &ev.y_m);
-        ev.mode = mode;
-        ev.normal_stress_Pa = t.normal_Pa;
-        ev.shear_stress_Pa = t.shear_Pa;
-        ev.pressure_Pa = t.pressure_Pa;
-        ev.energy_J = 0.0;
-        state->intact[sp] = 0;
+        events->push_back(
+            crack_onset(model, sp, time_s, mode, t.normal_Pa, t.shear_Pa, t.pressure_Pa, state));
         state->weight[sp] = 0.0f;
-        state->mode[sp] = ev.mode;
-        events->push_back(ev);
       }
       broken.push_back(e);
     }

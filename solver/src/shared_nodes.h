@@ -49,7 +49,8 @@ void unify_group_velocities(const NodeGroups& groups, const Model& model, double
 // A conservative lower bound of the shear strength max(0, tau_s(P)) of Eq. (5) (the extended
 // Mohr-Coulomb model, whose exp() is the costly part of the breaking check), so that the check
 // of an edge far from shear failure skips the exact evaluation with the same verdict.
-// tau_s(P) is monotonic in P, so on each interval [P_i, P_i+1] of a table over
+// Where tau_s(P) is monotonic in P (checked over the table: else no bound), on each interval [P_i,
+// P_i+1] of a table over
 // [-P_HEL / 4, 3 P_HEL / 4] (steps of P_HEL / 1024) it is no lower than the smaller end value; the
 // bound is that less a relative 1e-9 (many ulps: exp() need not be exactly monotonic in floating
 // point). Outside the table, and for Eq. (4) (no exp()), the bound is 0 (the exact check runs).
