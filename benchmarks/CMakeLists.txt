@@ -8,3 +8,5 @@ foreach(source ${KOLSKY_BENCHMARKS})
   target_compile_definitions(kolsky_${name} PRIVATE KOLSKY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 target_link_libraries(kolsky_workbook_benchmark PRIVATE kolsky::xlsxwriter)
+# The calibration twins' scene and measurements, shared with the tests (header-only).
+target_include_directories(kolsky_calibrate_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

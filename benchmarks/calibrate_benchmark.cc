@@ -14,7 +14,7 @@
 #include <random>
 #include <string>
 
-#include "../tests/calibrate/disc_twin.h"  // the twins' measurements, shared with the tests
+#include "disc_twin.h"  // tests/support: the twins' measurements, shared with the tests
 #include "kolsky/calibrate/calibrator.h"
 #include "kolsky/calibrate/cdem_forward_model.h"
 

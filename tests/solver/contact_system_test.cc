@@ -11,8 +11,8 @@
 #include <random>
 #include <vector>
 
-#include "../../solver/src/contact_system.h"
 #include "kolsky/solver/model.h"
+#include "solver_detail.h"
 #include "solver_test_util.h"
 
 namespace kolsky::solver {

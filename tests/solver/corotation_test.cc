@@ -11,10 +11,10 @@
 #include <random>
 #include <vector>
 
-#include "../../solver/src/kernel.h"
 #include "kolsky/solver/mesh.h"
 #include "kolsky/solver/model.h"
 #include "kolsky/solver/simulate.h"
+#include "solver_detail.h"
 #include "solver_test_util.h"
 
 namespace kolsky::solver {

@@ -10,9 +10,9 @@
 #include <random>
 #include <vector>
 
-#include "../../solver/src/crack_interfaces.h"
 #include "kolsky/solver/mesh.h"
 #include "kolsky/solver/model.h"
+#include "solver_detail.h"
 #include "solver_test_util.h"
 
 namespace kolsky::solver {

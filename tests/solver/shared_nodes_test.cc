@@ -17,10 +17,10 @@
 #include <map>
 #include <vector>
 
-#include "../../solver/src/shared_nodes.h"
 #include "kolsky/data/scenario.h"
 #include "kolsky/solver/case_output.h"
 #include "kolsky/solver/simulate.h"
+#include "solver_detail.h"
 #include "solver_test_util.h"
 
 namespace kolsky::solver {

@@ -1,0 +1,9 @@
+#pragma once
+// The solver's internals its unit tests exercise directly (kolsky::solver::detail, solver/src/;
+// CMake target kolsky_solver_detail): the block kernels and co-rotation, the node groups and
+// breaking check of the shared-nodes mode, the crack interfaces and the contact broad phase.
+// Not an API: the public one is solver/include/kolsky/solver/.
+#include "contact_system.h"
+#include "crack_interfaces.h"
+#include "kernel.h"
+#include "shared_nodes.h"
