@@ -18,8 +18,9 @@ flags=(-DCMAKE_BUILD_TYPE=Release)
 if [[ "${1:-}" == "--sanitize" ]]; then
   build=build-sanitize
   # -O1 with line tables only: ASan's recommended optimisation level, and about 40 % less
-  # compile time than -O2 -g (the sanitizer build dominated CI's wall time).
-  flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
+  # compile time than -O2 -g (the sanitizer build dominated CI's wall time). No NDEBUG: this is
+  # the build in which the libraries' assert()s are compiled and run.
+  flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1"
     -DKOLSKY_SANITIZE=ON -DKOLSKY_BUILD_BENCHMARKS=OFF)
   export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
