@@ -16,8 +16,8 @@
 #include <random>
 #include <string>
 
-#include "../tests/calibrate/disc_twin.h"  // the twins' measurements, shared with the tests
-#include "../tests/calibrate/multi_shot_twins.h"
+#include "disc_twin.h"  // tests/support: the twins' measurements, shared with the tests
+#include "multi_shot_twins.h"
 #include "kolsky/calibrate/calibrator.h"
 #include "kolsky/calibrate/cdem_forward_model.h"
 #include "kolsky/calibrate/multi_shot.h"
