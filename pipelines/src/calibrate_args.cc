@@ -30,6 +30,30 @@ std::string format_value(double v, const std::string& unit) {
   return s.str();
 }
 
+std::string free_parameter_table(const kolsky::calibrate::Summary& s, int name_width) {
+  std::ostringstream text;
+  text << std::left << std::setw(name_width) << "parameter" << std::setw(16) << "start"
+       << std::setw(16) << "result" << std::setw(16) << "sd"
+       << "note\n";
+  for (std::size_t i = 0; i < s.parameters.size(); ++i) {
+    const auto& p = s.parameters[i];
+    if (!p.free) continue;
+    std::string sd = "-", note;
+    for (std::size_t j = 0; j < s.free_names.size(); ++j) {
+      if (s.free_names[j] != p.name || !s.uncertainty.computed) continue;
+      if (s.uncertainty.identifiable[j]) {
+        sd = format_value(s.uncertainty.sd[j], p.unit);
+      } else {
+        note = "not identifiable";
+      }
+    }
+    text << std::setw(name_width) << p.name << std::setw(16)
+         << format_value(s.start[i].value, p.unit) << std::setw(16) << format_value(p.value, p.unit)
+         << std::setw(16) << sd << note << "\n";
+  }
+  return text.str();
+}
+
 kolsky::calibrate::CalibrationConfig calibration_config(const CalibrateOptions& a) {
   namespace cal = kolsky::calibrate;
   cal::CalibrationConfig cfg;

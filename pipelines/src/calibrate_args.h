@@ -21,6 +21,9 @@ struct CalibrateArgs : CalibrateOptions {
 };
 
 std::string format_value(double v, const std::string& unit);
+// The table of the free parameters (name, start, result, sd or "not identifiable"), the name
+// column `name_width` wide, one line per parameter after the header.
+std::string free_parameter_table(const kolsky::calibrate::Summary& s, int name_width);
 // --from file, then the command line; throws data::InputError.
 kolsky::calibrate::CalibrationConfig calibration_config(const CalibrateOptions& a);
 // The parameters of `scenario` with the configuration's fit, starts, bounds, typical magnitudes

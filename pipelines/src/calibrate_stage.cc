@@ -90,24 +90,7 @@ CalibrateSummary calibrate_stage(const CalibrateOptions& a) {
   }
   std::ostringstream text;
   std::string line_text;
-  text << std::left << std::setw(20) << "parameter" << std::setw(16) << "start" << std::setw(16)
-       << "result" << std::setw(16) << "sd"
-       << "note\n";
-  for (std::size_t i = 0; i < s.parameters.size(); ++i) {
-    const auto& p = s.parameters[i];
-    if (!p.free) continue;
-    std::string sd = "-", note;
-    for (std::size_t j = 0; j < s.free_names.size(); ++j) {
-      if (s.free_names[j] != p.name || !s.uncertainty.computed) continue;
-      if (s.uncertainty.identifiable[j]) {
-        sd = format_value(s.uncertainty.sd[j], p.unit);
-      } else {
-        note = "not identifiable";
-      }
-    }
-    text << std::setw(20) << p.name << std::setw(16) << format_value(s.start[i].value, p.unit)
-         << std::setw(16) << format_value(p.value, p.unit) << std::setw(16) << sd << note << "\n";
-  }
+  text << free_parameter_table(s, 20) << std::left;
   for (const auto& d : s.uncertainty.unidentified) {
     text << "not determined by the data: " << d.description << "\n";
   }

@@ -99,25 +99,7 @@ void check_same_material(const std::vector<LoadedShot>& shots) {
 void print_summary(const cal::MultiShotSummary& m, const std::vector<LoadedShot>& shots) {
   const cal::Summary& s = m.joint;
   std::cout << "\n" << cal::termination_name(s.termination) << ": " << m.message << "\n";
-  std::cout << std::left << std::setw(28) << "parameter" << std::setw(16) << "start"
-            << std::setw(16) << "result" << std::setw(16) << "sd"
-            << "note\n";
-  for (std::size_t i = 0; i < s.parameters.size(); ++i) {
-    const auto& p = s.parameters[i];
-    if (!p.free) continue;
-    std::string sd = "-", note;
-    for (std::size_t j = 0; j < s.free_names.size(); ++j) {
-      if (s.free_names[j] != p.name || !s.uncertainty.computed) continue;
-      if (s.uncertainty.identifiable[j]) {
-        sd = format_value(s.uncertainty.sd[j], p.unit);
-      } else {
-        note = "not identifiable";
-      }
-    }
-    std::cout << std::setw(28) << p.name << std::setw(16) << format_value(s.start[i].value, p.unit)
-              << std::setw(16) << format_value(p.value, p.unit) << std::setw(16) << sd << note
-              << "\n";
-  }
+  std::cout << free_parameter_table(s, 28) << std::left;
   for (const auto& d : s.uncertainty.unidentified) {
     std::cout << "not determined by the shots: " << d.description << "\n";
   }
