@@ -17,10 +17,10 @@
 #include <string>
 
 #include "disc_twin.h"  // tests/support: the twins' measurements, shared with the tests
-#include "multi_shot_twins.h"
 #include "kolsky/calibrate/calibrator.h"
 #include "kolsky/calibrate/cdem_forward_model.h"
 #include "kolsky/calibrate/multi_shot.h"
+#include "multi_shot_twins.h"
 
 namespace {
 
